@@ -1,0 +1,67 @@
+//! # spherecast-core
+//!
+//! A ray-casting kernel for shaded spheres that owns no memory and needs no
+//! operating system.
+//!
+//! - **The caller owns memory.** Spheres live inline in a [`Scene`] whose
+//!   capacity `N` is part of its type (a `heapless::Vec`); every render call
+//!   writes into a slice the caller passes in. Nothing allocates: the crate
+//!   is `#![no_std]` and does not use `alloc`.
+//! - **A row is the unit of work.** [`Frame::render_row`] fills one row, so
+//!   firmware with no framebuffer can stream rows to a display and bound
+//!   the time of each call. Whole frames are rows in sequence.
+//! - **Two kernels, one contract.** [`Kernel::Scalar`] follows the model
+//!   (`MODEL.md`) line by line, one ray at a time; [`Kernel::Simd`] casts
+//!   eight rays at once with `wide::f32x8`. Both render the same [`Frame`]
+//!   and are tested against each other pixel by pixel.
+//!
+//! A [`Scene`] is plain data. [`Frame::new`] checks it (finite numbers,
+//! the ranges of the model, at least one sphere) and precomputes what the
+//! inner loops need; after that no render call can panic.
+//!
+//! ```
+//! use spherecast_core::{Camera, Frame, HitMode, Kernel, Material, Scene, Sphere};
+//! use glam::Vec3;
+//!
+//! // At most 4 spheres, stored inline.
+//! let mut scene: Scene<4> = Scene::new(
+//!     Camera::new(Vec3::new(0.0, 0.0, -20.0), 20.0, 32, 24),
+//!     Vec3::new(1.0, -5.0, -2.0), // toward the light
+//! );
+//! scene.push(Sphere::new(Vec3::new(0.0, 0.0, 40.0), 15.0, Material::glossy(1.0, 0.3, 8.0)))?;
+//!
+//! let frame = Frame::new(&scene, HitMode::Near)?;
+//! let mut row = [0u8; 32];
+//! for j in 0..frame.height() {
+//!     frame.render_row_u8(Kernel::Simd, j, &mut row)?;
+//!     // ... send `row` to the display ...
+//! }
+//! assert!(row.iter().any(|&p| p > 0));
+//! # Ok::<(), spherecast_core::Error>(())
+//! ```
+#![no_std]
+#![deny(missing_docs)]
+#![deny(unsafe_code)]
+#![deny(rustdoc::broken_intra_doc_links)]
+
+mod camera;
+mod error;
+mod figures;
+mod frame;
+mod kernel;
+mod math;
+mod scene;
+mod shade;
+mod tone;
+
+pub use camera::Camera;
+pub use error::{Error, Field, Location};
+pub use figures::{FIGURES, figure};
+pub use frame::{Frame, HitMode};
+pub use kernel::Kernel;
+pub use scene::{Ambient, MAX_BRIGHTNESS, Material, Scene, Sphere};
+pub use tone::{Tone, ToneMap};
+
+/// The math types of the public API, re-exported so that users need not
+/// depend on the same `glam` version.
+pub use glam::Vec3;

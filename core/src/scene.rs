@@ -1,0 +1,228 @@
+//! What is rendered: spheres with their materials, a light at infinity,
+//! ambient light and the camera, in fixed-capacity storage.
+
+use glam::Vec3;
+use heapless::Vec;
+
+use crate::Camera;
+use crate::error::{Error, Field, Location};
+
+/// How a sphere's surface reflects light: the report's semi-gloss model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Albedo `a >= 0`: the brightness of a fully lit point.
+    pub albedo: f32,
+    /// Specular proportion `s` in `[0, 1]` (0 is Lambertian).
+    pub specular: f32,
+    /// Shininess `n >= 0`, the sharpness of the gloss highlight.
+    pub shininess: f32,
+}
+
+impl Material {
+    /// A Lambertian (matte) material of albedo `albedo`.
+    pub const fn matte(albedo: f32) -> Self {
+        Self {
+            albedo,
+            specular: 0.0,
+            shininess: 1.0,
+        }
+    }
+
+    /// A semi-gloss material.
+    pub const fn glossy(albedo: f32, specular: f32, shininess: f32) -> Self {
+        Self {
+            albedo,
+            specular,
+            shininess,
+        }
+    }
+}
+
+/// A sphere in world coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius (`> 0`).
+    pub radius: f32,
+    /// Surface.
+    pub material: Material,
+}
+
+impl Sphere {
+    /// A sphere of the given centre, radius and material.
+    pub const fn new(center: Vec3, radius: f32, material: Material) -> Self {
+        Self {
+            center,
+            radius,
+            material,
+        }
+    }
+
+    /// Checks the sphere against MODEL.md's ranges; `index` is the sphere's
+    /// place in its scene, reported in the error.
+    pub fn validate(&self, index: usize) -> Result<(), Error> {
+        let at = |field| Location {
+            field,
+            sphere: Some(index),
+        };
+        finite_vec(self.center, at(Field::Center))?;
+        check(self.radius, at(Field::Radius), |r| r > 0.0)?;
+        check(self.material.albedo, at(Field::Albedo), brightness_ok)?;
+        check(self.material.specular, at(Field::Specular), |s| {
+            (0.0..=1.0).contains(&s)
+        })?;
+        check(self.material.shininess, at(Field::Shininess), |n| n >= 0.0)
+    }
+}
+
+/// The ambient light: `A` lights the background, `k * A` a shadowed point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ambient {
+    /// Ambient brightness `A >= 0` (the report uses 0.9).
+    pub ambient: f32,
+    /// Surface ambient factor `k` in `[0, 1]` (default 0.5).
+    pub surface_ambient: f32,
+}
+
+impl Default for Ambient {
+    fn default() -> Self {
+        Self {
+            ambient: 0.9,
+            surface_ambient: 0.5,
+        }
+    }
+}
+
+/// A scene of at most `N` spheres: the capacity is part of the type, so
+/// the storage is inline and no heap is needed.
+///
+/// Fields are public plain data. Nothing is checked until
+/// [`Scene::validate`] (which [`Frame::new`](crate::Frame::new) calls), except
+/// that [`Scene::push`] checks each sphere as it is added.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene<const N: usize> {
+    /// The camera.
+    pub camera: Camera,
+    /// Direction toward the light at infinity (any non-zero vector).
+    pub light: Vec3,
+    /// Ambient light.
+    pub ambient: Ambient,
+    /// The spheres, in order: on an exact depth tie the first one wins.
+    pub spheres: Vec<Sphere, N>,
+}
+
+impl<const N: usize> Scene<N> {
+    /// A scene with no spheres yet and the default ambient light.
+    pub const fn new(camera: Camera, light: Vec3) -> Self {
+        Self {
+            camera,
+            light,
+            ambient: Ambient {
+                ambient: 0.9,
+                surface_ambient: 0.5,
+            },
+            spheres: Vec::new(),
+        }
+    }
+
+    /// Checks and appends a sphere.
+    ///
+    /// # Errors
+    /// The sphere's first bad field (with its index), or
+    /// [`Error::TooManySpheres`] when the storage is full.
+    pub fn push(&mut self, sphere: Sphere) -> Result<(), Error> {
+        sphere.validate(self.spheres.len())?;
+        self.spheres
+            .push(sphere)
+            .map_err(|_| Error::TooManySpheres { capacity: N })
+    }
+
+    /// Checks every field against MODEL.md: finite numbers, the ranges,
+    /// at least one sphere, a non-zero light, the image size limits.
+    ///
+    /// # Errors
+    /// The first bad field found, in file order.
+    pub fn validate(&self) -> Result<(), Error> {
+        let at = |field| Location {
+            field,
+            sphere: None,
+        };
+        let size_ok = |v: f32| (1.0..=Camera::MAX_SIZE as f32).contains(&v);
+        check(self.camera.width as f32, at(Field::Width), size_ok)?;
+        check(self.camera.height as f32, at(Field::Height), size_ok)?;
+        check(self.ambient.ambient, at(Field::Ambient), brightness_ok)?;
+        check(
+            self.ambient.surface_ambient,
+            at(Field::SurfaceAmbient),
+            |k| (0.0..=1.0).contains(&k),
+        )?;
+        finite_vec(self.camera.eye, at(Field::Eye))?;
+        check(self.camera.focal_length, at(Field::FocalLength), |f| {
+            f > 0.0
+        })?;
+        check(self.camera.pan, at(Field::Pan), |_| true)?;
+        check(self.camera.tilt, at(Field::Tilt), |_| true)?;
+        finite_vec(self.light, at(Field::LightDirection))?;
+        // The length is taken in f64: a vector of tiny components is still
+        // a direction, and one of huge components must not overflow to inf.
+        let l = self.light.as_dvec3();
+        if l.length_squared() == 0.0 {
+            return Err(Error::OutOfRange {
+                at: at(Field::LightDirection),
+                value: 0.0,
+            });
+        }
+        if self.spheres.is_empty() {
+            return Err(Error::NoSpheres);
+        }
+        for (i, s) in self.spheres.iter().enumerate() {
+            s.validate(i)?;
+        }
+        Ok(())
+    }
+
+    /// The largest brightness the scene can produce,
+    /// `max(A, k*A + max albedo)`: the `bound` tone's white.
+    pub fn white(&self) -> f32 {
+        let Ambient {
+            ambient: a,
+            surface_ambient: k,
+        } = self.ambient;
+        let brightest = self
+            .spheres
+            .iter()
+            .map(|s| s.material.albedo)
+            .fold(0.0f32, f32::max);
+        a.max(k * a + brightest)
+    }
+}
+
+/// The largest ambient or albedo accepted. MODEL.md only asks for `>= 0`;
+/// this bound keeps `k*A + a` (and so every brightness) a finite `f32`.
+pub const MAX_BRIGHTNESS: f32 = 1e30;
+
+fn brightness_ok(v: f32) -> bool {
+    (0.0..=MAX_BRIGHTNESS).contains(&v)
+}
+
+fn check(value: f32, at: Location, ok: impl Fn(f32) -> bool) -> Result<(), Error> {
+    if !value.is_finite() {
+        Err(Error::NotFinite(at))
+    } else if ok(value) {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange {
+            at,
+            value: f64::from(value),
+        })
+    }
+}
+
+fn finite_vec(v: Vec3, at: Location) -> Result<(), Error> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::NotFinite(at))
+    }
+}
