@@ -11,6 +11,12 @@ pub fn sqrt(x: f32) -> f32 {
     libm::sqrtf(x)
 }
 
+/// Lane-wise square root of eight values, for the SIMD kernel.
+#[inline]
+pub fn sqrt8(x: wide::f32x8) -> wide::f32x8 {
+    x.sqrt()
+}
+
 /// `x` raised to `y`.
 #[inline]
 pub fn powf(x: f32, y: f32) -> f32 {

@@ -7,6 +7,7 @@ use wide::f32x8;
 use super::pow::pow;
 use super::vec3x8::Vec3x8;
 use crate::frame::{Frame, HitMode};
+use crate::math::sqrt8 as sqrt;
 
 const LANES: usize = 8;
 
@@ -184,10 +185,4 @@ fn occluded<const N: usize>(
         }
     }
     blocked
-}
-
-/// Lane-wise square root.
-#[inline]
-fn sqrt(x: f32x8) -> f32x8 {
-    x.sqrt()
 }

@@ -1,0 +1,2 @@
+//! Scalar vs SIMD throughput (filled in by the performance work).
+fn main() {}
