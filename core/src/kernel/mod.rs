@@ -50,3 +50,6 @@ pub(crate) fn render_span<const N: usize>(
         Kernel::Simd => simd::render_span(frame, row, x0, out),
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -40,7 +40,7 @@ fn trace<const N: usize>(frame: &Frame<N>, d: Vec3) -> f32 {
 }
 
 /// The sphere with the smallest hit `t` along `d`, first listed on a tie.
-fn nearest_hit<const N: usize>(frame: &Frame<N>, d: Vec3) -> Option<(usize, f32)> {
+pub(super) fn nearest_hit<const N: usize>(frame: &Frame<N>, d: Vec3) -> Option<(usize, f32)> {
     let a2 = d.dot(d);
     let mut best: Option<(usize, f32)> = None;
     for (index, sphere) in frame.spheres.iter().enumerate() {

@@ -1,0 +1,52 @@
+//! The hit parameter `t` itself, which the public API does not expose.
+
+use glam::Vec3;
+
+use super::scalar;
+use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
+
+/// A scene whose frame scalings are both exactly 1 (the scene's extent
+/// seen from the eye is 0.8 and the retina's largest coordinate is f = 1),
+/// so frame units are the model's units and `t` can be compared directly.
+fn unit_scene(center: Vec3, radius: f32) -> Scene<2> {
+    let mut scene = Scene::new(
+        Camera::new(Vec3::ZERO, 1.0, 1, 1),
+        Vec3::new(0.0, 0.0, -1.0),
+    );
+    scene
+        .push(Sphere::new(center, radius, Material::matte(1.0)))
+        .unwrap();
+    scene
+}
+
+#[test]
+fn centre_ray_hits_sphere_straight_ahead_at_distance_minus_radius() {
+    let frame = Frame::new(&unit_scene(Vec3::new(0.0, 0.0, 0.6), 0.2), HitMode::Near).unwrap();
+    let d = frame.ray(0, 0);
+    assert_eq!(d, Vec3::new(0.0, 0.0, 1.0), "1x1 retina: q = (0, 0, f)");
+    let (index, t) = scalar::nearest_hit(&frame, d).expect("the centre ray hits");
+    assert_eq!(index, 0);
+    // t0 = (|C - E| - r) / |D| with |D| = f = 1.
+    assert!((t - 0.4).abs() < 1e-6, "t = {t}, expected 0.4");
+}
+
+#[test]
+fn far_mode_takes_the_far_intersection() {
+    let frame = Frame::new(&unit_scene(Vec3::new(0.0, 0.0, 0.6), 0.2), HitMode::Far).unwrap();
+    let (_, t) = scalar::nearest_hit(&frame, frame.ray(0, 0)).unwrap();
+    assert!((t - 0.8).abs() < 1e-6, "t = {t}, expected 0.8");
+}
+
+#[test]
+fn eye_inside_a_sphere_sees_the_far_wall() {
+    // The eye at the centre: t0 < 0, so the hit is t1 = r.
+    let frame = Frame::new(&unit_scene(Vec3::ZERO, 0.75), HitMode::Near).unwrap();
+    let (_, t) = scalar::nearest_hit(&frame, frame.ray(0, 0)).unwrap();
+    assert!((t - 0.75).abs() < 1e-6, "t = {t}, expected 0.75");
+}
+
+#[test]
+fn sphere_behind_the_eye_is_not_hit() {
+    let frame = Frame::new(&unit_scene(Vec3::new(0.0, 0.0, -0.6), 0.2), HitMode::Near).unwrap();
+    assert_eq!(scalar::nearest_hit(&frame, frame.ray(0, 0)), None);
+}
