@@ -45,6 +45,8 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 
 mod camera;
+#[cfg(feature = "embedded-graphics")]
+mod draw;
 mod error;
 mod figures;
 mod frame;
@@ -55,6 +57,8 @@ mod shade;
 mod tone;
 
 pub use camera::Camera;
+#[cfg(feature = "embedded-graphics")]
+pub use draw::{DrawError, draw_frame};
 pub use error::{Error, Field, Location};
 pub use figures::{FIGURES, figure};
 pub use frame::{Frame, HitMode};

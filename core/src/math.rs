@@ -8,13 +8,31 @@
 /// Square root.
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
-    libm::sqrtf(x)
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        vsqrt(x)
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        libm::sqrtf(x)
+    }
 }
 
 /// Lane-wise square root of eight values, for the SIMD kernel.
+///
+/// On a hard-float ARM (Cortex-M4F and up) `wide` has no vector square
+/// root and falls back to a software routine in `f64`, so the lanes go one
+/// by one through the FPU's `vsqrt.f32` instead: 8 instructions.
 #[inline]
 pub fn sqrt8(x: wide::f32x8) -> wide::f32x8 {
-    x.sqrt()
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        wide::f32x8::new(x.to_array().map(vsqrt))
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        x.sqrt()
+    }
 }
 
 /// `x` raised to `y`.
@@ -32,4 +50,45 @@ pub fn sin_cos_degrees(degrees: f32) -> (f32, f32) {
     let reduced = libm::fmod(f64::from(degrees), 360.0);
     let radians = reduced.to_radians();
     (libm::sin(radians) as f32, libm::cos(radians) as f32)
+}
+
+/// The FPU's square root, one instruction on every hard-float ARM target.
+///
+/// `libm::sqrtf` is a bit-by-bit software loop on ARM (hundreds of
+/// instructions); `vsqrt.f32` is IEEE 754's correctly rounded square root,
+/// the same value `libm::sqrtf` returns (it is correctly rounded too), so
+/// the results do not depend on the target.
+///
+/// Stable Rust only lets `asm!` name VFP registers when the `vfp2` feature
+/// is on, and the Cortex-M4F's single-precision FPU (`vfp4d16sp`) does not
+/// have it. So the value travels in a core register and the instruction
+/// borrows `s0`, saving and restoring it: four `vmov`s around the `vsqrt`,
+/// still a few dozen times cheaper than the software loop.
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+#[inline]
+fn vsqrt(x: f32) -> f32 {
+    let mut bits = x.to_bits();
+    // SAFETY: the block only moves values between core registers and `s0`
+    // and runs `vsqrt.f32` on `s0`. `s0` is saved into `saved` first and
+    // restored last, so no register the compiler allocated changes except
+    // the declared operands. It touches no memory and no stack (`nomem`,
+    // `nostack`) and its result depends only on its input (`pure`). The
+    // `eabihf` ABI guarantees an FPU with VFP registers that is enabled
+    // before Rust code runs (cortex-m-rt does this for the eabihf targets).
+    // `vsqrt.f32` may set the FPSCR's cumulative exception bits (invalid
+    // for a negative input, inexact), so `preserves_flags` is not claimed.
+    unsafe {
+        core::arch::asm!(
+            "vmov {saved}, s0",
+            "vmov s0, {bits}",
+            "vsqrt.f32 s0, s0",
+            "vmov {bits}, s0",
+            "vmov s0, {saved}",
+            bits = inout(reg) bits,
+            saved = out(reg) _,
+            options(pure, nomem, nostack),
+        );
+    }
+    f32::from_bits(bits)
 }

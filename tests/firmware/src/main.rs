@@ -1,0 +1,247 @@
+//! spherecast-core on a Cortex-M, under QEMU: renders the scenes of
+//! `scenes.rs` at 240 x 240, one row at a time into a single row buffer
+//! (as a display driver would), with both kernels, and prints what the
+//! host test compares (`tests/firmware.rs`).
+//!
+//! Two modes, chosen by the semihosting command line:
+//! - no arguments: **check**. Per scene and kernel, the FNV-1a checksum of
+//!   the 8-bit pixels; how many pixels the two kernels disagree on, and by
+//!   how much; the checksum of what an embedded-graphics display received
+//!   (which must equal the direct render's); the stack high-water mark of a
+//!   row render and of the whole run; the sizes of `Scene` and `Frame`.
+//!   Exits 0, or 1 on a failed check, a panic or a fault.
+//! - `bench CASE KERNEL FRAMES`: renders CASE with KERNEL FRAMES times and
+//!   nothing else, for counting instructions (run.sh subtracts a 1-frame
+//!   run from a many-frame one).
+//!
+//! No heap and no global allocator: any use of `alloc` fails to link.
+#![no_std]
+#![no_main]
+
+mod display;
+mod scenes;
+mod stack;
+
+use cortex_m_rt::{ExceptionFrame, entry, exception};
+use cortex_m_semihosting::{debug, hprintln};
+use panic_semihosting as _;
+use spherecast_core::{Frame, Kernel, Scene, draw_frame};
+
+use display::ChecksumDisplay;
+use scenes::{CAPACITY, Case, Fnv1a, SIDE};
+
+/// The only pixel memory: one row of the display.
+const ROW: usize = SIDE as usize;
+
+#[entry]
+fn main() -> ! {
+    // Everything below the current stack pointer is unused so far; paint
+    // it once so that the whole run's high-water mark can be read at the
+    // end.
+    stack::paint();
+    let mut args = [0u8; 64];
+    let ok = match Command::parse(cmdline(&mut args)) {
+        Some(Command::Bench {
+            case,
+            kernel,
+            frames,
+        }) => bench(case, kernel, frames),
+        Some(Command::Check) => check(),
+        None => {
+            hprintln!("usage: [bench fig1|fig8|fig8-far|shadows scalar|simd FRAMES]");
+            false
+        }
+    };
+    if ok {
+        hprintln!("result=ok");
+        debug::exit(debug::EXIT_SUCCESS);
+    } else {
+        hprintln!("result=FAILED");
+        debug::exit(debug::EXIT_FAILURE);
+    }
+    loop {
+        cortex_m::asm::bkpt();
+    }
+}
+
+/// A fault (bad memory access, undefined instruction, stack overflow into
+/// the vector table's neighbours...) fails the run instead of hanging it.
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    hprintln!("HardFault at pc={:#010x}", frame.pc());
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::bkpt();
+    }
+}
+
+enum Command {
+    Check,
+    Bench {
+        case: usize,
+        kernel: Kernel,
+        frames: u32,
+    },
+}
+
+impl Command {
+    /// `argv[0]` is the program (QEMU passes the ELF path or the first
+    /// `arg=`); `bench` may follow.
+    fn parse(cmdline: &str) -> Option<Self> {
+        let mut words = cmdline.split_ascii_whitespace().skip(1);
+        match words.next() {
+            None => Some(Command::Check),
+            Some("bench") => {
+                let name = words.next()?;
+                let case = scenes::cases().iter().position(|c| c.name == name)?;
+                let kernel_name = words.next()?;
+                let kernel = Kernel::ALL.into_iter().find(|k| k.name() == kernel_name)?;
+                let frames = words.next()?.parse().ok()?;
+                Some(Command::Bench {
+                    case,
+                    kernel,
+                    frames,
+                })
+            }
+            Some(_) => None,
+        }
+    }
+}
+
+/// The semihosting command line, in `buf`; empty if the host has none.
+fn cmdline(buf: &mut [u8]) -> &str {
+    // SYS_GET_CMDLINE takes a block {buffer, length} and writes the length
+    // it used back into the block.
+    let mut block = [buf.as_mut_ptr() as usize, buf.len()];
+    // SAFETY: the block and the buffer it points to outlive the call, and
+    // the host writes at most `buf.len()` bytes into the buffer.
+    let status = unsafe {
+        cortex_m_semihosting::syscall1(
+            cortex_m_semihosting::nr::GET_CMDLINE,
+            (&raw mut block) as usize,
+        )
+    };
+    // SAFETY: the host may have written the block; read it back as such.
+    let len = unsafe { core::ptr::read_volatile(&raw const block[1]) };
+    if status != 0 || len > buf.len() {
+        return "";
+    }
+    core::str::from_utf8(&buf[..len]).unwrap_or("")
+}
+
+/// Renders case `case` `frames` times with `kernel`, whole frames of rows.
+fn bench(case: usize, kernel: Kernel, frames: u32) -> bool {
+    let cases = scenes::cases();
+    let Case { scene, hit, .. } = &cases[case];
+    let mut row = [0u8; ROW];
+    let mut sum = Fnv1a::new();
+    for _ in 0..frames {
+        // A moving camera needs a new Frame every frame; count it.
+        let Ok(frame) = Frame::new(scene, *hit) else {
+            return false;
+        };
+        for j in 0..frame.height() {
+            if frame.render_row_u8(kernel, j, &mut row).is_err() {
+                return false;
+            }
+            sum.add(core::hint::black_box(&row));
+        }
+    }
+    hprintln!("bench frames={} fnv={:#010x}", frames, sum.0);
+    true
+}
+
+/// The check mode; prints its findings and says whether all checks passed.
+fn check() -> bool {
+    let mut ok = true;
+    let mut row_stack = 0;
+    for case in scenes::cases() {
+        let frame = match Frame::new(&case.scene, case.hit) {
+            Ok(frame) => frame,
+            Err(e) => {
+                hprintln!("case={} error={}", case.name, e);
+                return false;
+            }
+        };
+        let (mut scalar, mut simd) = (Fnv1a::new(), Fnv1a::new());
+        let (mut differ, mut worst) = (0u32, 0u8);
+        let mut a = [0u8; ROW];
+        let mut b = [0u8; ROW];
+        for j in 0..frame.height() {
+            let rendered = frame.render_row_u8(Kernel::Scalar, j, &mut a).is_ok()
+                && frame.render_row_u8(Kernel::Simd, j, &mut b).is_ok();
+            if !rendered {
+                hprintln!("case={} row={} render failed", case.name, j);
+                return false;
+            }
+            scalar.add(&a);
+            simd.add(&b);
+            for (&x, &y) in a.iter().zip(&b) {
+                let d = x.abs_diff(y);
+                differ += u32::from(d != 0);
+                worst = worst.max(d);
+            }
+        }
+        hprintln!("case={} kernel=scalar fnv={:#010x}", case.name, scalar.0);
+        hprintln!(
+            "case={} kernel=simd fnv={:#010x} differ={} worst={}",
+            case.name,
+            simd.0,
+            differ,
+            worst
+        );
+        // MODEL.md's contract between the kernels: at most one level apart.
+        if worst > 1 {
+            hprintln!("case={} kernels differ by {} levels", case.name, worst);
+            ok = false;
+        }
+
+        // The same frame through embedded-graphics must arrive unchanged.
+        for kernel in Kernel::ALL {
+            let mut display = ChecksumDisplay::new(SIDE, SIDE);
+            let drawn = draw_frame(
+                &frame,
+                kernel,
+                embedded_graphics_core::geometry::Point::zero(),
+                &mut a,
+                &mut display,
+            );
+            let want = if kernel == Kernel::Scalar {
+                scalar
+            } else {
+                simd
+            };
+            let good = drawn.is_ok() && display.is_complete() && display.checksum() == want.0;
+            hprintln!(
+                "case={} kernel={} draw fnv={:#010x} calls={} {}",
+                case.name,
+                kernel.name(),
+                display.checksum(),
+                display.calls(),
+                if good { "same" } else { "DIFFERENT" }
+            );
+            ok &= good;
+        }
+
+        for kernel in Kernel::ALL {
+            row_stack = row_stack.max(stack::used_by(|| {
+                let _ = frame.render_row_u8(kernel, SIDE / 2, &mut a);
+            }));
+        }
+    }
+    hprintln!(
+        "memory row_buffer={} row_render_stack={} stack_high_water={} ram_static={}",
+        ROW,
+        row_stack,
+        stack::high_water(),
+        stack::statics()
+    );
+    hprintln!(
+        "memory scene={} frame={} scene_per_sphere={} frame_per_sphere={}",
+        core::mem::size_of::<Scene<CAPACITY>>(),
+        core::mem::size_of::<Frame<CAPACITY>>(),
+        core::mem::size_of::<Scene<2>>() - core::mem::size_of::<Scene<1>>(),
+        core::mem::size_of::<Frame<2>>() - core::mem::size_of::<Frame<1>>(),
+    );
+    ok
+}
