@@ -50,3 +50,15 @@ fn sphere_behind_the_eye_is_not_hit() {
     let frame = Frame::new(&unit_scene(Vec3::new(0.0, 0.0, -0.6), 0.2), HitMode::Near).unwrap();
     assert_eq!(scalar::nearest_hit(&frame, frame.ray(0, 0)), None);
 }
+
+#[test]
+fn exact_tie_goes_to_the_sphere_listed_first() {
+    let mut scene = unit_scene(Vec3::new(0.0, 0.0, 0.6), 0.2);
+    let twin = scene.spheres[0];
+    scene.push(twin).unwrap();
+    for hit in [HitMode::Near, HitMode::Far] {
+        let frame = Frame::new(&scene, hit).unwrap();
+        let (index, _) = scalar::nearest_hit(&frame, frame.ray(0, 0)).unwrap();
+        assert_eq!(index, 0, "{hit:?}");
+    }
+}
