@@ -1,16 +1,105 @@
-//! Writing rendered frames to image files.
+//! Encoding rendered frames as image files: PNG (8- and 16-bit gray) and
+//! PFM (linear float brightness).
 
 use std::io::{self, Write};
 
 /// Encodes an 8-bit grayscale image as PNG into `out`.
 ///
 /// # Errors
-/// Any I/O or encoder error.
+/// Any I/O or encoder error (a pixel count that is not `width * height`
+/// is an encoder error).
 pub fn write_png_u8(out: impl Write, width: u32, height: u32, pixels: &[u8]) -> io::Result<()> {
+    write_png(out, width, height, png::BitDepth::Eight, pixels)
+}
+
+/// Encodes a 16-bit grayscale image as PNG into `out`.
+///
+/// # Errors
+/// As [`write_png_u8`].
+pub fn write_png_u16(out: impl Write, width: u32, height: u32, pixels: &[u16]) -> io::Result<()> {
+    // PNG stores 16-bit samples big-endian.
+    let bytes: Vec<u8> = pixels.iter().flat_map(|p| p.to_be_bytes()).collect();
+    write_png(out, width, height, png::BitDepth::Sixteen, &bytes)
+}
+
+fn write_png(
+    out: impl Write,
+    width: u32,
+    height: u32,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> io::Result<()> {
     let mut encoder = png::Encoder::new(out, width, height);
     encoder.set_color(png::ColorType::Grayscale);
-    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_depth(depth);
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
-    writer.write_image_data(pixels).map_err(io::Error::other)?;
+    writer.write_image_data(data).map_err(io::Error::other)?;
     writer.finish().map_err(io::Error::other)
+}
+
+/// Writes linear brightness (row-major, top row first) as a grayscale PFM:
+/// the `Pf` header, a negative scale (little-endian samples), then the
+/// rows from the bottom of the image to the top, as the format orders them.
+///
+/// # Errors
+/// Any I/O error, or [`io::ErrorKind::InvalidInput`] when
+/// `brightness.len()` is not `width * height`.
+pub fn write_pfm(
+    mut out: impl Write,
+    width: u32,
+    height: u32,
+    brightness: &[f32],
+) -> io::Result<()> {
+    let width_px = width as usize;
+    if brightness.len() != width_px * height as usize {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "brightness buffer does not match the image size",
+        ));
+    }
+    write!(out, "Pf\n{width} {height}\n-1.0\n")?;
+    let mut line = Vec::with_capacity(width_px * 4);
+    for row in brightness.chunks_exact(width_px.max(1)).rev() {
+        line.clear();
+        line.extend(row.iter().flat_map(|b| b.to_le_bytes()));
+        out.write_all(&line)?;
+    }
+    out.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pfm_puts_the_bottom_row_first_little_endian() {
+        let mut bytes = Vec::new();
+        // Top row 1, 2; bottom row 3, 4.
+        write_pfm(&mut bytes, 2, 2, &[1.0, 2.0, 3.0, 4.0]).unwrap();
+        let header = b"Pf\n2 2\n-1.0\n";
+        assert_eq!(&bytes[..header.len()], header);
+        let samples: Vec<f32> = bytes[header.len()..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(samples, [3.0, 4.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn sixteen_bit_png_round_trips() {
+        let mut bytes = Vec::new();
+        write_png_u16(&mut bytes, 3, 1, &[0, 258, 65535]).unwrap();
+        let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
+        assert_eq!(&buf[..info.buffer_size()], &[0, 0, 1, 2, 255, 255]);
+    }
+
+    #[test]
+    fn a_wrong_pixel_count_is_an_error() {
+        assert!(write_pfm(Vec::new(), 2, 2, &[0.0; 3]).is_err());
+        assert!(write_png_u8(Vec::new(), 2, 2, &[0; 3]).is_err());
+    }
 }

@@ -3,9 +3,43 @@
 //! The host side of spherecast: scene files, PNG and PFM output and the
 //! `spherecast` command-line tool, around the `no_std` kernel
 //! [`spherecast_core`].
+//!
+//! The kernel owns no memory and renders one row per call; the host adds
+//! what a desktop has. It reads scenes in MODEL.md's TOML format
+//! ([`scene_file`]) or takes the report's figures by name ([`preset`]),
+//! changes the view from the command line ([`view`]), renders whole frames
+//! with rows shared among threads ([`render`]) and writes them without
+//! ever leaving a partial file ([`output`]). Every failure is one
+//! [`Error`] whose message is one line naming what to fix.
+//!
+//! ```
+//! use spherecast::{HostFrame, preset, render};
+//! use spherecast_core::{HitMode, Kernel, Tone};
+//!
+//! let scene = preset::preset("fig1")?;
+//! let frame = HostFrame::new(&scene, HitMode::Near)?;
+//! let threads = render::Threads::new(2)?;
+//! let brightness = render::render(&frame, Kernel::Simd, &threads)?;
+//! let map = render::tone_map(&frame, Tone::Bound, &brightness);
+//! let pixels = render::to_u8(&map, &brightness);
+//! assert_eq!(pixels.len(), 200 * 200);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
+#![deny(unsafe_code)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
+pub mod bench;
+mod error;
 pub mod image;
+pub mod output;
+pub mod preset;
+pub mod render;
+pub mod scene_file;
+pub mod view;
+
+pub use error::Error;
+pub use render::MEMORY_CAP;
 
 /// How many spheres a host scene may hold.
 pub const MAX_SPHERES: usize = 1024;

@@ -1,0 +1,106 @@
+//! Timing the render alone: no parsing, no toning, no file output, just
+//! the kernel filling a caller's `f32` frame buffer.
+
+use std::time::{Duration, Instant};
+
+use spherecast_core::Kernel;
+
+use crate::render::{Threads, render_brightness};
+use crate::{Error, HostFrame};
+
+/// Times of the frames of one benchmark run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// The median time per frame.
+    pub median: Duration,
+    /// The shortest time per frame.
+    pub best: Duration,
+    /// Frames timed.
+    pub frames: usize,
+}
+
+/// Renders `frame` once untimed (to fault in the buffer and wake the
+/// threads), then `repeat` times, timing each.
+///
+/// # Errors
+/// [`Error::Render`] (not expected: the buffer is made to measure).
+pub fn time_frames(
+    frame: &HostFrame,
+    kernel: Kernel,
+    threads: &Threads,
+    repeat: usize,
+) -> Result<Timing, Error> {
+    let mut buffer = vec![0.0f32; frame.pixel_count()];
+    render_brightness(frame, kernel, threads, &mut buffer)?;
+    let mut times = Vec::with_capacity(repeat.max(1));
+    for _ in 0..repeat.max(1) {
+        let start = Instant::now();
+        render_brightness(frame, kernel, threads, &mut buffer)?;
+        times.push(start.elapsed());
+        // Keep the optimiser from dropping a frame nobody reads.
+        std::hint::black_box(&buffer);
+    }
+    times.sort_unstable();
+    let n = times.len();
+    let median = if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        (times[n / 2 - 1] + times[n / 2]) / 2
+    };
+    Ok(Timing {
+        median,
+        best: times[0],
+        frames: n,
+    })
+}
+
+/// The instruction set this binary was compiled for, as the x86-64
+/// micro-architecture levels name it (`x86-64-v3` is AVX2 + FMA, the level
+/// at which one `f32x8` is one register), or the target architecture.
+pub fn isa() -> &'static str {
+    if cfg!(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    )) {
+        "x86-64-v3"
+    } else if cfg!(all(
+        target_arch = "x86_64",
+        target_feature = "sse4.2",
+        target_feature = "popcnt"
+    )) {
+        "x86-64-v2"
+    } else if cfg!(target_arch = "x86_64") {
+        "x86-64"
+    } else {
+        std::env::consts::ARCH
+    }
+}
+
+/// The one-line summary `bench` ends with, e.g.
+/// `spherecast simd 1024x1024 spheres=16 threads=1: median 3.210 ms,
+/// 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s) [x86-64-v3]`
+/// (one ray per pixel).
+pub fn summary(
+    frame: &HostFrame,
+    spheres: usize,
+    kernel: Kernel,
+    threads: usize,
+    t: &Timing,
+) -> String {
+    let rays = frame.pixel_count() as f64;
+    let mrays = |d: Duration| rays / d.as_secs_f64().max(1e-12) / 1e6;
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    format!(
+        "spherecast {} {}x{} spheres={spheres} threads={threads}: \
+         median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s) [{}]",
+        kernel.name(),
+        frame.width(),
+        frame.height(),
+        ms(t.median),
+        mrays(t.median),
+        ms(t.best),
+        mrays(t.best),
+        isa()
+    )
+}

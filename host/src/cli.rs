@@ -1,0 +1,438 @@
+//! The command line: subcommands, their options, and how each runs.
+//!
+//! Exit status is 0 on success and 2 for every usage, input or output
+//! error, each reported as one line on stderr.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use spherecast::output::{self, Depth, Format};
+use spherecast::render::{self, Threads};
+use spherecast::view::View;
+use spherecast::{Error, HostFrame, HostScene, bench, preset, scene_file};
+use spherecast_core::{HitMode, Kernel, Tone, Vec3};
+
+/// The status of every failure: bad usage, bad input, or output that
+/// cannot be written.
+const FAILURE: u8 = 2;
+
+/// Parses the command line, runs it, and reports a failure in one line.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(&e),
+    };
+    match run(cli
+        .command
+        .unwrap_or(Command::Figures(FiguresArgs::default())))
+    {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("spherecast: {e}");
+            ExitCode::from(FAILURE)
+        }
+    }
+}
+
+/// Help and version go to stdout with status 0; anything else clap
+/// rejects becomes one line on stderr (clap's own text, joined) and
+/// status 2.
+fn usage_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+        // Printing help can only fail on a closed stdout; nothing to add.
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    let text = e.render().to_string();
+    let message = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ");
+    let message = message.strip_prefix("error: ").unwrap_or(&message);
+    eprintln!("spherecast: {message} (see `spherecast --help`)");
+    ExitCode::from(FAILURE)
+}
+
+/// Ray-casts shaded spheres: scene files in, PNG and PFM out.
+///
+/// With no subcommand, renders the report's figures fig1 .. fig10 into
+/// `figures/` (the same as `spherecast figures`).
+#[derive(Parser)]
+#[command(name = "spherecast", version, after_help = EXIT_STATUS)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+const EXIT_STATUS: &str = "Exit status: 0 on success, 2 for any usage, input or output error \
+(one line on stderr; no output file is written).";
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to a PNG (8- or 16-bit gray) or PFM (float) image.
+    ///
+    /// Example: spherecast render host/scenes/gallery.toml -o gallery.png --scale 2
+    Render(RenderArgs),
+    /// Render the report's figures fig1 .. fig10 as PNG files.
+    ///
+    /// Example: spherecast figures --out-dir figures --scale 2
+    Figures(FiguresArgs),
+    /// Print a preset's scene (fig1 .. fig10) as TOML, to edit and render.
+    ///
+    /// Example: spherecast scene fig8 > fig8.toml
+    Scene {
+        /// The preset: fig1 .. fig10.
+        name: String,
+    },
+    /// Time the render alone (no parsing, no toning, no file output).
+    ///
+    /// The last line printed is the summary: kernel, size, spheres,
+    /// threads, median and best time per frame, Mrays/s (one ray per
+    /// pixel) and the instruction set the binary was built for.
+    ///
+    /// Example: spherecast bench fig8 --scale 5 --threads 1
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// The scene file (TOML, see the README for the format).
+    scene: PathBuf,
+    /// The image to write; `.png` or `.pfm` picks the format.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// PNG sample depth in bits (PFM is always 32-bit float).
+    #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
+    depth: Depth,
+    /// How brightness becomes pixel levels (PNG only; PFM stores it as is).
+    #[arg(long, value_enum, default_value_t)]
+    tone: ToneArg,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+#[derive(Args, Default)]
+struct FiguresArgs {
+    /// Directory for fig1.png .. fig10.png (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    out_dir: PathBuf,
+    /// PNG sample depth in bits.
+    #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
+    depth: Depth,
+    /// How brightness becomes pixel levels.
+    #[arg(long, value_enum, default_value_t)]
+    tone: ToneArg,
+    #[command(flatten)]
+    look: LookArgs,
+    /// Multiply width, height and focal length by K (a positive number).
+    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    scale: Option<f64>,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// A scene file path, or a preset name (fig1 .. fig10).
+    scene: String,
+    /// Frames to time (after one untimed warm-up frame).
+    #[arg(long, value_name = "R", default_value = "10", value_parser = parse_repeat)]
+    repeat: usize,
+    #[command(flatten)]
+    look: LookArgs,
+    /// Multiply width, height and focal length by K (a positive number).
+    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    scale: Option<f64>,
+}
+
+/// How pixels are computed: the options every rendering command shares.
+#[derive(Args, Default)]
+struct LookArgs {
+    /// Which kernel renders: eight rays at a time, or the scalar reference.
+    #[arg(long, value_enum, default_value_t)]
+    kernel: KernelArg,
+    /// Which intersection is shaded: the nearest (correct) or the far one
+    /// (the report's method, for comparison).
+    #[arg(long, value_enum, default_value_t)]
+    hit: HitArg,
+    /// Worker threads for the rows, 1 ..= 1024 [default: all cores].
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    threads: Option<usize>,
+}
+
+/// Camera changes on top of the scene file's camera, applied in the order
+/// listed (scale, pan, tilt, track).
+#[derive(Args)]
+struct ViewArgs {
+    /// Multiply width, height and focal length by K (a positive number):
+    /// same framing, more pixels.
+    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    scale: Option<f64>,
+    /// Turn the camera by D degrees (positive: right).
+    #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]
+    pan: Option<f32>,
+    /// Turn the camera by D degrees (positive: up).
+    #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]
+    tilt: Option<f32>,
+    /// Move the eye by X,Y,Z in world coordinates (x right, y down, z forward).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_track)]
+    track: Option<Vec3>,
+}
+
+impl ViewArgs {
+    fn view(&self) -> View {
+        View {
+            scale: self.scale,
+            pan: self.pan.unwrap_or(0.0),
+            tilt: self.tilt.unwrap_or(0.0),
+            track: self.track.unwrap_or(Vec3::ZERO),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum KernelArg {
+    /// wide::f32x8, eight rays at once.
+    #[default]
+    Simd,
+    /// One ray at a time: the reference.
+    Scalar,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum ToneArg {
+    /// B / white, white the brightest value the scene can produce.
+    #[default]
+    Bound,
+    /// (B - min) / (max - min) over the frame (the report's mat2gray).
+    Normalize,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum HitArg {
+    /// The nearest intersection in front of the eye.
+    #[default]
+    Near,
+    /// The far intersection, as the report computed it.
+    Far,
+}
+
+impl LookArgs {
+    fn kernel(&self) -> Kernel {
+        match self.kernel {
+            KernelArg::Simd => Kernel::Simd,
+            KernelArg::Scalar => Kernel::Scalar,
+        }
+    }
+
+    fn hit(&self) -> HitMode {
+        match self.hit {
+            HitArg::Near => HitMode::Near,
+            HitArg::Far => HitMode::Far,
+        }
+    }
+
+    fn threads(&self) -> Result<Threads, Error> {
+        match self.threads {
+            Some(n) => Threads::new(n),
+            None => Threads::all_cores(),
+        }
+    }
+}
+
+impl ToneArg {
+    fn tone(self) -> Tone {
+        match self {
+            ToneArg::Bound => Tone::Bound,
+            ToneArg::Normalize => Tone::Normalize,
+        }
+    }
+}
+
+fn run(command: Command) -> Result<(), Error> {
+    match command {
+        Command::Render(args) => render_command(&args),
+        Command::Figures(args) => figures_command(&args),
+        Command::Scene { name } => {
+            let scene = preset::preset(&name)?;
+            print!(
+                "# The report's {name} (spherecast scene {name}).\n\n{}",
+                scene_file::to_toml(&scene)
+            );
+            Ok(())
+        }
+        Command::Bench(args) => bench_command(&args),
+    }
+}
+
+fn render_command(args: &RenderArgs) -> Result<(), Error> {
+    let mut scene = scene_file::load(&args.scene)?;
+    let format = Format::for_path(&args.output, args.depth)?;
+    output::check_target(&args.output)?;
+    args.view.view().apply(&mut scene)?;
+    let origin = args.scene.display().to_string();
+    let written = render_to_file(
+        &scene,
+        &origin,
+        &args.look,
+        args.tone.tone(),
+        format,
+        &args.output,
+    )?;
+    println!("wrote {written}");
+    Ok(())
+}
+
+fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
+    std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
+        path: args.out_dir.clone(),
+        reason: format!("cannot create the directory: {e}"),
+    })?;
+    let view = View {
+        scale: args.scale,
+        ..View::default()
+    };
+    for name in preset::names() {
+        let mut scene = preset::preset(&name)?;
+        view.apply(&mut scene)?;
+        let path = args.out_dir.join(format!("{name}.png"));
+        let format = Format::Png(args.depth);
+        let written = render_to_file(&scene, &name, &args.look, args.tone.tone(), format, &path)?;
+        println!("wrote {written}");
+    }
+    Ok(())
+}
+
+/// Renders `scene` and writes it to `path`; says what was written.
+fn render_to_file(
+    scene: &HostScene,
+    origin: &str,
+    look: &LookArgs,
+    tone: Tone,
+    format: Format,
+    path: &Path,
+) -> Result<String, Error> {
+    let frame = prepare(scene, origin, look.hit())?;
+    let (width, height) = (frame.width(), frame.height());
+    render::check_memory(width, height, format.bytes_per_pixel())?;
+    let threads = look.threads()?;
+    let brightness = render::render(&frame, look.kernel(), &threads)?;
+    let map = render::tone_map(&frame, tone, &brightness);
+    output::write_image(path, format, (width, height), &map, &brightness)?;
+    let kind = match format {
+        Format::Png(Depth::Eight) => "8-bit PNG",
+        Format::Png(Depth::Sixteen) => "16-bit PNG",
+        Format::Pfm => "PFM",
+    };
+    Ok(format!("{} ({width}x{height} {kind})", path.display()))
+}
+
+fn bench_command(args: &BenchArgs) -> Result<(), Error> {
+    let (mut scene, origin) = bench_scene(&args.scene)?;
+    View {
+        scale: args.scale,
+        ..View::default()
+    }
+    .apply(&mut scene)?;
+    let frame = prepare(&scene, &origin, args.look.hit())?;
+    render::check_memory(frame.width(), frame.height(), 4)?;
+    let threads = args.look.threads()?;
+    let kernel = args.look.kernel();
+    println!(
+        "timing {} frames of {origin} ({}x{}) after one warm-up frame",
+        args.repeat,
+        frame.width(),
+        frame.height()
+    );
+    let timing = bench::time_frames(&frame, kernel, &threads, args.repeat)?;
+    println!(
+        "{}",
+        bench::summary(
+            &frame,
+            scene.spheres.len(),
+            kernel,
+            threads.count(),
+            &timing
+        )
+    );
+    Ok(())
+}
+
+/// A bench target: a preset by name, else a scene file. A word that is
+/// neither a preset nor an existing file and does not look like a path is
+/// reported as an unknown preset.
+fn bench_scene(target: &str) -> Result<(HostScene, String), Error> {
+    if let Ok(scene) = preset::preset(target) {
+        return Ok((scene, target.to_owned()));
+    }
+    let path = Path::new(target);
+    let looks_like_path = path.exists()
+        || path.extension().is_some()
+        || target.contains(std::path::MAIN_SEPARATOR)
+        || target.contains('/');
+    if looks_like_path {
+        Ok((scene_file::load(path)?, target.to_owned()))
+    } else {
+        Err(Error::UnknownPreset(target.to_owned()))
+    }
+}
+
+fn prepare(scene: &HostScene, origin: &str, hit: HitMode) -> Result<HostFrame, Error> {
+    HostFrame::new(scene, hit).map_err(|error| Error::Scene {
+        origin: origin.to_owned(),
+        error,
+    })
+}
+
+fn parse_scale(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(k) if k.is_finite() && k > 0.0 => Ok(k),
+        _ => Err("must be a positive finite number".into()),
+    }
+}
+
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=Threads::MAX).contains(&n) => Ok(n),
+        _ => Err(format!("must be a whole number in 1..={}", Threads::MAX)),
+    }
+}
+
+/// The most frames `bench --repeat` times.
+const MAX_REPEAT: usize = 100_000;
+
+fn parse_repeat(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_REPEAT).contains(&n) => Ok(n),
+        _ => Err(format!("must be a whole number in 1..={MAX_REPEAT}")),
+    }
+}
+
+fn parse_depth(s: &str) -> Result<Depth, String> {
+    match s.trim() {
+        "8" => Ok(Depth::Eight),
+        "16" => Ok(Depth::Sixteen),
+        _ => Err("must be 8 or 16".into()),
+    }
+}
+
+fn parse_degrees(s: &str) -> Result<f32, String> {
+    finite_f32(s).ok_or_else(|| "must be a finite number of degrees".into())
+}
+
+fn parse_track(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<Option<f32>> = s.split(',').map(finite_f32).collect();
+    match parts[..] {
+        [Some(x), Some(y), Some(z)] => Ok(Vec3::new(x, y, z)),
+        _ => Err("must be three finite numbers X,Y,Z (e.g. 0,0,100)".into()),
+    }
+}
+
+fn finite_f32(s: &str) -> Option<f32> {
+    s.trim().parse::<f32>().ok().filter(|v| v.is_finite())
+}

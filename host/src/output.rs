@@ -1,0 +1,198 @@
+//! Output files: the format chosen by extension, and writes that never
+//! leave a partial file.
+//!
+//! An image is written to a temporary file beside its target and renamed
+//! onto it only once complete, so the target either keeps its old contents
+//! or gets the whole new image. Same directory means same file system, so
+//! the rename is atomic.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use spherecast_core::ToneMap;
+
+use crate::{Error, image, render};
+
+/// Sample depth of PNG output.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Depth {
+    /// 8 bits per pixel, `round(255 * value)`.
+    #[default]
+    Eight,
+    /// 16 bits per pixel, `round(65535 * value)`.
+    Sixteen,
+}
+
+/// An output file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Grayscale PNG of toned pixel levels.
+    Png(Depth),
+    /// Grayscale PFM of linear brightness `B`, untouched by tone.
+    Pfm,
+}
+
+impl Format {
+    /// The format named by `path`'s extension (`.png` or `.pfm`, any
+    /// case); `depth` applies to PNG.
+    ///
+    /// # Errors
+    /// [`Error::Extension`] for any other extension, or none.
+    pub fn for_path(path: &Path, depth: Depth) -> Result<Self, Error> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext.eq_ignore_ascii_case("png") {
+            Ok(Format::Png(depth))
+        } else if ext.eq_ignore_ascii_case("pfm") {
+            Ok(Format::Pfm)
+        } else {
+            Err(Error::Extension(path.to_owned()))
+        }
+    }
+
+    /// Buffer bytes per pixel: the `f32` brightness plus the output sample
+    /// (see [`render::MEMORY_CAP`]).
+    pub fn bytes_per_pixel(self) -> usize {
+        4 + match self {
+            Format::Png(Depth::Eight) => 1,
+            Format::Png(Depth::Sixteen) => 2,
+            Format::Pfm => 0,
+        }
+    }
+}
+
+/// Writes a rendered frame to `path` in `format`, atomically: `map` tones
+/// PNG pixels, PFM gets the brightness itself.
+///
+/// # Errors
+/// [`Error::OutputPath`] or [`Error::Write`]; the target is then untouched
+/// and no temporary file remains.
+pub fn write_image(
+    path: &Path,
+    format: Format,
+    (width, height): (u32, u32),
+    map: &ToneMap,
+    brightness: &[f32],
+) -> Result<(), Error> {
+    let mut file = PendingFile::create(path)?;
+    let result = match format {
+        Format::Png(Depth::Eight) => image::write_png_u8(
+            file.writer(),
+            width,
+            height,
+            &render::to_u8(map, brightness),
+        ),
+        Format::Png(Depth::Sixteen) => image::write_png_u16(
+            file.writer(),
+            width,
+            height,
+            &render::to_u16(map, brightness),
+        ),
+        Format::Pfm => image::write_pfm(file.writer(), width, height, brightness),
+    };
+    result.map_err(|source| Error::Write {
+        path: path.to_owned(),
+        source,
+    })?;
+    file.commit()
+}
+
+/// Checks that `path` can be an output file: its directory exists and
+/// `path` is not itself a directory. (Whether the directory is writable
+/// shows when the temporary file is created.)
+///
+/// # Errors
+/// [`Error::OutputPath`] saying which.
+pub fn check_target(path: &Path) -> Result<(), Error> {
+    let bad = |reason: String| Error::OutputPath {
+        path: path.to_owned(),
+        reason,
+    };
+    let dir = directory_of(path);
+    match fs::metadata(dir) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            Err(bad(format!("directory `{}` does not exist", dir.display())))
+        }
+        Err(e) => Err(bad(format!("directory `{}`: {e}", dir.display()))),
+        Ok(meta) if !meta.is_dir() => Err(bad(format!("`{}` is not a directory", dir.display()))),
+        Ok(_) if path.is_dir() => Err(bad("it is a directory".into())),
+        Ok(_) => Ok(()),
+    }
+}
+
+fn directory_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    }
+}
+
+/// A temporary file beside its target, renamed onto the target by
+/// [`PendingFile::commit`] and deleted if dropped before that.
+struct PendingFile {
+    target: PathBuf,
+    temp: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl PendingFile {
+    fn create(target: &Path) -> Result<Self, Error> {
+        check_target(target)?;
+        // Unique per process and per call; `create_new` refuses to reuse
+        // a name, so a stale file from a killed run is never overwritten.
+        static NEXT: AtomicU32 = AtomicU32::new(0);
+        let name = target.file_name().unwrap_or_default().to_string_lossy();
+        let temp = directory_of(target).join(format!(
+            ".{name}.{}-{}.tmp",
+            std::process::id(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+            .map_err(|e| Error::OutputPath {
+                path: target.to_owned(),
+                reason: format!(
+                    "cannot create a file in `{}`: {e}",
+                    directory_of(target).display()
+                ),
+            })?;
+        Ok(Self {
+            target: target.to_owned(),
+            temp,
+            writer: Some(BufWriter::new(file)),
+        })
+    }
+
+    fn writer(&mut self) -> &mut BufWriter<File> {
+        // Only `commit` takes the writer, and it consumes `self`.
+        self.writer.as_mut().expect("writer present until commit")
+    }
+
+    fn commit(mut self) -> Result<(), Error> {
+        let write_error = |source| Error::Write {
+            path: self.target.clone(),
+            source,
+        };
+        let writer = self.writer.take().expect("writer present until commit");
+        let file = writer
+            .into_inner()
+            .map_err(|e| write_error(e.into_error()))?;
+        // On disk before the rename, so a crash cannot expose an empty file.
+        file.sync_all().map_err(write_error)?;
+        drop(file);
+        fs::rename(&self.temp, &self.target).map_err(write_error)
+        // Drop then finds no temporary file left to remove, or removes it
+        // when the rename failed.
+    }
+}
+
+impl Drop for PendingFile {
+    fn drop(&mut self) {
+        drop(self.writer.take());
+        // Gone already after a successful rename; nothing to report then.
+        let _ = fs::remove_file(&self.temp);
+    }
+}

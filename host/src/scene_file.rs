@@ -1,0 +1,263 @@
+//! Scene files: MODEL.md's TOML format, read into a [`HostScene`] and
+//! written back.
+//!
+//! The tables mirror the format one to one and deny unknown keys, so a
+//! typo is an error, never a silently ignored line. The range rules are
+//! not repeated here: the parsed scene goes through
+//! [`Scene::validate`](spherecast_core::Scene::validate), whose errors
+//! already name the field and the sphere's index.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Deserialize;
+use spherecast_core::{Ambient, Camera, Field, Location, Material, Sphere, Vec3};
+
+use crate::{Error, HostScene, MAX_SPHERES};
+
+/// Reads and checks the scene file at `path`.
+///
+/// # Errors
+/// [`Error::Read`], [`Error::Syntax`] or [`Error::Scene`], naming the file.
+pub fn load(path: &Path) -> Result<HostScene, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse(&text, &path.display().to_string())
+}
+
+/// Parses and checks scene text; `origin` (a file name) starts every error
+/// message.
+///
+/// # Errors
+/// [`Error::Syntax`] for text that is not TOML or not a scene's shape,
+/// [`Error::Scene`] for a value out of MODEL.md's ranges.
+pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
+    let syntax = |error: toml::de::Error, path: Option<String>| {
+        let position = error.span().map(|span| line_column(text, span.start));
+        let message = match path {
+            Some(path) if path != "." => format!("{path}: {}", error.message()),
+            _ => error.message().to_owned(),
+        };
+        Error::Syntax {
+            origin: origin.to_owned(),
+            position,
+            message,
+        }
+    };
+    let document = toml::Deserializer::parse(text).map_err(|e| syntax(e, None))?;
+    let file: SceneFile = serde_path_to_error::deserialize(document).map_err(|e| {
+        let path = e.path().to_string();
+        syntax(e.into_inner(), Some(path))
+    })?;
+    file.into_scene().map_err(|error| Error::Scene {
+        origin: origin.to_owned(),
+        error,
+    })
+}
+
+/// The scene as TOML text in MODEL.md's format, every field written, so
+/// that [`parse`] gives back exactly `scene`.
+pub fn to_toml(scene: &HostScene) -> String {
+    let cam = &scene.camera;
+    let mut out = String::new();
+    // Writing to a String cannot fail.
+    let _ = write!(
+        out,
+        "[image]\nwidth = {}\nheight = {}\nambient = {}\nsurface_ambient = {}\n\n\
+         [camera]\neye = {}\nfocal_length = {}\npan = {}\ntilt = {}\n\n\
+         [light]\ndirection = {}\n",
+        cam.width,
+        cam.height,
+        number(scene.ambient.ambient),
+        number(scene.ambient.surface_ambient),
+        vector(cam.eye),
+        number(cam.focal_length),
+        number(cam.pan),
+        number(cam.tilt),
+        vector(scene.light),
+    );
+    for s in &scene.spheres {
+        let _ = write!(
+            out,
+            "\n[[sphere]]\ncenter = {}\nradius = {}\nalbedo = {}\nspecular = {}\nshininess = {}\n",
+            vector(s.center),
+            number(s.radius),
+            number(s.material.albedo),
+            number(s.material.specular),
+            number(s.material.shininess),
+        );
+    }
+    out
+}
+
+/// An `f32` as a TOML float that reads back to the same bits.
+fn number(x: f32) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    // The shortest form that round-trips as f32 is what people wrote; it
+    // is read as f64 and then rounded to f32, which almost always lands
+    // on the same value. When it does not, write the exact value instead.
+    let short = format!("{x:?}");
+    if short.parse::<f64>().map(|v| v as f32) == Ok(x) {
+        short
+    } else {
+        format!("{:?}", f64::from(x))
+    }
+}
+
+fn vector(v: Vec3) -> String {
+    format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
+}
+
+/// 1-based line and column (in characters) of byte `offset` in `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before[line_start..].chars().count() + 1;
+    (line, column)
+}
+
+/// The file as written. Numbers are read as `f64` (TOML's float) and
+/// rounded to the kernel's `f32`; integers are accepted where floats are.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    image: ImageTable,
+    camera: CameraTable,
+    light: LightTable,
+    /// Missing means none; the kernel's check then says one is needed.
+    #[serde(default)]
+    sphere: Vec<SphereTable>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImageTable {
+    /// Signed, so that a negative size is reported as a range error of the
+    /// field rather than as a type error.
+    width: i64,
+    height: i64,
+    #[serde(default = "default_ambient")]
+    ambient: f64,
+    #[serde(default = "default_surface_ambient")]
+    surface_ambient: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraTable {
+    eye: [f64; 3],
+    focal_length: f64,
+    #[serde(default)]
+    pan: f64,
+    #[serde(default)]
+    tilt: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightTable {
+    direction: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereTable {
+    center: [f64; 3],
+    radius: f64,
+    albedo: f64,
+    #[serde(default = "default_specular")]
+    specular: f64,
+    #[serde(default = "default_shininess")]
+    shininess: f64,
+}
+
+fn default_ambient() -> f64 {
+    f64::from(Ambient::default().ambient)
+}
+
+fn default_surface_ambient() -> f64 {
+    f64::from(Ambient::default().surface_ambient)
+}
+
+fn default_specular() -> f64 {
+    f64::from(Material::matte(0.0).specular)
+}
+
+fn default_shininess() -> f64 {
+    f64::from(Material::matte(0.0).shininess)
+}
+
+impl SceneFile {
+    fn into_scene(self) -> Result<HostScene, spherecast_core::Error> {
+        let size = |value: i64, field| {
+            u32::try_from(value).map_err(|_| spherecast_core::Error::OutOfRange {
+                at: Location {
+                    field,
+                    sphere: None,
+                },
+                value: value as f64,
+            })
+        };
+        let mut camera = Camera::new(
+            vec3(self.camera.eye),
+            self.camera.focal_length as f32,
+            size(self.image.width, Field::Width)?,
+            size(self.image.height, Field::Height)?,
+        );
+        camera.pan = self.camera.pan as f32;
+        camera.tilt = self.camera.tilt as f32;
+        let mut scene = HostScene::new(camera, vec3(self.light.direction));
+        scene.ambient = Ambient {
+            ambient: self.image.ambient as f32,
+            surface_ambient: self.image.surface_ambient as f32,
+        };
+        if self.sphere.len() > MAX_SPHERES {
+            return Err(spherecast_core::Error::TooManySpheres {
+                capacity: MAX_SPHERES,
+            });
+        }
+        for s in self.sphere {
+            let material = Material::glossy(s.albedo as f32, s.specular as f32, s.shininess as f32);
+            let sphere = Sphere::new(vec3(s.center), s.radius as f32, material);
+            // Checked against the capacity above.
+            let _ = scene.spheres.push(sphere);
+        }
+        scene.validate()?;
+        Ok(scene)
+    }
+}
+
+fn vec3(v: [f64; 3]) -> Vec3 {
+    Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_column_counts_from_one() {
+        let text = "a = 1\nbé = x\n";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 6), (2, 1));
+        // `x` follows "bé = ": five characters, six bytes.
+        assert_eq!(line_column(text, text.find('x').unwrap()), (2, 6));
+    }
+
+    #[test]
+    fn numbers_read_back_to_the_same_bits() {
+        for x in [0.7f32, 1e30, -0.0, 16777217.0, f32::MIN_POSITIVE, 0.1 + 0.2] {
+            let back = number(x).parse::<f64>().unwrap() as f32;
+            assert_eq!(back.to_bits(), x.to_bits(), "{x} written as {}", number(x));
+        }
+    }
+}
