@@ -118,10 +118,10 @@ struct RenderArgs {
     view: ViewArgs,
 }
 
-#[derive(Args, Default)]
+#[derive(Args)]
 struct FiguresArgs {
     /// Directory for fig1.png .. fig10.png (created if missing).
-    #[arg(long, value_name = "DIR", default_value = "figures")]
+    #[arg(long, value_name = "DIR", default_value = FIGURES_DIR)]
     out_dir: PathBuf,
     /// PNG sample depth in bits.
     #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
@@ -132,8 +132,24 @@ struct FiguresArgs {
     #[command(flatten)]
     look: LookArgs,
     /// Multiply width, height and focal length by K (a positive number).
-    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
     scale: Option<f64>,
+}
+
+/// Where `figures` (and a bare `spherecast`) writes.
+const FIGURES_DIR: &str = "figures";
+
+impl Default for FiguresArgs {
+    /// What clap gives `spherecast figures` with no options.
+    fn default() -> Self {
+        Self {
+            out_dir: FIGURES_DIR.into(),
+            depth: Depth::default(),
+            tone: ToneArg::default(),
+            look: LookArgs::default(),
+            scale: None,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -141,12 +157,12 @@ struct BenchArgs {
     /// A scene file path, or a preset name (fig1 .. fig10).
     scene: String,
     /// Frames to time (after one untimed warm-up frame).
-    #[arg(long, value_name = "R", default_value = "10", value_parser = parse_repeat)]
+    #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true, value_parser = parse_repeat)]
     repeat: usize,
     #[command(flatten)]
     look: LookArgs,
     /// Multiply width, height and focal length by K (a positive number).
-    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
     scale: Option<f64>,
 }
 
@@ -161,7 +177,7 @@ struct LookArgs {
     #[arg(long, value_enum, default_value_t)]
     hit: HitArg,
     /// Worker threads for the rows, 1 ..= 1024 [default: all cores].
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_threads)]
     threads: Option<usize>,
 }
 
@@ -171,7 +187,7 @@ struct LookArgs {
 struct ViewArgs {
     /// Multiply width, height and focal length by K (a positive number):
     /// same framing, more pixels.
-    #[arg(long, value_name = "K", value_parser = parse_scale)]
+    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
     scale: Option<f64>,
     /// Turn the camera by D degrees (positive: right).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]

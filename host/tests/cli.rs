@@ -1,0 +1,1133 @@
+//! The `spherecast` binary, run for real: every bad input of issue 3's
+//! list gets exit status 2, one line on stderr naming what to fix, no
+//! panic and no file left behind; and the happy paths produce the images
+//! MODEL.md describes.
+//!
+//! These tests live in the host package (not the root `tests/`) because
+//! Cargo builds a package's binary for, and tells `CARGO_BIN_EXE_*` to,
+//! that package's own integration tests only.
+
+use std::collections::BTreeSet;
+use std::ffi::OsStr;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use tempfile::TempDir;
+
+/// A finished run of the binary.
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn spherecast<I, S>(dir: &Path, args: I) -> Run
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    let out = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the spherecast binary runs");
+    Run {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Every file under `dir`, relative, recursively (to see what a run left).
+fn listing(dir: &Path) -> BTreeSet<PathBuf> {
+    fn walk(root: &Path, dir: &Path, out: &mut BTreeSet<PathBuf>) {
+        for entry in fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            out.insert(path.strip_prefix(root).unwrap().to_owned());
+            if path.is_dir() {
+                walk(root, &path, out);
+            }
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// Runs a command that must fail: status 2, exactly one line on stderr
+/// starting `spherecast: ` and containing every `needle`, nothing on
+/// stdout, no panic, and no file created (nor changed) in `dir`.
+/// Returns the message.
+fn fails(dir: &Path, args: &[&str], needles: &[&str]) -> String {
+    let before = snapshot(dir);
+    let run = spherecast(dir, args);
+    let message = run.stderr.clone();
+    assert_eq!(run.code, Some(2), "{args:?}: status; stderr: {message}");
+    assert!(
+        !message.contains("panicked"),
+        "{args:?} panicked: {message}"
+    );
+    assert!(
+        message.ends_with('\n') && message.trim_end().lines().count() == 1,
+        "{args:?}: not one line: {message:?}"
+    );
+    assert!(message.starts_with("spherecast: "), "{args:?}: {message}");
+    for needle in needles {
+        assert!(
+            message.contains(needle),
+            "{args:?}: message lacks {needle:?}: {message}"
+        );
+    }
+    assert_eq!(run.stdout, "", "{args:?}: printed on stdout");
+    assert_eq!(snapshot(dir), before, "{args:?}: files changed");
+    message.trim_end().to_owned()
+}
+
+/// Each file under `dir` with its contents.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
+    listing(dir)
+        .into_iter()
+        .map(|p| {
+            let bytes = fs::read(dir.join(&p)).ok();
+            (p, bytes)
+        })
+        .collect()
+}
+
+fn succeeds(dir: &Path, args: &[&str]) -> Run {
+    let run = spherecast(dir, args);
+    assert_eq!(run.code, Some(0), "{args:?} failed: {}", run.stderr);
+    run
+}
+
+/// A small valid scene: header tables, then `spheres` (TOML text).
+fn scene_text(image: &str, camera: &str, light: &str, spheres: &str) -> String {
+    format!("[image]\n{image}\n\n[camera]\n{camera}\n\n[light]\n{light}\n\n{spheres}")
+}
+
+const IMAGE: &str = "width = 40\nheight = 30";
+const CAMERA: &str = "eye = [0.0, 0.0, -20.0]\nfocal_length = 30.0";
+const LIGHT: &str = "direction = [1.0, -5.0, -2.0]";
+
+/// Three spheres, so that an error in the last one shows its index is 2.
+fn spheres(last: &str) -> String {
+    format!(
+        "[[sphere]]\ncenter = [-10.0, 0.0, 40.0]\nradius = 5.0\nalbedo = 1.0\n\n\
+         [[sphere]]\ncenter = [10.0, 0.0, 40.0]\nradius = 5.0\nalbedo = 1.0\nspecular = 0.5\n\n\
+         [[sphere]]\n{last}\n"
+    )
+}
+
+const GOOD_SPHERE: &str = "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = 2.0";
+
+fn good_scene() -> String {
+    scene_text(IMAGE, CAMERA, LIGHT, &spheres(GOOD_SPHERE))
+}
+
+/// A temporary directory holding `scene.toml` with `text`.
+fn dir_with_scene(text: &str) -> TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("scene.toml"), text).unwrap();
+    dir
+}
+
+/// Renders `text` as a scene and expects failure with `needles`.
+fn bad_scene(text: &str, needles: &[&str]) -> String {
+    let dir = dir_with_scene(text);
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+        needles,
+    )
+}
+
+fn decode_png(path: &Path) -> (u32, u32, png::BitDepth, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, info.bit_depth, buf)
+}
+
+/// Parses a grayscale little-endian PFM into (width, height, rows top
+/// first), checking the header as the format defines it.
+fn decode_pfm(path: &Path) -> (usize, usize, Vec<f32>) {
+    let bytes = fs::read(path).unwrap();
+    let mut fields = Vec::new();
+    let mut at = 0;
+    // Three whitespace-terminated header fields: "Pf", "W H" and the scale.
+    while fields.len() < 4 {
+        let start = at;
+        while !bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        fields.push(String::from_utf8(bytes[start..at].to_vec()).unwrap());
+        at += 1;
+    }
+    assert_eq!(fields[0], "Pf", "grayscale PFM");
+    let (w, h): (usize, usize) = (fields[1].parse().unwrap(), fields[2].parse().unwrap());
+    let scale: f32 = fields[3].parse().unwrap();
+    assert!(scale < 0.0, "negative scale means little-endian");
+    let data = &bytes[at..];
+    assert_eq!(data.len(), w * h * 4);
+    let file_rows: Vec<f32> = data
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    // File rows go bottom to top; return them top first.
+    let top_first = file_rows.chunks_exact(w).rev().flatten().copied().collect();
+    (w, h, top_first)
+}
+
+// ---------------------------------------------------------------- inputs
+
+#[test]
+fn missing_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    fails(
+        dir.path(),
+        &["render", "nothere.toml", "-o", "out.png"],
+        &["cannot read scene file", "nothere.toml"],
+    );
+}
+
+#[test]
+fn unreadable_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // A directory cannot be read as a file, whoever runs the test.
+    fs::create_dir(dir.path().join("adir.toml")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "adir.toml", "-o", "out.png"],
+        &["cannot read scene file", "adir.toml"],
+    );
+    // Bytes that are not text.
+    fs::write(dir.path().join("binary.toml"), [0xff, 0xfe, 0x00, 0x80]).unwrap();
+    fails(
+        dir.path(),
+        &["render", "binary.toml", "-o", "out.png"],
+        &["cannot read scene file", "binary.toml", "UTF-8"],
+    );
+}
+
+#[test]
+fn invalid_toml_gives_line_and_column() {
+    // Line 5 (the camera's eye): the value with no comma before it starts
+    // at column 18.
+    let text = "[image]\nwidth = 40\nheight = 30\n[camera]\neye = [0.0, 0.0, -20.0 1.0]\n";
+    bad_scene(text, &["scene.toml", "line 5, column 18"]);
+    // An unterminated table header on line 1.
+    bad_scene("[image\nwidth = 4\n", &["line 1, column"]);
+    // A string that never ends.
+    bad_scene("[image]\nwidth = \"40\n", &["line 2, column"]);
+}
+
+#[test]
+fn unknown_keys_are_errors() {
+    bad_scene(
+        &format!("{}\n[extra]\n", good_scene()),
+        &["unknown field `extra`", "line "],
+    );
+    bad_scene(
+        &scene_text(
+            "width = 40\nheight = 30\nambiant = 0.9",
+            CAMERA,
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["image.ambiant", "unknown field `ambiant`"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            LIGHT,
+            &spheres(&format!("{GOOD_SPHERE}\nradiuss = 3.0")),
+        ),
+        &["sphere[2].radiuss", "unknown field `radiuss`", "line 27"],
+    );
+}
+
+#[test]
+fn missing_required_fields() {
+    bad_scene(
+        &scene_text("height = 30", CAMERA, LIGHT, &spheres(GOOD_SPHERE)),
+        &["image", "missing field `width`"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            "eye = [0.0, 0.0, -20.0]",
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["camera", "missing field `focal_length`"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            LIGHT,
+            &spheres("center = [0.0, 5.0, 60.0]\nalbedo = 2.0"),
+        ),
+        &["sphere[2]", "missing field `radius`"],
+    );
+    // A whole table.
+    bad_scene(
+        &format!(
+            "[image]\n{IMAGE}\n[camera]\n{CAMERA}\n{}",
+            spheres(GOOD_SPHERE)
+        ),
+        &["missing field `light`"],
+    );
+    // No sphere at all is the kernel's rule, stated as such.
+    bad_scene(
+        &scene_text(IMAGE, CAMERA, LIGHT, ""),
+        &["scene.toml", "no sphere", "at least one"],
+    );
+}
+
+#[test]
+fn wrong_types_name_the_field() {
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            LIGHT,
+            &spheres("center = [0.0, 5.0, 60.0]\nradius = \"big\"\nalbedo = 2.0"),
+        ),
+        &["sphere[2].radius", "invalid type", "line 25"],
+    );
+    bad_scene(
+        &scene_text(
+            "width = 40.5\nheight = 30",
+            CAMERA,
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["image.width", "invalid type", "line 2, column 9"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            "eye = [0.0, -20.0]\nfocal_length = 30.0",
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["camera.eye", "length 3"],
+    );
+    bad_scene(
+        &scene_text(IMAGE, CAMERA, "direction = 5.0", &spheres(GOOD_SPHERE)),
+        &["light.direction", "invalid type"],
+    );
+    bad_scene(
+        &format!(
+            "image = 3\n[camera]\n{CAMERA}\n[light]\n{LIGHT}\n{}",
+            spheres(GOOD_SPHERE)
+        ),
+        &["image", "invalid type"],
+    );
+}
+
+#[test]
+fn non_finite_numbers_name_the_field() {
+    for (value, needle) in [
+        ("nan", "sphere[2].albedo"),
+        ("inf", "sphere[2].albedo"),
+        ("-inf", "sphere[2].albedo"),
+    ] {
+        let sphere = format!("center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = {value}");
+        bad_scene(
+            &scene_text(IMAGE, CAMERA, LIGHT, &spheres(&sphere)),
+            &[needle, "must be a finite number"],
+        );
+    }
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            "eye = [0.0, nan, -20.0]\nfocal_length = 30.0",
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["camera.eye", "must be a finite number"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            "direction = [1.0, inf, 0.0]",
+            &spheres(GOOD_SPHERE),
+        ),
+        &["light.direction", "must be a finite number"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            &format!("{CAMERA}\npan = inf"),
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["camera.pan", "must be a finite number"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            LIGHT,
+            &spheres("center = [0.0, nan, 60.0]\nradius = 8.0\nalbedo = 1.0"),
+        ),
+        &["sphere[2].center", "must be a finite number"],
+    );
+}
+
+#[test]
+fn every_range_rule_names_the_field_and_the_sphere() {
+    // (image, camera, light, last sphere, expected message parts)
+    let image = |extra: &str| format!("width = 40\nheight = 30\n{extra}");
+    let cases: Vec<(String, String, String, String, Vec<&str>)> = vec![
+        (
+            "width = 0\nheight = 30".into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.width = 0", "1..=16384"],
+        ),
+        (
+            "width = 16385\nheight = 30".into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.width = 16385", "1..=16384"],
+        ),
+        (
+            "width = -3\nheight = 30".into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.width = -3", "1..=16384"],
+        ),
+        (
+            "width = 40\nheight = 0".into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.height = 0", "1..=16384"],
+        ),
+        (
+            "width = 40\nheight = 99999999999".into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.height", "1..=16384"],
+        ),
+        (
+            image("ambient = -0.5"),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.ambient = -0.5"],
+        ),
+        (
+            image("surface_ambient = 1.5"),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.surface_ambient = 1.5", "[0, 1]"],
+        ),
+        (
+            image("surface_ambient = -0.1"),
+            CAMERA.into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["image.surface_ambient", "[0, 1]"],
+        ),
+        (
+            IMAGE.into(),
+            "eye = [0.0, 0.0, -20.0]\nfocal_length = 0.0".into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["camera.focal_length = 0", "> 0"],
+        ),
+        (
+            IMAGE.into(),
+            "eye = [0.0, 0.0, -20.0]\nfocal_length = -4.0".into(),
+            LIGHT.into(),
+            GOOD_SPHERE.into(),
+            vec!["camera.focal_length = -4", "> 0"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            "direction = [0.0, 0.0, 0.0]".into(),
+            GOOD_SPHERE.into(),
+            vec!["light.direction", "non-zero"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            "center = [0.0, 5.0, 60.0]\nradius = -1.0\nalbedo = 2.0".into(),
+            vec!["sphere[2].radius = -1", "> 0"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            "center = [0.0, 5.0, 60.0]\nradius = 0.0\nalbedo = 2.0".into(),
+            vec!["sphere[2].radius = 0", "> 0"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = -2.0".into(),
+            vec!["sphere[2].albedo = -2"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            format!("{GOOD_SPHERE}\nspecular = 1.5"),
+            vec!["sphere[2].specular = 1.5", "[0, 1]"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            format!("{GOOD_SPHERE}\nspecular = -0.25"),
+            vec!["sphere[2].specular = -0.25", "[0, 1]"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            format!("{GOOD_SPHERE}\nshininess = -1.0"),
+            vec!["sphere[2].shininess = -1", ">= 0"],
+        ),
+    ];
+    for (image, camera, light, sphere, needles) in cases {
+        let mut needles = needles;
+        needles.push("scene.toml: ");
+        bad_scene(
+            &scene_text(&image, &camera, &light, &spheres(&sphere)),
+            &needles,
+        );
+    }
+}
+
+#[test]
+fn too_many_spheres_states_the_limit() {
+    let sphere = "[[sphere]]\ncenter = [0.0, 0.0, 60.0]\nradius = 1.0\nalbedo = 1.0\n";
+    let text = scene_text(
+        IMAGE,
+        CAMERA,
+        LIGHT,
+        &sphere.repeat(spherecast::MAX_SPHERES + 1),
+    );
+    bad_scene(&text, &["too many spheres", "1024"]);
+}
+
+#[test]
+fn the_capacity_itself_is_accepted() {
+    let sphere = |i: usize| {
+        format!(
+            "[[sphere]]\ncenter = [{}.0, {}.0, 200.0]\nradius = 0.5\nalbedo = 1.0\n",
+            i % 32 * 2,
+            i / 32 * 2
+        )
+    };
+    let all: String = (0..spherecast::MAX_SPHERES).map(sphere).collect();
+    let dir = dir_with_scene(&scene_text("width = 8\nheight = 8", CAMERA, LIGHT, &all));
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert!(dir.path().join("out.png").is_file());
+}
+
+#[test]
+fn unknown_presets() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["fig0", "fig11", "figure1", "Fig1"] {
+        fails(
+            dir.path(),
+            &["scene", name],
+            &["unknown preset", name, "fig1 .. fig10"],
+        );
+    }
+    fails(
+        dir.path(),
+        &["bench", "fig11", "--repeat", "1"],
+        &["unknown preset `fig11`"],
+    );
+}
+
+// ---------------------------------------------------------------- outputs
+
+#[test]
+fn unsupported_output_extensions() {
+    let dir = dir_with_scene(&good_scene());
+    for out in ["out.jpg", "out", "out.png.bak", "out.pgm"] {
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", out],
+            &["unsupported output extension", out, ".png or .pfm"],
+        );
+    }
+}
+
+#[test]
+fn output_directory_missing_or_not_a_directory() {
+    let dir = dir_with_scene(&good_scene());
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "no/such/dir/out.png"],
+        &["no/such/dir", "does not exist"],
+    );
+    // The parent is a file.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "scene.toml/out.png"],
+        &["not a directory"],
+    );
+    // The output itself is a directory.
+    fs::create_dir(dir.path().join("taken.png")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "taken.png"],
+        &["taken.png", "is a directory"],
+    );
+}
+
+#[test]
+#[cfg(target_os = "linux")]
+fn output_directory_not_writable() {
+    let dir = dir_with_scene(&good_scene());
+    // sysfs refuses new files even to root, so this holds in CI too.
+    if Path::new("/sys/kernel").is_dir() {
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "/sys/spherecast-test.png"],
+            &["cannot create a file in `/sys`"],
+        );
+    }
+    // A read-only directory stops everyone but a privileged user.
+    use std::os::unix::fs::PermissionsExt;
+    let ro = dir.path().join("ro");
+    fs::create_dir(&ro).unwrap();
+    fs::set_permissions(&ro, fs::Permissions::from_mode(0o555)).unwrap();
+    let privileged = fs::write(ro.join("probe"), b"").is_ok();
+    if !privileged {
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "ro/out.png"],
+            &["cannot create a file in `ro`"],
+        );
+    }
+    let _ = fs::remove_file(ro.join("probe"));
+    fs::set_permissions(&ro, fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+#[test]
+fn an_existing_output_survives_a_failed_render() {
+    let dir = dir_with_scene(&good_scene());
+    let out = dir.path().join("keep.png");
+    fs::write(&out, b"precious").unwrap();
+    fs::write(dir.path().join("bad.toml"), "[image]\nwidth = 0\n").unwrap();
+    let big = good_scene().replace(IMAGE, "width = 16384\nheight = 16384");
+    fs::write(dir.path().join("big.toml"), big).unwrap();
+    for args in [
+        vec!["render", "bad.toml", "-o", "keep.png"],
+        vec!["render", "big.toml", "-o", "keep.png"],
+        vec!["render", "scene.toml", "-o", "keep.png", "--scale", "1000"],
+        vec!["render", "scene.toml", "-o", "keep.png", "--threads", "0"],
+    ] {
+        fails(dir.path(), &args, &[]);
+        assert_eq!(fs::read(&out).unwrap(), b"precious", "{args:?}");
+    }
+}
+
+#[test]
+fn a_successful_render_replaces_the_output_and_leaves_no_temporary_file() {
+    let dir = dir_with_scene(&good_scene());
+    let out = dir.path().join("out.png");
+    fs::write(&out, b"old").unwrap();
+    let before = listing(dir.path());
+    let run = succeeds(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert!(run.stdout.contains("out.png"), "{}", run.stdout);
+    assert_eq!(listing(dir.path()), before, "only out.png, replaced");
+    assert_eq!(decode_png(&out).0, 40);
+}
+
+// ---------------------------------------------------------------- options
+
+#[test]
+fn scale_out_of_range() {
+    let dir = dir_with_scene(&good_scene());
+    for k in ["0", "-1", "nan", "inf", "abc", ""] {
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "out.png", "--scale", k],
+            &["--scale", "positive finite number"],
+        );
+    }
+    // Valid factors whose image would have no pixels, or too many.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--scale", "0.001"],
+        &["--scale 0.001", "image.width = 0", "1..=16384"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--scale", "1000"],
+        &["--scale 1000", "image.width = 40000", "1..=16384"],
+    );
+}
+
+#[test]
+fn threads_out_of_range() {
+    let dir = dir_with_scene(&good_scene());
+    for n in ["0", "1025", "-1", "two", "1.5"] {
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "out.png", "--threads", n],
+            &["--threads", "1..=1024"],
+        );
+    }
+}
+
+#[test]
+fn repeat_out_of_range() {
+    let dir = tempfile::tempdir().unwrap();
+    for r in ["0", "100001", "-2", "many"] {
+        fails(
+            dir.path(),
+            &["bench", "fig1", "--repeat", r],
+            &["--repeat", "1..=100000"],
+        );
+    }
+}
+
+#[test]
+fn over_the_memory_cap() {
+    let big = good_scene().replace(IMAGE, "width = 16384\nheight = 16384");
+    let dir = dir_with_scene(&big);
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+        &["16384x16384", "memory cap", "1 GiB"],
+    );
+    // --scale can push a small scene over it too (16-bit: 6 bytes a pixel).
+    let dir = dir_with_scene(&good_scene());
+    fails(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out.png",
+            "--depth",
+            "16",
+            "--scale",
+            "409",
+        ],
+        &["16360x12270", "memory cap"],
+    );
+}
+
+#[test]
+fn other_usage_errors_are_one_line_too() {
+    let dir = dir_with_scene(&good_scene());
+    fails(
+        dir.path(),
+        &["paint"],
+        &["unrecognized subcommand", "--help"],
+    );
+    fails(dir.path(), &["render", "scene.toml"], &["--output"]);
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--kernel", "gpu"],
+        &["--kernel", "gpu"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--depth", "12"],
+        &["--depth", "8 or 16"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--track", "1,2"],
+        &["--track", "X,Y,Z"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--pan", "nan"],
+        &["--pan", "finite"],
+    );
+}
+
+#[test]
+fn help_teaches_and_exits_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = succeeds(dir.path(), &["--help"]);
+    for word in ["render", "figures", "scene", "bench", "Exit status"] {
+        assert!(run.stdout.contains(word), "--help lacks {word}");
+    }
+    let run = succeeds(dir.path(), &["render", "--help"]);
+    for word in [
+        "--kernel",
+        "--tone",
+        "--hit",
+        "--threads",
+        "--scale",
+        "--pan",
+        "--tilt",
+        "--track",
+        "--depth",
+    ] {
+        assert!(run.stdout.contains(word), "render --help lacks {word}");
+    }
+}
+
+// ------------------------------------------------------------ happy paths
+
+/// Renders preset `name` through its printed TOML with `extra` options and
+/// returns the decoded 8-bit PNG.
+fn render_preset(dir: &Path, name: &str, extra: &[&str]) -> (u32, u32, Vec<u8>) {
+    let toml = succeeds(dir, &["scene", name]).stdout;
+    let file = format!("{name}.toml");
+    fs::write(dir.join(&file), toml).unwrap();
+    let out = format!("{name}-{}.png", extra.join("_").replace(['/', ','], "-"));
+    let mut args = vec!["render", file.as_str(), "-o", out.as_str()];
+    args.extend_from_slice(extra);
+    succeeds(dir, &args);
+    let (w, h, depth, pixels) = decode_png(&dir.join(out));
+    assert_eq!(depth, png::BitDepth::Eight);
+    (w, h, pixels)
+}
+
+#[test]
+fn figures_writes_ten_pngs_and_is_the_default_command() {
+    let dir = tempfile::tempdir().unwrap();
+    // No arguments at all: what `cargo run --release` does.
+    let run = succeeds(dir.path(), &[] as &[&str]);
+    let other = dir.path().join("other");
+    let explicit = succeeds(dir.path(), &["figures", "--out-dir", "other"]);
+    for n in 1..=10 {
+        let name = format!("fig{n}.png");
+        assert!(
+            run.stdout.contains(&format!("figures/{name}")),
+            "{}",
+            run.stdout
+        );
+        assert!(explicit.stdout.contains(&name));
+        let (w, h, _, default_pixels) = decode_png(&dir.path().join("figures").join(&name));
+        assert_eq!((w, h), (200, 200));
+        assert_eq!(decode_png(&other.join(&name)).3, default_pixels);
+    }
+}
+
+#[test]
+fn a_printed_preset_renders_back_to_the_same_image() {
+    let dir = tempfile::tempdir().unwrap();
+    succeeds(dir.path(), &["figures", "--out-dir", "figs"]);
+    for n in 1..=10 {
+        let name = format!("fig{n}");
+        let (_, _, pixels) = render_preset(dir.path(), &name, &[]);
+        let (_, _, _, figure) = decode_png(&dir.path().join("figs").join(format!("{name}.png")));
+        assert_eq!(pixels, figure, "{name}");
+    }
+}
+
+#[test]
+fn camera_moves_follow_the_reports_figure_sequence() {
+    // MODEL.md's table: fig3 = fig2 + pan 15, tilt -15; fig4 = fig3 +
+    // track (0, 0, 100); fig5 = fig4 + track (150, -150, 0); fig6 = fig5 +
+    // tilt -50; fig10 = fig9 + pan 20, tilt -30.
+    let dir = tempfile::tempdir().unwrap();
+    let steps: [(&str, &str, &[&str]); 5] = [
+        ("fig2", "fig3", &["--pan", "15", "--tilt", "-15"]),
+        ("fig3", "fig4", &["--track", "0,0,100"]),
+        ("fig4", "fig5", &["--track", "150,-150,0"]),
+        ("fig5", "fig6", &["--tilt=-50"]),
+        ("fig9", "fig10", &["--pan", "20", "--tilt", "-30"]),
+    ];
+    for (from, to, moves) in steps {
+        let moved = render_preset(dir.path(), from, moves);
+        let target = render_preset(dir.path(), to, &[]);
+        assert_eq!(moved, target, "{from} {moves:?} should be {to}");
+        assert_ne!(
+            moved,
+            render_preset(dir.path(), from, &[]),
+            "{from}: the move changed nothing"
+        );
+    }
+}
+
+#[test]
+fn scale_multiplies_the_resolution_and_keeps_the_framing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h, small) = render_preset(dir.path(), "fig1", &[]);
+    let (w2, h2, big) = render_preset(dir.path(), "fig1", &["--scale", "2"]);
+    assert_eq!((w, h, w2, h2), (200, 200, 400, 400));
+    // Same framing: each small pixel's centre is the shared corner of four
+    // big pixels, so it lies within one level of one of them wherever the
+    // image is smooth; count the places that differ more.
+    let mut far_off = 0;
+    for j in 0..200usize {
+        for i in 0..200usize {
+            let s = i32::from(small[j * 200 + i]);
+            let near = [
+                (2 * i, 2 * j),
+                (2 * i + 1, 2 * j),
+                (2 * i, 2 * j + 1),
+                (2 * i + 1, 2 * j + 1),
+            ]
+            .iter()
+            .map(|&(x, y)| (i32::from(big[y * 400 + x]) - s).abs())
+            .min()
+            .unwrap();
+            if near > 2 {
+                far_off += 1;
+            }
+        }
+    }
+    // Only along the sphere's silhouette (a circle of about 50 pixels).
+    assert!(far_off < 100, "{far_off} pixels changed framing");
+}
+
+#[test]
+fn sixteen_bit_png_agrees_with_eight_bit() {
+    let dir = dir_with_scene(&good_scene());
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "a.png"]);
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "b.png", "--depth", "16"],
+    );
+    let (_, _, d8, p8) = decode_png(&dir.path().join("a.png"));
+    let (w, h, d16, p16) = decode_png(&dir.path().join("b.png"));
+    assert_eq!(
+        (d8, d16, w, h),
+        (png::BitDepth::Eight, png::BitDepth::Sixteen, 40, 30)
+    );
+    let mut distinct = BTreeSet::new();
+    for (k, &v8) in p8.iter().enumerate() {
+        let v16 = u16::from_be_bytes([p16[2 * k], p16[2 * k + 1]]);
+        distinct.insert(v16);
+        // round(255 x) and round(65535 x) of the same x: v16 / 257 is
+        // 255 x to within 0.002, so within half a level and a bit of v8.
+        let diff = (f64::from(v16) / 257.0 - f64::from(v8)).abs();
+        assert!(diff <= 0.51, "pixel {k}: {v16} vs {v8}");
+    }
+    assert!(distinct.len() > 10, "a shaded scene has many levels");
+}
+
+#[test]
+fn pfm_holds_the_linear_brightness_bottom_row_first() {
+    let dir = tempfile::tempdir().unwrap();
+    // Fig 7 is a flat disc of k*A = 0.45 on a background of A = 0.9
+    // (MODEL.md). Pixel (118, 118) looks at the sphere's centre; pixel
+    // (118, 81), mirrored about the middle row, misses it.
+    fs::write(
+        dir.path().join("fig7.toml"),
+        succeeds(dir.path(), &["scene", "fig7"]).stdout,
+    )
+    .unwrap();
+    succeeds(
+        dir.path(),
+        &[
+            "render",
+            "fig7.toml",
+            "-o",
+            "fig7.pfm",
+            "--tone",
+            "normalize",
+        ],
+    );
+    let (w, h, b) = decode_pfm(&dir.path().join("fig7.pfm"));
+    assert_eq!((w, h), (200, 200));
+    assert!(
+        (b[118 * 200 + 118] - 0.45).abs() < 1e-6,
+        "{}",
+        b[118 * 200 + 118]
+    );
+    assert!(
+        (b[81 * 200 + 118] - 0.9).abs() < 1e-6,
+        "{}",
+        b[81 * 200 + 118]
+    );
+    assert!((b[0] - 0.9).abs() < 1e-6);
+    assert!(
+        b.iter()
+            .all(|&v| (v - 0.45).abs() < 1e-6 || (v - 0.9).abs() < 1e-6)
+    );
+
+    // Fig 1 is lit: the PNG is the PFM toned by white = max(A, k*A + a)
+    // = 5.45, level round(255 * B / white).
+    fs::write(
+        dir.path().join("fig1.toml"),
+        succeeds(dir.path(), &["scene", "fig1"]).stdout,
+    )
+    .unwrap();
+    succeeds(dir.path(), &["render", "fig1.toml", "-o", "fig1.pfm"]);
+    succeeds(dir.path(), &["render", "fig1.toml", "-o", "fig1.png"]);
+    let (_, _, b) = decode_pfm(&dir.path().join("fig1.pfm"));
+    let (_, _, _, p) = decode_png(&dir.path().join("fig1.png"));
+    let mut lit = 0;
+    for (&bright, &level) in b.iter().zip(&p) {
+        let expected = (255.0 * (f64::from(bright) / 5.45).clamp(0.0, 1.0)).round();
+        assert!(
+            (expected - f64::from(level)).abs() <= 1.0,
+            "{bright} -> {level}"
+        );
+        if bright > 0.45 + 1e-3 && bright < 0.9 - 1e-3 || bright > 0.9 + 1e-3 {
+            lit += 1;
+        }
+    }
+    assert!(lit > 10, "fig 1's sphere is partly lit");
+}
+
+#[test]
+fn normalize_spans_the_full_range_and_bound_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _, normal) = render_preset(dir.path(), "fig1", &["--tone", "normalize"]);
+    let (_, _, bound) = render_preset(dir.path(), "fig1", &[]);
+    assert_eq!(normal.iter().min(), Some(&0));
+    assert_eq!(normal.iter().max(), Some(&255));
+    // Background A = 0.9 of white 5.45: level 42.
+    assert_eq!(bound[0], 42);
+}
+
+#[test]
+fn far_hit_mode_shades_fig8_as_the_report_did() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _, near) = render_preset(dir.path(), "fig8", &[]);
+    let (_, _, far) = render_preset(dir.path(), "fig8", &["--hit", "far"]);
+    let levels = |p: &[u8]| p.iter().copied().collect::<BTreeSet<u8>>().len();
+    // Near: the flat disc and the background. Far: a shaded sphere.
+    assert_eq!(levels(&near), 2);
+    assert!(levels(&far) > 20, "{}", levels(&far));
+}
+
+#[test]
+fn rows_on_any_number_of_threads_are_bit_identical() {
+    let scene =
+        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/ring.toml")).unwrap();
+    let dir = dir_with_scene(&scene);
+    for (ext, extra) in [
+        ("pfm", &[][..]),
+        ("png", &["--tone", "normalize"][..]),
+        ("png", &["--kernel", "scalar"][..]),
+    ] {
+        let mut outputs = Vec::new();
+        for threads in ["1", "2", "3", "8"] {
+            let out = format!("t{threads}.{ext}");
+            let mut args = vec![
+                "render",
+                "scene.toml",
+                "-o",
+                out.as_str(),
+                "--scale",
+                "0.5",
+                "--threads",
+                threads,
+            ];
+            args.extend_from_slice(extra);
+            succeeds(dir.path(), &args);
+            outputs.push(fs::read(dir.path().join(&out)).unwrap());
+        }
+        assert!(
+            outputs.windows(2).all(|w| w[0] == w[1]),
+            "{ext} {extra:?} differs across thread counts"
+        );
+    }
+}
+
+#[test]
+fn the_showcase_scenes_render() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let dir = tempfile::tempdir().unwrap();
+    let mut count = 0;
+    for entry in fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension() != Some(OsStr::new("toml")) {
+            continue;
+        }
+        count += 1;
+        let out = dir.path().join("out.png");
+        let args: Vec<&OsStr> = vec![
+            "render".as_ref(),
+            path.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--scale".as_ref(),
+            "0.25".as_ref(),
+        ];
+        let run = spherecast(dir.path(), args);
+        assert_eq!(run.code, Some(0), "{}: {}", path.display(), run.stderr);
+        let (_, _, _, pixels) = decode_png(&out);
+        let levels: BTreeSet<u8> = pixels.into_iter().collect();
+        assert!(levels.len() > 20, "{} is nearly flat", path.display());
+    }
+    assert!(count >= 2, "showcase scenes missing");
+}
+
+#[test]
+fn bench_ends_with_its_summary_line() {
+    let dir = dir_with_scene(&good_scene());
+    for (target, kernel, spheres) in [("fig8", "scalar", 1), ("scene.toml", "simd", 3)] {
+        let run = succeeds(
+            dir.path(),
+            &[
+                "bench",
+                target,
+                "--kernel",
+                kernel,
+                "--threads",
+                "1",
+                "--repeat",
+                "3",
+                "--scale",
+                "0.5",
+            ],
+        );
+        let last = run.stdout.lines().last().unwrap();
+        let (w, h) = if target == "fig8" {
+            (100, 100)
+        } else {
+            (20, 15)
+        };
+        let head = format!("spherecast {kernel} {w}x{h} spheres={spheres} threads=1: median ");
+        assert!(last.starts_with(&head), "{last}");
+        // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s) [isa]"
+        let rest = &last[head.len()..];
+        let words: Vec<&str> = rest.split_whitespace().collect();
+        assert_eq!(words.len(), 10, "{last}");
+        let shape = [1, 3, 4, 6, 8].map(|k| words[k]);
+        assert_eq!(
+            shape,
+            ["ms,", "Mrays/s", "(best", "ms,", "Mrays/s)"],
+            "{last}"
+        );
+        let number = |k: usize| words[k].parse::<f64>().unwrap();
+        let (median, median_rate, best, best_rate) = (number(0), number(2), number(5), number(7));
+        assert!(0.0 < best && best <= median, "{last}");
+        // Rays are pixels: Mrays/s = pixels / seconds / 1e6, to the
+        // printed precision.
+        let pixels = f64::from(w * h);
+        for (ms, rate) in [(median, median_rate), (best, best_rate)] {
+            let expected = pixels / (ms / 1e3) / 1e6;
+            assert!(
+                (rate - expected).abs() <= 0.05 + expected * 1e-3 / ms,
+                "{last}"
+            );
+        }
+        let tag = words[9];
+        assert!(tag.starts_with('[') && tag.ends_with(']'), "{last}");
+        let isa = &tag[1..tag.len() - 1];
+        assert!(
+            ["x86-64-v3", "x86-64-v2", "x86-64"].contains(&isa) || isa == std::env::consts::ARCH,
+            "{isa}"
+        );
+    }
+}
