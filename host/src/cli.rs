@@ -291,15 +291,9 @@ fn render_command(args: &RenderArgs) -> Result<(), Error> {
     let format = Format::for_path(&args.output, args.depth)?;
     output::check_target(&args.output)?;
     args.view.view().apply(&mut scene)?;
+    let renderer = Renderer::new(&args.look, args.tone)?;
     let origin = args.scene.display().to_string();
-    let written = render_to_file(
-        &scene,
-        &origin,
-        &args.look,
-        args.tone.tone(),
-        format,
-        &args.output,
-    )?;
+    let written = renderer.to_file(&scene, &origin, format, &args.output)?;
     println!("wrote {written}");
     Ok(())
 }
@@ -313,39 +307,56 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         scale: args.scale,
         ..View::default()
     };
+    let renderer = Renderer::new(&args.look, args.tone)?;
     for name in preset::names() {
         let mut scene = preset::preset(&name)?;
         view.apply(&mut scene)?;
         let path = args.out_dir.join(format!("{name}.png"));
-        let format = Format::Png(args.depth);
-        let written = render_to_file(&scene, &name, &args.look, args.tone.tone(), format, &path)?;
+        let written = renderer.to_file(&scene, &name, Format::Png(args.depth), &path)?;
         println!("wrote {written}");
     }
     Ok(())
 }
 
-/// Renders `scene` and writes it to `path`; says what was written.
-fn render_to_file(
-    scene: &HostScene,
-    origin: &str,
-    look: &LookArgs,
+/// How `render` and `figures` turn a scene into an image file.
+struct Renderer {
+    kernel: Kernel,
+    hit: HitMode,
     tone: Tone,
-    format: Format,
-    path: &Path,
-) -> Result<String, Error> {
-    let frame = prepare(scene, origin, look.hit())?;
-    let (width, height) = (frame.width(), frame.height());
-    render::check_memory(width, height, format.bytes_per_pixel())?;
-    let threads = look.threads()?;
-    let brightness = render::render(&frame, look.kernel(), &threads)?;
-    let map = render::tone_map(&frame, tone, &brightness);
-    output::write_image(path, format, (width, height), &map, &brightness)?;
-    let kind = match format {
-        Format::Png(Depth::Eight) => "8-bit PNG",
-        Format::Png(Depth::Sixteen) => "16-bit PNG",
-        Format::Pfm => "PFM",
-    };
-    Ok(format!("{} ({width}x{height} {kind})", path.display()))
+    threads: Threads,
+}
+
+impl Renderer {
+    fn new(look: &LookArgs, tone: ToneArg) -> Result<Self, Error> {
+        Ok(Self {
+            kernel: look.kernel(),
+            hit: look.hit(),
+            tone: tone.tone(),
+            threads: look.threads()?,
+        })
+    }
+
+    /// Renders `scene` and writes it to `path`; says what was written.
+    fn to_file(
+        &self,
+        scene: &HostScene,
+        origin: &str,
+        format: Format,
+        path: &Path,
+    ) -> Result<String, Error> {
+        let frame = prepare(scene, origin, self.hit)?;
+        let (width, height) = (frame.width(), frame.height());
+        render::check_memory(width, height, format.bytes_per_pixel())?;
+        let brightness = render::render(&frame, self.kernel, &self.threads)?;
+        let map = render::tone_map(&frame, self.tone, &brightness);
+        output::write_image(path, format, (width, height), &map, &brightness)?;
+        let kind = match format {
+            Format::Png(Depth::Eight) => "8-bit PNG",
+            Format::Png(Depth::Sixteen) => "16-bit PNG",
+            Format::Pfm => "PFM",
+        };
+        Ok(format!("{} ({width}x{height} {kind})", path.display()))
+    }
 }
 
 fn bench_command(args: &BenchArgs) -> Result<(), Error> {
