@@ -101,7 +101,8 @@ enum Command {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (TOML, see the README for the format).
+    /// The scene file: TOML in MODEL.md's format (`spherecast scene fig1`
+    /// prints a complete one).
     scene: PathBuf,
     /// The image to write; `.png` or `.pfm` picks the format.
     #[arg(short, long, value_name = "FILE")]
@@ -195,7 +196,9 @@ struct ViewArgs {
     /// Turn the camera by D degrees (positive: up).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]
     tilt: Option<f32>,
-    /// Move the eye by X,Y,Z in world coordinates (x right, y down, z forward).
+    /// Move the eye by X,Y,Z in world coordinates (x right, y down, z
+    /// forward). The moves apply after --scale, in the order pan, tilt,
+    /// track, on top of the file's camera.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_track)]
     track: Option<Vec3>,
 }
@@ -216,7 +219,7 @@ enum KernelArg {
     /// wide::f32x8, eight rays at once.
     #[default]
     Simd,
-    /// One ray at a time: the reference.
+    /// one ray at a time: the reference.
     Scalar,
 }
 
@@ -231,10 +234,10 @@ enum ToneArg {
 
 #[derive(Clone, Copy, Default, ValueEnum)]
 enum HitArg {
-    /// The nearest intersection in front of the eye.
+    /// the nearest intersection in front of the eye.
     #[default]
     Near,
-    /// The far intersection, as the report computed it.
+    /// the far intersection, as the report computed it.
     Far,
 }
 

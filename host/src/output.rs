@@ -196,3 +196,69 @@ impl Drop for PendingFile {
         let _ = fs::remove_file(&self.temp);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn a_write_that_fails_midway_keeps_the_old_file_and_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.pfm");
+        fs::write(&target, b"old").unwrap();
+        // Too few samples for 4 x 4: the temporary file is created, then
+        // the encoder fails.
+        let map = ToneMap::bound(1.0);
+        for format in [
+            Format::Pfm,
+            Format::Png(Depth::Eight),
+            Format::Png(Depth::Sixteen),
+        ] {
+            let err = write_image(&target, format, (4, 4), &map, &[0.5; 3]).unwrap_err();
+            assert!(matches!(err, Error::Write { .. }), "{err}");
+            assert_eq!(fs::read(&target).unwrap(), b"old");
+            assert_eq!(names(dir.path()), ["out.pfm"]);
+        }
+    }
+
+    #[test]
+    fn a_dropped_pending_file_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.png");
+        let mut pending = PendingFile::create(&target).unwrap();
+        std::io::Write::write_all(pending.writer(), b"partial").unwrap();
+        assert_eq!(names(dir.path()).len(), 1, "the temporary file exists");
+        drop(pending);
+        assert!(names(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn a_commit_renames_onto_the_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.pfm");
+        fs::write(&target, b"old").unwrap();
+        write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
+        assert!(fs::read(&target).unwrap().starts_with(b"Pf\n1 1\n"));
+        assert_eq!(names(dir.path()), ["out.pfm"]);
+    }
+
+    #[test]
+    fn formats_by_extension() {
+        let f = |p: &str| Format::for_path(Path::new(p), Depth::Sixteen).ok();
+        assert_eq!(f("a.png"), Some(Format::Png(Depth::Sixteen)));
+        assert_eq!(f("dir.x/A.PNG"), Some(Format::Png(Depth::Sixteen)));
+        assert_eq!(f("a.pfm"), Some(Format::Pfm));
+        for bad in ["a.jpg", "a", "png", "a.png.tmp", ".png"] {
+            assert_eq!(f(bad), None, "{bad}");
+        }
+    }
+}
