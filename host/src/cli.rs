@@ -23,10 +23,10 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return usage_error(&e),
     };
-    match run(cli
+    let command = cli
         .command
-        .unwrap_or(Command::Figures(FiguresArgs::default())))
-    {
+        .unwrap_or_else(|| Command::Figures(FiguresArgs::default()));
+    match run(command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("spherecast: {e}");

@@ -254,6 +254,36 @@ mod tests {
     }
 
     #[test]
+    fn written_scenes_parse_back_to_the_same_scene() {
+        let mut scenes: Vec<HostScene> = crate::preset::names()
+            .map(|name| crate::preset::preset(&name).unwrap())
+            .collect();
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+        for name in ["gallery.toml", "ring.toml"] {
+            scenes.push(load(&dir.join(name)).unwrap());
+        }
+        for scene in scenes {
+            let text = to_toml(&scene);
+            assert_eq!(parse(&text, "written").unwrap(), scene, "{text}");
+        }
+    }
+
+    #[test]
+    fn defaults_are_model_md_s() {
+        let text = "[image]\nwidth = 2\nheight = 1\n[camera]\neye = [0, 0, 0]\n\
+                    focal_length = 1\n[light]\ndirection = [0, 0, -1]\n\
+                    [[sphere]]\ncenter = [0, 0, 5]\nradius = 1\nalbedo = 2\n";
+        let scene = parse(text, "t").unwrap();
+        assert_eq!(
+            (scene.ambient.ambient, scene.ambient.surface_ambient),
+            (0.9, 0.5)
+        );
+        assert_eq!((scene.camera.pan, scene.camera.tilt), (0.0, 0.0));
+        let m = scene.spheres[0].material;
+        assert_eq!((m.albedo, m.specular, m.shininess), (2.0, 0.0, 1.0));
+    }
+
+    #[test]
     fn numbers_read_back_to_the_same_bits() {
         for x in [0.7f32, 1e30, -0.0, 16777217.0, f32::MIN_POSITIVE, 0.1 + 0.2] {
             let back = number(x).parse::<f64>().unwrap() as f32;
