@@ -4,6 +4,8 @@
 use glam::{DVec3, Mat3, Vec3};
 use heapless::Vec;
 
+use crate::kernel::simd::light_bins::LightBins;
+use crate::kernel::simd::screen_bins::{ScreenBins, View};
 use crate::tone::{Tone, ToneMap};
 use crate::{Error, Kernel, Scene, kernel};
 
@@ -74,6 +76,10 @@ pub struct Frame<const N: usize> {
     pub(crate) white: f32,
     /// The spheres in scene order (the too-small ones left out).
     pub(crate) spheres: Vec<Prepared, N>,
+    /// For the SIMD kernel: which spheres each pixel's ray may hit.
+    pub(crate) screen: ScreenBins<N>,
+    /// For the SIMD kernel: which spheres a shadow ray may meet.
+    pub(crate) shadow: LightBins<N>,
 }
 
 impl<const N: usize> Frame<N> {
@@ -125,18 +131,33 @@ impl<const N: usize> Frame<N> {
         let light = scene.light.as_dvec3();
         let light = (light / light.length()).as_vec3();
 
+        let rotation = cam.rotation();
+        let focal = (f * retina_scale) as f32;
+        let view = View {
+            cols: [rotation.x_axis, rotation.y_axis, rotation.z_axis]
+                .map(|c| c.as_dvec3().to_array()),
+            // Exact: the scale is a power of two.
+            focal: f64::from(focal) / retina_scale,
+            width: cam.width,
+            height: cam.height,
+        };
+        let screen = ScreenBins::new(&spheres, &view);
+        let shadow = LightBins::new(&spheres, light);
+
         Ok(Self {
             width: cam.width,
             height: cam.height,
-            rotation: cam.rotation(),
+            rotation,
             retina_scale: retina_scale as f32,
-            focal: (f * retina_scale) as f32,
+            focal,
             hit,
             light,
             background: scene.ambient.ambient,
             floor: scene.ambient.surface_ambient * scene.ambient.ambient,
             white: scene.white(),
             spheres,
+            screen,
+            shadow,
         })
     }
 

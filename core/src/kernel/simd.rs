@@ -1,30 +1,86 @@
 //! The eight-lane kernel: eight consecutive pixels of a row per `f32x8`
 //! group, structure of arrays, with masks and blends where the scalar
 //! kernel branches. Read it next to `scalar.rs`: the steps are the same.
+//!
+//! Unlike the scalar reference it does not test every sphere with every
+//! ray. Two per-frame structures, built by [`Frame::new`], narrow the
+//! search, both conservative for the kernel's own rounding (a sphere is
+//! left out only where it provably cannot be hit), so the image is the
+//! same bit for bit as testing every sphere:
+//!
+//! - [`screen_bins`]: each sphere's bounding box on the image, binned into
+//!   row bands. A row keeps the spheres whose box it crosses, a chunk of
+//!   the row the ones that reach its columns, and a group of eight pixels
+//!   tests only those that cover it. A group that no box covers is
+//!   background without a single intersection test.
+//! - [`light_bins`]: each sphere's shadow in the plane perpendicular to
+//!   the light, sorted along one axis of that plane: a group's shadow rays
+//!   test only the spheres whose shadow overlaps theirs.
+//!
+//! Candidates are visited in sphere order, so an exact tie in `t` goes to
+//! the first listed sphere, as in the reference.
 
-use wide::f32x8;
+pub(crate) mod light_bins;
+pub(crate) mod screen_bins;
 
-use super::pow::pow;
+use heapless::Vec;
+use wide::{f32x8, u32x8};
+
+use self::light_bins::Query;
+use self::screen_bins::RowSphere;
+use super::pow::{pow, pow_uniform};
 use super::vec3x8::Vec3x8;
-use crate::frame::{Frame, HitMode};
+use crate::frame::{Frame, HitMode, Prepared};
 use crate::math::sqrt8 as sqrt;
 
 const LANES: usize = 8;
 
+/// Pixels of a row that share one candidate list: the row's list is
+/// filtered once per chunk, then each group filters the short result.
+const CHUNK: usize = 64;
+
 pub(crate) fn render_span<const N: usize>(frame: &Frame<N>, row: u32, x0: u32, out: &mut [f32]) {
-    let rays = RowRays::new(frame, row);
-    let mut groups = out.chunks_exact_mut(LANES);
-    let mut x = x0;
-    for group in &mut groups {
-        group.copy_from_slice(trace(frame, rays.at(x)).as_array());
-        x += LANES as u32;
+    let background = frame.background;
+    let last = x0 + out.len() as u32 - 1;
+    // Both lists are filled in place: a `heapless::Vec` of capacity N is
+    // large, and returning one by value copies all of it.
+    let mut row_spheres: Vec<RowSphere, N> = Vec::new();
+    frame.screen.row(row, x0, last, &mut row_spheres);
+    if row_spheres.is_empty() {
+        out.fill(background);
+        return;
     }
-    // A last, partial group: the lanes past the end are real rays just off
-    // the image (harmless to trace), and only the lanes inside are stored.
-    let tail = groups.into_remainder();
-    if !tail.is_empty() {
-        let b = trace(frame, rays.at(x));
-        tail.copy_from_slice(&b.as_array()[..tail.len()]);
+    let rays = RowRays::new(frame, row);
+    let mut local: Vec<RowSphere, N> = Vec::new();
+    let mut chunk_x = x0;
+    for chunk in out.chunks_mut(CHUNK) {
+        let chunk_last = chunk_x + chunk.len() as u32 - 1;
+        local.clear();
+        for s in &row_spheres {
+            if u32::from(s.x0) <= chunk_last && chunk_x <= u32::from(s.x1) {
+                // Cannot fail: a subset of the row's list.
+                let _ = local.push(*s);
+            }
+        }
+        if local.is_empty() {
+            chunk.fill(background);
+        } else {
+            let mut x = chunk_x;
+            // A last, partial group: the lanes past the end are real rays
+            // just off the span (harmless to trace), and only the lanes
+            // inside are stored.
+            for group in chunk.chunks_mut(LANES) {
+                let group_last = x + LANES as u32 - 1;
+                let candidates = local
+                    .iter()
+                    .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
+                    .map(|s| usize::from(s.index));
+                let b = trace(frame, rays.at(x), candidates);
+                group.copy_from_slice(&b.as_array()[..group.len()]);
+                x += LANES as u32;
+            }
+        }
+        chunk_x += chunk.len() as u32;
     }
 }
 
@@ -66,34 +122,35 @@ impl RowRays {
     }
 }
 
-/// Brightness seen along eight directions `d` from the eye.
+/// Brightness seen along eight directions `d` from the eye, testing the
+/// spheres `candidates` (in sphere order) only.
 #[inline]
-fn trace<const N: usize>(frame: &Frame<N>, d: Vec3x8) -> f32x8 {
+fn trace<const N: usize>(
+    frame: &Frame<N>,
+    d: Vec3x8,
+    candidates: impl Iterator<Item = usize>,
+) -> f32x8 {
     let background = f32x8::splat(frame.background);
-    let (index, t) = nearest_hit(frame, d);
+    let (index, t) = nearest_hit(frame, d, candidates);
     let hit = t.simd_lt(f32x8::splat(f32::INFINITY));
-    if hit.none() {
+    let hit_bits = hit.to_bitmask();
+    if hit_bits == 0 {
         return background;
     }
-    // Gather the material and geometry of the sphere each lane sees. A lane
-    // that missed reads sphere 0 and is blended away at the end.
-    let index = index.to_array().map(|i| i as usize);
-    let sphere = |k: usize| {
-        &frame.spheres[if hit.as_array()[k] != 0.0 {
-            index[k]
-        } else {
-            0
-        }]
+    // The sphere each lane sees. A lane that missed reads the first hit
+    // lane's sphere and is blended away at the end.
+    let first = index.as_array()[hit_bits.trailing_zeros() as usize];
+    let index = hit.select(index, f32x8::splat(first));
+    let uniform = index.simd_ne(f32x8::splat(first)).none();
+    let sphere = if uniform {
+        Lanes::splat(&frame.spheres[first as usize])
+    } else {
+        Lanes::gather(&frame.spheres, index)
     };
-    let oc = Vec3x8::from(core::array::from_fn(|k| sphere(k).oc));
-    let inv_r = f32x8::new(core::array::from_fn(|k| sphere(k).inv_r));
-    let albedo = f32x8::new(core::array::from_fn(|k| sphere(k).albedo));
-    let specular = f32x8::new(core::array::from_fn(|k| sphere(k).specular));
-    let shininess = f32x8::new(core::array::from_fn(|k| sphere(k).shininess));
 
     let t = hit.select(t, f32x8::ZERO);
     let p = d * t; // hit points, relative to the eye
-    let m = (p + oc) * inv_r;
+    let m = (p + sphere.oc) * sphere.inv_r;
     let v = -d * (f32x8::ONE / sqrt(d.dot(d)));
     let l = frame.light;
     let ml = m.dot_one(l);
@@ -105,36 +162,51 @@ fn trace<const N: usize>(frame: &Frame<N>, d: Vec3x8) -> f32x8 {
         HitMode::Far => f32x8::ZERO,
     };
     let facing = hit & !seen_from_inside & ml.simd_gt(f32x8::ZERO);
-    let lit = if facing.none() {
-        facing
-    } else {
-        facing & !occluded(frame, &index, p, facing)
-    };
+    let floor = f32x8::splat(frame.floor);
+    if facing.none() {
+        return hit.select(floor, background);
+    }
+    let lit = facing & !occluded(frame, index, p, facing);
+    if lit.none() {
+        return hit.select(floor, background);
+    }
 
     // Shading, as in `shade::brightness`, with the same two clamps.
-    let floor = f32x8::splat(frame.floor);
     let cgl = f32x8::splat(2.0) * ml * mv - vl;
-    let glossy = lit & cgl.simd_gt(f32x8::ZERO) & specular.simd_gt(f32x8::ZERO);
+    let glossy = lit & cgl.simd_gt(f32x8::ZERO) & sphere.specular.simd_gt(f32x8::ZERO);
     let spec = if glossy.none() {
         f32x8::ZERO
     } else {
-        glossy.select(pow(cgl.min(f32x8::ONE), shininess), f32x8::ZERO)
+        let x = cgl.min(f32x8::ONE);
+        let x_n = if uniform {
+            pow_uniform(x, frame.spheres[first as usize].shininess)
+        } else {
+            pow(x, sphere.shininess)
+        };
+        glossy.select(x_n, f32x8::ZERO)
     };
-    let reflectance = (specular * spec + (f32x8::ONE - specular) * ml).min(f32x8::ONE);
-    let b = lit.select(floor + albedo * reflectance, floor);
+    let reflectance =
+        (sphere.specular * spec + (f32x8::ONE - sphere.specular) * ml).min(f32x8::ONE);
+    let b = lit.select(floor + sphere.albedo * reflectance, floor);
     hit.select(b, background)
 }
 
 /// Per lane: the index of the sphere with the smallest hit `t` (first
-/// listed on a tie), and that `t`, or infinity where nothing is hit.
+/// listed on a tie, given `candidates` in sphere order), and that `t`, or
+/// infinity where nothing is hit.
 #[inline]
-fn nearest_hit<const N: usize>(frame: &Frame<N>, d: Vec3x8) -> (f32x8, f32x8) {
+fn nearest_hit<const N: usize>(
+    frame: &Frame<N>,
+    d: Vec3x8,
+    candidates: impl Iterator<Item = usize>,
+) -> (f32x8, f32x8) {
     let inf = f32x8::splat(f32::INFINITY);
     let a2 = d.dot(d);
     let inv_a2 = f32x8::ONE / a2;
     let mut best_t = inf;
     let mut best_index = f32x8::ZERO;
-    for (index, sphere) in frame.spheres.iter().enumerate() {
+    for index in candidates {
+        let sphere = &frame.spheres[index];
         let b = d.dot_one(sphere.oc);
         let disc = b * b - a2 * f32x8::splat(sphere.c);
         let grazing_or_hit = disc.simd_ge(f32x8::ZERO);
@@ -157,21 +229,27 @@ fn nearest_hit<const N: usize>(frame: &Frame<N>, d: Vec3x8) -> (f32x8, f32x8) {
 }
 
 /// Per lane of `active`: whether the shadow ray from `p` toward the light
-/// meets a sphere other than the lane's own (`skip`).
+/// meets a sphere other than the lane's own (`skip`, an index as `f32`).
 ///
 /// `-b + sqrt(b^2 - c) > 0` is tested as `b < 0 or c < 0` (given
 /// `disc >= 0`), the same condition without the square root.
 #[inline]
-fn occluded<const N: usize>(
-    frame: &Frame<N>,
-    skip: &[usize; LANES],
-    p: Vec3x8,
-    active: f32x8,
-) -> f32x8 {
+fn occluded<const N: usize>(frame: &Frame<N>, skip: f32x8, p: Vec3x8, active: f32x8) -> f32x8 {
     let l = frame.light;
-    let skip = f32x8::new(skip.map(|i| i as f32));
+    let bins = &frame.shadow;
+    let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
+    let pu = p.dot_one(bins.u);
+    let pw = p.dot_one(bins.w);
+    let query = Query {
+        u_lo: lowest(active.select(pu, inf)),
+        u_hi: highest(active.select(pu, neg_inf)),
+        w_lo: lowest(active.select(pw, inf)),
+        w_hi: highest(active.select(pw, neg_inf)),
+        l_lo: lowest(active.select(p.dot_one(l), inf)),
+    };
     let mut blocked = f32x8::ZERO;
-    for (index, sphere) in frame.spheres.iter().enumerate() {
+    bins.any(query, |index| {
+        let sphere = &frame.spheres[index];
         let oc = p + Vec3x8::splat(sphere.oc); // P - C
         let b = oc.dot_one(l);
         let c = oc.dot(oc) - f32x8::splat(sphere.r2);
@@ -180,9 +258,59 @@ fn occluded<const N: usize>(
             & (b.simd_lt(f32x8::ZERO) | c.simd_lt(f32x8::ZERO))
             & skip.simd_ne(f32x8::splat(index as f32));
         blocked |= meets;
-        if (active & !blocked).none() {
-            break;
+        (active & !blocked).none()
+    });
+    blocked
+}
+
+/// The smallest lane, by halving with lane shuffles.
+#[inline]
+fn lowest(x: f32x8) -> f32 {
+    let x = x.min(x.shuffle(u32x8::new([4, 5, 6, 7, 0, 1, 2, 3])));
+    let x = x.min(x.shuffle(u32x8::new([2, 3, 0, 1, 2, 3, 0, 1])));
+    let x = x.min(x.shuffle(u32x8::new([1, 0, 1, 0, 1, 0, 1, 0])));
+    x.as_array()[0]
+}
+
+/// The largest lane.
+#[inline]
+fn highest(x: f32x8) -> f32 {
+    -lowest(-x)
+}
+
+/// The geometry and material of the sphere each lane sees.
+struct Lanes {
+    oc: Vec3x8,
+    inv_r: f32x8,
+    albedo: f32x8,
+    specular: f32x8,
+    shininess: f32x8,
+}
+
+impl Lanes {
+    /// One sphere in every lane: the common case inside a sphere's image.
+    #[inline]
+    fn splat(s: &Prepared) -> Self {
+        Self {
+            oc: Vec3x8::splat(s.oc),
+            inv_r: f32x8::splat(s.inv_r),
+            albedo: f32x8::splat(s.albedo),
+            specular: f32x8::splat(s.specular),
+            shininess: f32x8::splat(s.shininess),
         }
     }
-    blocked
+
+    /// Lane `k` from sphere `index[k]`.
+    #[inline]
+    fn gather(spheres: &[Prepared], index: f32x8) -> Self {
+        let index = index.to_array().map(|i| i as usize);
+        let at = |k: usize| &spheres[index[k]];
+        Self {
+            oc: Vec3x8::from(core::array::from_fn(|k| at(k).oc)),
+            inv_r: f32x8::new(core::array::from_fn(|k| at(k).inv_r)),
+            albedo: f32x8::new(core::array::from_fn(|k| at(k).albedo)),
+            specular: f32x8::new(core::array::from_fn(|k| at(k).specular)),
+            shininess: f32x8::new(core::array::from_fn(|k| at(k).shininess)),
+        }
+    }
 }

@@ -1,0 +1,304 @@
+//! Which spheres a shadow ray can meet. Every shadow ray runs parallel to
+//! the light `l`, so it meets a sphere only where the sphere's shadow
+//! falls: in the plane perpendicular to `l` the ray is a point and the
+//! sphere a disc. Built once per frame, the discs' bounding squares are
+//! kept sorted along one axis `u` of that plane (the one along which the
+//! discs spread most); a group of shadow rays finds where its own `u`
+//! range starts in a small table, then sweeps the squares eight at a time
+//! with one `f32x8` comparison per bound (`u`, the other axis `w`, and the
+//! depth along `l`) before testing a sphere for real.
+//!
+//! Like the screen bins, the bounds are conservative for the kernel's
+//! `f32` arithmetic: the shadow test's `disc = b^2 - c` has a rounding
+//! error below `13 eps |P - C|^2` with `|P - C| <= 1 + |C|` (hit points lie
+//! in the frame's unit ball), so each disc is padded to
+//! `sqrt(r^2 + 32 eps (1 + |C|)^2)`, and every bound gets `SLACK` more for
+//! the rounding of the projections themselves (values below 2, errors
+//! below `3 eps * 2`).
+
+use glam::{DVec3, Vec3};
+use heapless::Vec;
+use wide::f32x8;
+
+use super::screen_bins::PAD_DISC;
+use crate::frame::Prepared;
+
+/// The widest spheres (at most this many) are checked by every group
+/// instead of being swept, so that one huge sphere does not widen the
+/// sweep for all the others.
+const WIDE: usize = 8;
+
+/// Absolute slack on every bound, in the frame's units (where all
+/// coordinates are below 2): far above the rounding of a projection.
+const SLACK: f64 = 4e-6;
+
+/// Entries of the table that says where to start sweeping.
+const BUCKETS: usize = 64;
+
+/// Where a group of shadow rays starts, in the light's frame: the ranges
+/// of `P . u` and `P . w` and the smallest `P . l` over its lanes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Query {
+    /// Smallest `P . u`.
+    pub u_lo: f32,
+    /// Largest `P . u`.
+    pub u_hi: f32,
+    /// Smallest `P . w`.
+    pub w_lo: f32,
+    /// Largest `P . w`.
+    pub w_hi: f32,
+    /// Smallest `P . l`.
+    pub l_lo: f32,
+}
+
+/// The per-frame light-plane bins, structure of arrays: entry `k` is the
+/// bounding square `[u_lo, u_hi] x [w_lo, w_hi]` of one sphere's shadow,
+/// `l_hi` the largest `x . l` over the sphere (a shadow ray that starts
+/// beyond it cannot meet it) and `index` the sphere. Entries past `len`
+/// hold `+inf` in `u_lo`, which no query passes, so that a block of eight
+/// can be read anywhere inside the arrays without a length check.
+#[derive(Clone, Debug)]
+pub(crate) struct LightBins<const N: usize> {
+    /// Unit vectors spanning the plane perpendicular to the light.
+    pub u: Vec3,
+    /// See `u`.
+    pub w: Vec3,
+    u_lo: [f32; N],
+    u_hi: [f32; N],
+    w_lo: [f32; N],
+    w_hi: [f32; N],
+    l_hi: [f32; N],
+    index: [u16; N],
+    len: usize,
+    /// Entries `..wide` (at most eight) are the widest spheres, in no
+    /// order; the rest are sorted by `u_lo`.
+    wide: usize,
+    /// The largest `u_hi - u_lo` among the sorted entries.
+    reach: f32,
+    /// `start[b]`: the first sorted entry whose `u_lo` is at least
+    /// `bucket_lo(b)`, so that a sweep from `u` may begin there.
+    start: [u16; BUCKETS],
+    base: f32,
+    inv_width: f32,
+}
+
+/// One sphere's entry while the bins are built.
+#[derive(Clone, Copy)]
+struct Entry {
+    u_lo: f32,
+    u_hi: f32,
+    w_lo: f32,
+    w_hi: f32,
+    l_hi: f32,
+    index: u16,
+}
+
+impl<const N: usize> LightBins<N> {
+    /// Bins `spheres` (eye-relative, scaled) for the unit light `light`.
+    pub fn new(spheres: &[Prepared], light: Vec3) -> Self {
+        let l = light.as_dvec3();
+        let (u, w) = spread_axes(spheres, l);
+
+        let mut entries: Vec<Entry, N> = Vec::new();
+        for (index, sphere) in spheres.iter().enumerate() {
+            let centre = -sphere.oc.as_dvec3();
+            let reach = 1.0 + centre.length();
+            let r = libm::sqrt(f64::from(sphere.r2) + PAD_DISC * reach * reach) + SLACK;
+            let (cu, cw, cl) = (centre.dot(u), centre.dot(w), centre.dot(l));
+            // Cannot fail: one entry per sphere.
+            let _ = entries.push(Entry {
+                u_lo: (cu - r) as f32,
+                u_hi: (cu + r) as f32,
+                w_lo: (cw - r) as f32,
+                w_hi: (cw + r) as f32,
+                l_hi: (cl + r) as f32,
+                index: index as u16,
+            });
+        }
+
+        // The widest ones first: at most WIDE entries wider than the
+        // (WIDE+1)-th widest; the rest by u_lo.
+        let extent = |e: &Entry| e.u_hi - e.u_lo;
+        let wide = if entries.len() <= WIDE {
+            entries.len()
+        } else {
+            let mut widths: Vec<f32, N> = entries.iter().map(extent).collect();
+            let k = widths.len() - WIDE - 1;
+            let limit = *widths.select_nth_unstable_by(k, f32::total_cmp).1;
+            entries.sort_unstable_by(|a, b| {
+                (extent(b) > limit)
+                    .cmp(&(extent(a) > limit))
+                    .then(a.u_lo.total_cmp(&b.u_lo))
+            });
+            entries.iter().take_while(|e| extent(e) > limit).count()
+        };
+        let sorted = &entries[wide..];
+        let reach = sorted.iter().map(extent).fold(0.0f32, f32::max) + SLACK as f32;
+
+        // The start table spans the sorted entries' u_lo.
+        let (base, top) = match (sorted.first(), sorted.last()) {
+            (Some(a), Some(b)) => (a.u_lo, b.u_lo),
+            _ => (0.0, 0.0),
+        };
+        let width = (top - base) / BUCKETS as f32;
+        let inv_width = if width > 0.0 { 1.0 / width } else { 0.0 };
+        let mut start = [0u16; BUCKETS];
+        for (b, s) in start.iter_mut().enumerate() {
+            let lo = bucket_lo(base, inv_width, b);
+            *s = (wide + sorted.partition_point(|e| e.u_lo < lo)) as u16;
+        }
+
+        let column = |pick: fn(&Entry) -> f32, pad: f32| {
+            let mut a = [pad; N];
+            for (slot, e) in a.iter_mut().zip(&entries) {
+                *slot = pick(e);
+            }
+            a
+        };
+        let mut index = [0u16; N];
+        for (slot, e) in index.iter_mut().zip(&entries) {
+            *slot = e.index;
+        }
+        Self {
+            u: u.as_vec3(),
+            w: w.as_vec3(),
+            u_lo: column(|e| e.u_lo, f32::INFINITY),
+            u_hi: column(|e| e.u_hi, f32::NEG_INFINITY),
+            w_lo: column(|e| e.w_lo, f32::INFINITY),
+            w_hi: column(|e| e.w_hi, f32::NEG_INFINITY),
+            l_hi: column(|e| e.l_hi, f32::NEG_INFINITY),
+            index,
+            len: entries.len(),
+            wide,
+            reach,
+            start,
+            base,
+            inv_width,
+        }
+    }
+
+    /// Calls `f` with the index of every sphere a shadow ray of `q` may
+    /// meet, in no particular order, until `f` returns `true`; says whether
+    /// it did.
+    #[inline]
+    pub fn any(&self, q: Query, mut f: impl FnMut(usize) -> bool) -> bool {
+        if self.wide > 0 && self.block(0, 0, self.wide, q, &mut f) {
+            return true;
+        }
+        let from = q.u_lo - self.reach;
+        let bucket = ((from - self.base) * self.inv_width).max(0.0);
+        // A NaN (a degenerate table) falls to 0 in `max`: sweep all.
+        let bucket = if bucket < BUCKETS as f32 {
+            bucket as usize
+        } else {
+            BUCKETS - 1
+        };
+        let mut k = usize::from(self.start[bucket]).max(self.wide);
+        while k < self.len {
+            if self.block(k, k, self.len, q, &mut f) {
+                return true;
+            }
+            // Sorted: once the block's last u_lo is past the query, so are
+            // all later ones (the padding is +inf).
+            let last = (k + 7).min(N - 1);
+            if self.u_lo[last] > q.u_hi {
+                break;
+            }
+            k += 8;
+        }
+        false
+    }
+
+    /// Entries `from..to` of the eight starting at `k` (read from
+    /// `N - 8` when the arrays end sooner), passed to `f` where their
+    /// bounds meet `q`.
+    #[inline]
+    fn block(
+        &self,
+        k: usize,
+        from: usize,
+        to: usize,
+        q: Query,
+        f: &mut impl FnMut(usize) -> bool,
+    ) -> bool {
+        let at = if N >= 8 { k.min(N - 8) } else { 0 };
+        let near = load(&self.u_lo, at).simd_le(f32x8::splat(q.u_hi))
+            & load(&self.u_hi, at).simd_ge(f32x8::splat(q.u_lo))
+            & load(&self.w_lo, at).simd_le(f32x8::splat(q.w_hi))
+            & load(&self.w_hi, at).simd_ge(f32x8::splat(q.w_lo))
+            & load(&self.l_hi, at).simd_ge(f32x8::splat(q.l_lo));
+        // Lanes of entries from..to only.
+        let lanes = |i: usize| {
+            if i > at {
+                (1u32 << (i - at).min(8)) - 1
+            } else {
+                0
+            }
+        };
+        let mut bits = near.to_bitmask() & lanes(to) & !lanes(from);
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            if f(usize::from(self.index[at + lane])) {
+                return true;
+            }
+            bits &= bits - 1;
+        }
+        false
+    }
+}
+
+/// Eight entries of `v` from `at` (`at + 8 <= N`), or for `N < 8` all of
+/// them, padded with `+inf`.
+#[inline]
+fn load<const N: usize>(v: &[f32; N], at: usize) -> f32x8 {
+    if N >= 8 {
+        let mut a = [0.0f32; 8];
+        a.copy_from_slice(&v[at..at + 8]);
+        f32x8::new(a)
+    } else {
+        f32x8::new(core::array::from_fn(|j| {
+            v.get(j).copied().unwrap_or(f32::INFINITY)
+        }))
+    }
+}
+
+/// The lower edge of bucket `b`, a thousandth of a bucket low so that a
+/// query that rounds into bucket `b` never starts past an entry it needs.
+fn bucket_lo(base: f32, inv_width: f32, b: usize) -> f32 {
+    if inv_width > 0.0 {
+        base + (b as f32 - 1e-3) / inv_width
+    } else {
+        f32::NEG_INFINITY
+    }
+}
+
+/// Two unit vectors spanning the plane perpendicular to `l`, the first
+/// along the direction in which the spheres' centres spread most there
+/// (the principal axis of their projections), so that a sweep along it
+/// meets few of them.
+fn spread_axes(spheres: &[Prepared], l: DVec3) -> (DVec3, DVec3) {
+    let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let a = (helper - l * helper.dot(l)).normalize();
+    let b = l.cross(a).normalize();
+    let n = spheres.len() as f64;
+    let mean = spheres.iter().fold(DVec3::ZERO, |s, p| s - p.oc.as_dvec3()) / n;
+    let (mut saa, mut sab, mut sbb) = (0.0, 0.0, 0.0);
+    for p in spheres {
+        let d = -p.oc.as_dvec3() - mean;
+        let (x, y) = (d.dot(a), d.dot(b));
+        saa += x * x;
+        sab += x * y;
+        sbb += y * y;
+    }
+    // The principal axis of [[saa, sab], [sab, sbb]] is at angle theta
+    // with tan(2 theta) = 2 sab / (saa - sbb).
+    let theta = 0.5 * libm::atan2(2.0 * sab, saa - sbb);
+    let (s, c) = (libm::sin(theta), libm::cos(theta));
+    let u = (a * c + b * s).normalize();
+    let w = l.cross(u).normalize();
+    if u.is_finite() && w.is_finite() {
+        (u, w)
+    } else {
+        (a, b)
+    }
+}

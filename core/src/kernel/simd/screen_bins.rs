@@ -1,0 +1,194 @@
+//! Which spheres a camera ray can hit, by pixel: each sphere's bounding
+//! box on the image and row bands that list the spheres whose box meets
+//! them. Built once per frame; the SIMD kernel then tests an eight-ray
+//! group only against the spheres whose box covers it.
+//!
+//! The boxes are conservative: a sphere left out of a pixel's candidates
+//! provably gives `disc < 0` for that pixel's ray *as the kernel computes
+//! it in `f32`*, not only in exact arithmetic. Three paddings make sure:
+//!
+//! - the kernel's `disc = b^2 - a2 c` has a rounding error below
+//!   `13 eps |D|^2 |oc|^2` (`eps = 2^-24`, three-term dot products, one
+//!   product and one difference), so a ray whose exact distance to the
+//!   centre exceeds `sqrt(r^2 + 32 eps |oc|^2)` cannot come out with
+//!   `disc >= 0`;
+//! - the kernel's ray direction `R q` (and the camera-space centre used
+//!   here) are off the exact pixel direction by a few `eps` in angle, which
+//!   moves the ray by at most `|oc| * 1e-6` at the sphere;
+//! - the box edges are rounded outward to whole pixels, plus one pixel.
+//!
+//! A sphere that reaches the eye plane (so its image is unbounded, or it
+//! contains the eye) is given the whole image: it is always tested.
+
+use heapless::Vec;
+
+use crate::frame::Prepared;
+
+/// How many row bands a frame is cut into. The band lists hold at most
+/// `BANDS * N` indices, so this is a small constant: memory stays linear
+/// in `N`, whatever the image size.
+pub(crate) const BANDS: usize = 32;
+
+/// A sphere's candidate pixels, inclusive on both ends.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PixelBox {
+    /// First column.
+    pub x0: u16,
+    /// Last column.
+    pub x1: u16,
+    /// First row.
+    pub y0: u16,
+    /// Last row.
+    pub y1: u16,
+}
+
+/// A sphere that can be hit in one row, with its columns.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RowSphere {
+    /// Index into the frame's spheres.
+    pub index: u16,
+    /// First candidate column.
+    pub x0: u16,
+    /// Last candidate column.
+    pub x1: u16,
+}
+
+/// The per-frame screen-space bins.
+#[derive(Clone, Debug)]
+pub(crate) struct ScreenBins<const N: usize> {
+    /// One box per sphere of the frame, in the frame's order; `None` for a
+    /// sphere no pixel's ray can hit.
+    boxes: Vec<Option<PixelBox>, N>,
+    /// Band `k` covers rows `k * band_rows ..`; each lists, in sphere
+    /// order, the spheres whose box meets it.
+    bands: [Vec<u16, N>; BANDS],
+    band_rows: u32,
+}
+
+/// The camera, as far as the boxes need it.
+pub(crate) struct View {
+    /// Camera-to-world rotation columns (the kernel's `f32` matrix).
+    pub cols: [[f64; 3]; 3],
+    /// Focal length in pixels.
+    pub focal: f64,
+    /// Image width and height in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+}
+
+impl<const N: usize> ScreenBins<N> {
+    /// Bins `spheres` (the frame's, eye-relative and scaled) for `view`.
+    pub fn new(spheres: &[Prepared], view: &View) -> Self {
+        const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
+        let mut boxes = Vec::new();
+        for sphere in spheres {
+            // Cannot fail: one box per sphere, at most N spheres.
+            let _ = boxes.push(pixel_box(sphere, view));
+        }
+        let band_rows = view.height.div_ceil(BANDS as u32);
+        let mut bands: [Vec<u16, N>; BANDS] = core::array::from_fn(|_| Vec::new());
+        for (index, b) in boxes.iter().enumerate() {
+            let Some(b) = b else { continue };
+            let first = u32::from(b.y0) / band_rows;
+            let last = u32::from(b.y1) / band_rows;
+            for band in &mut bands[first as usize..=last as usize] {
+                // Cannot fail: each sphere enters each band once.
+                let _ = band.push(index as u16);
+            }
+        }
+        Self {
+            boxes,
+            bands,
+            band_rows,
+        }
+    }
+
+    /// Fills `out` with the spheres whose box meets row `row` between
+    /// columns `x0` and `x1` (inclusive), in sphere order, with their
+    /// columns clipped to that span.
+    pub fn row(&self, row: u32, x0: u32, x1: u32, out: &mut Vec<RowSphere, N>) {
+        out.clear();
+        let band = &self.bands[(row / self.band_rows) as usize];
+        for &index in band {
+            // Every index in a band has a box.
+            let Some(b) = self.boxes[usize::from(index)] else {
+                continue;
+            };
+            if u32::from(b.y0) <= row
+                && row <= u32::from(b.y1)
+                && u32::from(b.x0) <= x1
+                && x0 <= u32::from(b.x1)
+            {
+                // Cannot fail: at most one entry per sphere.
+                let _ = out.push(RowSphere {
+                    index,
+                    x0: b.x0.max(x0 as u16),
+                    x1: b.x1.min(x1 as u16),
+                });
+            }
+        }
+    }
+}
+
+/// The box of pixels whose rays may hit `sphere`, or `None` when none can.
+fn pixel_box(sphere: &Prepared, view: &View) -> Option<PixelBox> {
+    let whole = PixelBox {
+        x0: 0,
+        x1: (view.width - 1) as u16,
+        y0: 0,
+        y1: (view.height - 1) as u16,
+    };
+    // The centre relative to the eye, in camera space: R^T (C - E).
+    let centre = [
+        -f64::from(sphere.oc.x),
+        -f64::from(sphere.oc.y),
+        -f64::from(sphere.oc.z),
+    ];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let [cx, cy, cz] = view.cols.map(|col| dot(col, centre));
+    let distance2 = dot(centre, centre);
+    let r2 = f64::from(sphere.r2);
+    let r = libm::sqrt(r2 + PAD_DISC * distance2) + PAD_ANGLE * libm::sqrt(distance2);
+
+    // Tangent planes through the eye containing the camera's y axis bound
+    // the columns (x = k z); those containing the x axis bound the rows.
+    let denom = cz * cz - r * r;
+    if !(cz > r && denom > 0.0 && denom.is_finite()) {
+        return Some(whole);
+    }
+    let slopes = |c: f64| {
+        let root = libm::sqrt(c * c + denom);
+        ((c * cz - r * root) / denom, (c * cz + r * root) / denom)
+    };
+    let span = |c: f64, size: u32| -> Option<Option<(u16, u16)>> {
+        let (lo, hi) = slopes(c);
+        // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
+        let half = f64::from(size) / 2.0 - 0.5;
+        let first = libm::floor(lo * view.focal + half) - 1.0;
+        let last = libm::ceil(hi * view.focal + half) + 1.0;
+        if !(first.is_finite() && last.is_finite()) {
+            return None;
+        }
+        if last < 0.0 || first > f64::from(size - 1) {
+            return Some(None);
+        }
+        Some(Some((
+            first.max(0.0) as u16,
+            last.min(f64::from(size - 1)) as u16,
+        )))
+    };
+    let (Some(xs), Some(ys)) = (span(cx, view.width), span(cy, view.height)) else {
+        return Some(whole);
+    };
+    let ((x0, x1), (y0, y1)) = (xs?, ys?);
+    Some(PixelBox { x0, x1, y0, y1 })
+}
+
+/// `r^2` grows by this times `|oc|^2` to cover the rounding of `disc`
+/// (`32 eps`, against the `13 eps` bound worked out above).
+pub(crate) const PAD_DISC: f64 = 32.0 / (1u64 << 24) as f64;
+
+/// The radius grows by this times the distance, to cover an angular error
+/// of the ray direction (a few `eps`, held to `1e-6`).
+pub(crate) const PAD_ANGLE: f64 = 1e-6;
