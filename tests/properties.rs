@@ -26,7 +26,7 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
-use spherecast_core::{Frame, HitMode, Kernel, Tone, ToneMap, Vec3, figure};
+use spherecast_core::{Frame, HitMode, Kernel, Material, Tone, ToneMap, Vec3, figure};
 use spherecast_tests::reference::{EPS, Expect, Reference, Slack};
 use spherecast_tests::scenes::{Case, GRID, TestScene, extreme_case, view_case};
 
@@ -390,6 +390,49 @@ fn reference_decides_most_pixels_and_rejects_a_wrong_image() {
         assert!(
             reference.check_frame(&far).is_err(),
             "{kernel:?}: far image passed"
+        );
+    }
+}
+
+/// Found by `extreme_scenes_are_finite_and_in_range` (shrunk): a sphere of
+/// radius 2.4 next to the eye, inside a sphere of radius `1e30`. Scaled
+/// into the unit ball the small sphere's `c = |oc|^2 - r^2` is about
+/// `1e-60`, which rounds to 0 in `f32`, and a ray that misses it "hit" it
+/// at `t ~ 1e-30`. Spheres that small relative to the scene are not drawn
+/// (`Frame::new`'s limit); the pixel shows the big sphere.
+#[test]
+fn a_sphere_too_small_for_f32_is_not_hit() {
+    let mut scene: TestScene = spherecast_core::Scene::new(
+        spherecast_core::Camera {
+            tilt: -33.125,
+            ..spherecast_core::Camera::new(Vec3::ZERO, 0.25, 1, 1)
+        },
+        Vec3::new(0.0, 0.0, 1.0),
+    );
+    let center = Vec3::new(0.0, 1.09375, 1.671875);
+    for (center, radius, material) in [
+        (
+            Vec3::new(-2.5625, 1.09375, 1.671875),
+            2.4375,
+            Material::matte(0.0),
+        ),
+        (center, 1e30, Material::glossy(0.125, 0.0625, 1.0)),
+    ] {
+        scene
+            .push(spherecast_core::Sphere::new(center, radius, material))
+            .unwrap();
+    }
+    let reference = Reference::new(&scene, HitMode::Far, Slack::default());
+    assert!(matches!(
+        reference.expect(0, 0),
+        Expect::Hit { sphere: 1, .. }
+    ));
+    for kernel in Kernel::ALL {
+        let image = render(&scene, HitMode::Far, kernel);
+        assert_eq!(
+            reference.check_frame(&image).map(|_| ()),
+            Ok(()),
+            "{kernel:?}"
         );
     }
 }

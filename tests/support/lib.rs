@@ -4,6 +4,8 @@
 //! discontinuous ([`reference`]), and the checks the fuzz targets run
 //! ([`fuzz`]), shared with the test that replays their regressions.
 
+#![deny(missing_docs)]
+
 pub mod fuzz;
 pub mod reference;
 pub mod scenes;

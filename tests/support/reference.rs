@@ -41,8 +41,8 @@ pub const K: f64 = 16.0;
 pub const POW_ERROR: f64 = 2e-6;
 
 /// Spheres smaller than this, relative to the scene's extent, are not
-/// drawn (spherecast-core's documented limit of `f32`).
-pub const MIN_RELATIVE_RADIUS: f64 = 1e-30;
+/// drawn (spherecast-core's documented limit of `f32`: `2^-40`).
+pub const MIN_RELATIVE_RADIUS: f64 = 1.0 / (1u64 << 40) as f64;
 
 type V = [f64; 3];
 
