@@ -41,8 +41,11 @@ pub(crate) struct Prepared {
 }
 
 /// Spheres smaller than this, relative to the scene's extent, are not drawn:
-/// below it `f32` cannot place a hit on them and `1/r` approaches overflow.
-const MIN_RELATIVE_RADIUS: f64 = 1e-30;
+/// the kernels form `r^2`, `c = |oc|^2 - r^2` and `a2 * c` (with `a2` down
+/// to about `2^-42` for the narrowest retina), and below `2^-40` these
+/// underflow `f32`, so that a sphere next to the eye would be "hit" by rays
+/// that miss it (`c` rounded to 0).
+const MIN_RELATIVE_RADIUS: f64 = 1.0 / (1u64 << 40) as f64;
 
 /// A validated scene prepared for one camera position.
 ///
