@@ -22,6 +22,8 @@
 
 pub(crate) mod light_bins;
 pub(crate) mod screen_bins;
+#[cfg(test)]
+mod tests;
 
 use heapless::Vec;
 use wide::{f32x8, u32x8};
@@ -39,7 +41,36 @@ const LANES: usize = 8;
 /// filtered once per chunk, then each group filters the short result.
 const CHUNK: usize = 64;
 
+/// How a group finds the spheres to test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Search {
+    /// Through the screen and light bins.
+    Binned,
+    /// Every sphere of the frame, in order: the plain search, kept for
+    /// checking the bins against.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Every,
+}
+
 pub(crate) fn render_span<const N: usize>(frame: &Frame<N>, row: u32, x0: u32, out: &mut [f32]) {
+    render_span_with(frame, row, x0, out, Search::Binned);
+}
+
+pub(crate) fn render_span_with<const N: usize>(
+    frame: &Frame<N>,
+    row: u32,
+    x0: u32,
+    out: &mut [f32],
+    search: Search,
+) {
+    if search == Search::Every {
+        let rays = RowRays::new(frame, row);
+        for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
+            let b = trace(frame, rays.at(x), 0..frame.spheres.len(), search);
+            group.copy_from_slice(&b.as_array()[..group.len()]);
+        }
+        return;
+    }
     let background = frame.background;
     let last = x0 + out.len() as u32 - 1;
     // Both lists are filled in place: a `heapless::Vec` of capacity N is
@@ -75,7 +106,7 @@ pub(crate) fn render_span<const N: usize>(frame: &Frame<N>, row: u32, x0: u32, o
                     .iter()
                     .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|s| usize::from(s.index));
-                let b = trace(frame, rays.at(x), candidates);
+                let b = trace(frame, rays.at(x), candidates, search);
                 group.copy_from_slice(&b.as_array()[..group.len()]);
                 x += LANES as u32;
             }
@@ -129,6 +160,7 @@ fn trace<const N: usize>(
     frame: &Frame<N>,
     d: Vec3x8,
     candidates: impl Iterator<Item = usize>,
+    search: Search,
 ) -> f32x8 {
     let background = f32x8::splat(frame.background);
     let (index, t) = nearest_hit(frame, d, candidates);
@@ -166,7 +198,7 @@ fn trace<const N: usize>(
     if facing.none() {
         return hit.select(floor, background);
     }
-    let lit = facing & !occluded(frame, index, p, facing);
+    let lit = facing & !occluded(frame, index, p, facing, search);
     if lit.none() {
         return hit.select(floor, background);
     }
@@ -234,21 +266,16 @@ fn nearest_hit<const N: usize>(
 /// `-b + sqrt(b^2 - c) > 0` is tested as `b < 0 or c < 0` (given
 /// `disc >= 0`), the same condition without the square root.
 #[inline]
-fn occluded<const N: usize>(frame: &Frame<N>, skip: f32x8, p: Vec3x8, active: f32x8) -> f32x8 {
+fn occluded<const N: usize>(
+    frame: &Frame<N>,
+    skip: f32x8,
+    p: Vec3x8,
+    active: f32x8,
+    search: Search,
+) -> f32x8 {
     let l = frame.light;
-    let bins = &frame.shadow;
-    let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
-    let pu = p.dot_one(bins.u);
-    let pw = p.dot_one(bins.w);
-    let query = Query {
-        u_lo: lowest(active.select(pu, inf)),
-        u_hi: highest(active.select(pu, neg_inf)),
-        w_lo: lowest(active.select(pw, inf)),
-        w_hi: highest(active.select(pw, neg_inf)),
-        l_lo: lowest(active.select(p.dot_one(l), inf)),
-    };
     let mut blocked = f32x8::ZERO;
-    bins.any(query, |index| {
+    let test = |index: usize| {
         let sphere = &frame.spheres[index];
         let oc = p + Vec3x8::splat(sphere.oc); // P - C
         let b = oc.dot_one(l);
@@ -259,7 +286,26 @@ fn occluded<const N: usize>(frame: &Frame<N>, skip: f32x8, p: Vec3x8, active: f3
             & skip.simd_ne(f32x8::splat(index as f32));
         blocked |= meets;
         (active & !blocked).none()
-    });
+    };
+    match search {
+        Search::Every => {
+            let _ = (0..frame.spheres.len()).any(test);
+        }
+        Search::Binned => {
+            let bins = &frame.shadow;
+            let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
+            let pu = p.dot_one(bins.u);
+            let pw = p.dot_one(bins.w);
+            let query = Query {
+                u_lo: lowest(active.select(pu, inf)),
+                u_hi: highest(active.select(pu, neg_inf)),
+                w_lo: lowest(active.select(pw, inf)),
+                w_hi: highest(active.select(pw, neg_inf)),
+                l_lo: lowest(active.select(p.dot_one(l), inf)),
+            };
+            bins.any(query, test);
+        }
+    }
     blocked
 }
 

@@ -1,0 +1,299 @@
+//! The bins must never change a pixel: the SIMD kernel through the screen
+//! and light bins against the same kernel testing every sphere, bit for
+//! bit, on random scenes and on scenes built to put rays and shadow rays
+//! within rounding of a sphere's silhouette (where a padding too thin
+//! would show).
+
+use glam::{DVec3, Vec3};
+
+use super::{Search, render_span_with};
+use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
+
+const N: usize = 48;
+const MAX_WIDTH: usize = 64;
+
+/// A small seeded generator (splitmix64), so that every run sees the
+/// same scenes.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        let unit = (self.next() >> 40) as f32 / (1u64 << 24) as f32;
+        lo + (hi - lo) * unit
+    }
+
+    /// Log-uniform in `[lo, hi)`.
+    fn log_range(&mut self, lo: f32, hi: f32) -> f32 {
+        libm::expf(self.range(libm::logf(lo), libm::logf(hi)))
+    }
+
+    fn below(&mut self, n: u32) -> u32 {
+        (self.next() % u64::from(n)) as u32
+    }
+
+    fn vec(&mut self, r: f32) -> Vec3 {
+        Vec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
+    }
+
+    fn unit(&mut self) -> DVec3 {
+        loop {
+            let v = self.vec(1.0).as_dvec3();
+            if v.length_squared() > 1e-3 && v.length_squared() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+
+    fn material(&mut self) -> Material {
+        let shininess = match self.below(4) {
+            0 => self.below(9) as f32,
+            1 => self.below(40) as f32 * 0.5,
+            _ => self.range(0.0, 200.0),
+        };
+        Material::glossy(self.range(0.0, 4.0), self.range(0.0, 1.0), shininess)
+    }
+}
+
+/// What the comparison saw, so that a test can check it was not vacuous.
+#[derive(Default)]
+struct Seen {
+    pixels: usize,
+    hit: usize,
+    lit: usize,
+}
+
+/// Renders every row both ways and asserts equal bits.
+fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen) {
+    let w = frame.width() as usize;
+    let mut binned = [0.0f32; MAX_WIDTH];
+    let mut every = [0.0f32; MAX_WIDTH];
+    for j in 0..frame.height() {
+        // Whole rows, and a span that starts mid-row (as the toned
+        // renderers do), which clips the row's boxes.
+        for x0 in [0, w / 3] {
+            let (b, e) = (&mut binned[x0..w], &mut every[x0..w]);
+            render_span_with(frame, j, x0 as u32, b, Search::Binned);
+            render_span_with(frame, j, x0 as u32, e, Search::Every);
+            for (i, (b, e)) in b.iter().zip(e.iter()).enumerate() {
+                assert!(
+                    b.to_bits() == e.to_bits(),
+                    "{what}: pixel ({}, {j}): binned {b}, every sphere {e}",
+                    x0 + i
+                );
+            }
+        }
+        for &e in &every[..w] {
+            seen.pixels += 1;
+            seen.hit += usize::from(e != frame.background);
+            seen.lit += usize::from(e > frame.floor);
+        }
+    }
+}
+
+fn random_camera(rng: &mut Rng) -> Camera {
+    let w = 1 + rng.below(MAX_WIDTH as u32);
+    let h = 1 + rng.below(40);
+    // From a near-180-degree view to a telephoto one.
+    let f = rng.log_range(1e-3, 400.0) * w.max(h) as f32;
+    let mut camera = Camera::new(rng.vec(30.0), f, w, h);
+    camera.pan(rng.range(-180.0, 180.0));
+    camera.tilt(rng.range(-90.0, 90.0));
+    camera
+}
+
+fn random_light(rng: &mut Rng) -> Vec3 {
+    rng.unit().as_vec3()
+}
+
+#[test]
+fn random_scenes_binned_equals_every_sphere() {
+    let mut rng = Rng(0x5eed);
+    let mut seen = Seen::default();
+    for case in 0..1500 {
+        let camera = random_camera(&mut rng);
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        let count = 1 + rng.below(N as u32);
+        for _ in 0..count {
+            // Mostly in front of the eye, some around or behind it, radii
+            // from specks to giants.
+            let forward = camera.rotation() * Vec3::new(0.0, 0.0, 1.0);
+            let centre = camera.eye + forward * rng.range(-20.0, 120.0) + rng.vec(60.0);
+            let radius = rng.log_range(0.01, 60.0);
+            let sphere = Sphere::new(centre, radius, rng.material());
+            scene.push(sphere).unwrap();
+        }
+        for hit in [HitMode::Near, HitMode::Far] {
+            let frame = Frame::new(&scene, hit).unwrap();
+            assert_same(&frame, Label("random", case), &mut seen);
+        }
+    }
+    // Not vacuous: many hits, some lit, some background.
+    assert!(
+        seen.hit * 10 > seen.pixels,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
+    assert!(
+        seen.lit * 50 > seen.pixels,
+        "{} of {}",
+        seen.lit,
+        seen.pixels
+    );
+    assert!(seen.hit < seen.pixels);
+}
+
+/// Spheres placed so that the ray of a chosen pixel is tangent to them:
+/// `disc` is zero up to rounding, and either kernel may see a hit or a
+/// miss, but the binned search must see the same as the plain one.
+#[test]
+fn grazing_camera_rays() {
+    let mut rng = Rng(0x6a2e);
+    let (mut grazed_hits, mut seen) = (0, Seen::default());
+    for case in 0..400 {
+        let camera = random_camera(&mut rng);
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        for _ in 0..1 + rng.below(24) {
+            let (i, j) = (rng.below(camera.width), rng.below(camera.height));
+            let d = camera.ray_direction(i, j).as_dvec3().normalize();
+            let r = f64::from(rng.log_range(0.05, 30.0));
+            let along = r * 1.01 + f64::from(rng.range(0.0, 100.0));
+            // Any direction perpendicular to the ray.
+            let n = d.cross(rng.unit()).normalize();
+            let centre = camera.eye.as_dvec3() + d * along + n * r;
+            let sphere = Sphere::new(centre.as_vec3(), r as f32, rng.material());
+            scene.push(sphere).unwrap();
+        }
+        let frame = Frame::new(&scene, HitMode::Near).unwrap();
+        let before = seen.hit;
+        assert_same(&frame, Label("grazing", case), &mut seen);
+        grazed_hits += usize::from(seen.hit > before);
+    }
+    // The tangent rays do come out as hits in a good share of the scenes.
+    assert!(grazed_hits > 100, "{grazed_hits}");
+}
+
+/// Specks: spheres so small against their distance that `c = |oc|^2 - r^2`
+/// loses `r^2` to rounding, so `disc` is rounding noise around zero for
+/// every ray within about `sqrt(eps)` of the centre, a halo several
+/// pixels wide through a long lens. The bins' padding of the disc is what
+/// keeps the halo's hits.
+#[test]
+fn specks_keep_their_rounding_halo() {
+    let mut rng = Rng(0x59ec);
+    let (mut seen, mut halo) = (Seen::default(), 0);
+    for case in 0..300 {
+        let (w, h) = (16 + rng.below(48), 8 + rng.below(24));
+        let f = rng.log_range(1e3, 1e5);
+        let mut camera = Camera::new(rng.vec(10.0), f, w, h);
+        camera.pan(rng.range(-30.0, 30.0));
+        camera.tilt(rng.range(-30.0, 30.0));
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        for _ in 0..1 + rng.below(6) {
+            let (i, j) = (rng.below(w), rng.below(h));
+            let d = camera.ray_direction(i, j).as_dvec3().normalize();
+            let distance = f64::from(rng.log_range(10.0, 1000.0));
+            let r = distance * f64::from(rng.log_range(1e-7, 1e-3));
+            let centre = camera.eye.as_dvec3() + d * distance;
+            let sphere = Sphere::new(centre.as_vec3(), r as f32, rng.material());
+            scene.push(sphere).unwrap();
+        }
+        let frame = Frame::new(&scene, HitMode::Near).unwrap();
+        let before = seen.hit;
+        assert_same(&frame, Label("speck", case), &mut seen);
+        halo += seen.hit - before;
+    }
+    // Far more pixels hit than the specks' true discs cover.
+    assert!(halo > 1000, "{halo}");
+}
+
+/// A sphere in front of the eye, and blockers tangent to the shadow rays
+/// of some of its visible points: the light bins' padding is what keeps
+/// those blockers in the sweep.
+#[test]
+fn grazing_shadow_rays() {
+    let mut rng = Rng(0x5ad0);
+    let mut seen = Seen::default();
+    for case in 0..400 {
+        let w = 8 + rng.below(MAX_WIDTH as u32 - 8);
+        let h = 8 + rng.below(24);
+        let camera = Camera::new(Vec3::ZERO, w.max(h) as f32 * rng.range(0.5, 2.0), w, h);
+        let target = Vec3::new(0.0, 0.0, rng.range(40.0, 80.0));
+        let radius = rng.range(10.0, 30.0);
+        // Light from the eye's side, so that much of the visible cap is lit.
+        let l = (DVec3::new(0.0, 0.0, -1.0) + rng.unit() * 0.6).normalize();
+        let mut scene: Scene<N> = Scene::new(camera, l.as_vec3());
+        scene
+            .push(Sphere::new(target, radius, Material::matte(1.0)))
+            .unwrap();
+        for _ in 0..1 + rng.below(20) {
+            // A point of the target's visible cap (exact geometry).
+            let (i, j) = (rng.below(w), rng.below(h));
+            let d = camera.ray_direction(i, j).as_dvec3().normalize();
+            let oc = -target.as_dvec3();
+            let b = d.dot(oc);
+            let disc = b * b - (oc.length_squared() - f64::from(radius) * f64::from(radius));
+            if disc < 0.0 {
+                continue;
+            }
+            let p = d * (-b - libm::sqrt(disc));
+            let r = f64::from(rng.log_range(0.2, 8.0));
+            let along = r * 1.01 + f64::from(rng.range(0.0, 40.0));
+            let n = l.cross(rng.unit()).normalize();
+            let centre = p + l * along + n * r;
+            let sphere = Sphere::new(centre.as_vec3(), r as f32, Material::matte(1.0));
+            scene.push(sphere).unwrap();
+        }
+        let frame = Frame::new(&scene, HitMode::Near).unwrap();
+        assert_same(&frame, Label("shadow", case), &mut seen);
+    }
+    assert!(
+        seen.lit * 10 > seen.pixels,
+        "{} of {}",
+        seen.lit,
+        seen.pixels
+    );
+}
+
+/// The bins do cull: in a 6 x 6 grid of small spheres, a row sees only
+/// a fraction of the spheres, and so does a shadow query.
+#[test]
+fn bins_cull_most_spheres_of_a_grid() {
+    let camera = Camera::new(Vec3::new(0.0, 0.0, -100.0), 60.0, 60, 60);
+    let mut scene: Scene<N> = Scene::new(camera, Vec3::new(-1.0, -0.8, -0.45));
+    for k in 0..36 {
+        let (x, y) = ((k % 6) as f32, (k / 6) as f32);
+        let centre = Vec3::new(x * 30.0 - 75.0, y * 30.0 - 75.0, 50.0);
+        scene
+            .push(Sphere::new(centre, 10.0, Material::matte(1.0)))
+            .unwrap();
+    }
+    let frame = Frame::new(&scene, HitMode::Near).unwrap();
+    let mut row = heapless::Vec::new();
+    let mut listed = 0;
+    for j in 0..frame.height() {
+        frame.screen.row(j, 0, frame.width() - 1, &mut row);
+        listed += row.len();
+    }
+    assert!(listed > 0);
+    assert!(listed * 4 < 36 * frame.height() as usize, "{listed}");
+    assert_same(&frame, Label("grid", 0), &mut Seen::default());
+}
+
+/// An assertion label without allocation (core has no `format!`).
+struct Label(&'static str, usize);
+
+impl core::fmt::Display for Label {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{} case {}", self.0, self.1)
+    }
+}
