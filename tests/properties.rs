@@ -28,7 +28,7 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use spherecast_core::{Frame, HitMode, Kernel, Material, Tone, ToneMap, Vec3, figure};
 use spherecast_tests::reference::{EPS, Expect, Reference, Slack};
-use spherecast_tests::scenes::{Case, GRID, TestScene, extreme_case, view_case};
+use spherecast_tests::scenes::{Case, GRID, TestScene, crowd_case, extreme_case, view_case};
 
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
@@ -39,6 +39,11 @@ fn config() -> ProptestConfig {
         cases,
         ..ProptestConfig::default()
     }
+}
+
+/// Ordinary scenes: mostly a few spheres, sometimes a crowd.
+fn ordinary() -> impl Strategy<Value = Case> {
+    prop_oneof![3 => view_case(), 1 => crowd_case()]
 }
 
 fn render(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<f32> {
@@ -145,7 +150,7 @@ proptest! {
     /// `[k*A, k*A + a]` of the sphere they show (and within rounding of the
     /// `f64` model where nothing is close to an edge).
     #[test]
-    fn pixels_match_the_reference(case in view_case()) {
+    fn pixels_match_the_reference(case in ordinary()) {
         let reference = Reference::new(&case.scene, case.hit, Slack::default());
         for kernel in Kernel::ALL {
             check(&reference, &render(&case.scene, case.hit, kernel), &format!("{kernel:?}"))?;
@@ -156,7 +161,7 @@ proptest! {
     /// lies on is exact in `f32`, so the image is identical.
     #[test]
     fn exact_translation_leaves_the_image_identical(
-        case in view_case(),
+        case in ordinary(),
         v in (-(1i32 << 23)..(1 << 23), -(1i32 << 23)..(1 << 23), -(1i32 << 23)..(1 << 23)),
     ) {
         let v = [v.0, v.1, v.2].map(|k| f64::from(k) * f64::from(GRID));
@@ -173,7 +178,7 @@ proptest! {
     /// stays within the reference widened by that rounding.
     #[test]
     fn translation_leaves_the_image_unchanged(
-        case in view_case(),
+        case in ordinary(),
         v in (-1.0e4f64..1.0e4, -1.0e4f64..1.0e4, -1.0e4f64..1.0e4),
     ) {
         let v = [v.0, v.1, v.2];
@@ -191,7 +196,7 @@ proptest! {
     /// Multiplying every position, radius and the eye by a power of two is
     /// exact, so the image is identical.
     #[test]
-    fn power_of_two_scale_leaves_the_image_identical(case in view_case(), e in -60i32..=60) {
+    fn power_of_two_scale_leaves_the_image_identical(case in ordinary(), e in -60i32..=60) {
         let k = 2.0f64.powi(e);
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         prop_assert_eq!(error, 0.0);
@@ -201,7 +206,7 @@ proptest! {
     /// Any other factor rounds every coordinate once; the image stays
     /// within the reference widened by that rounding.
     #[test]
-    fn scale_leaves_the_image_unchanged(case in view_case(), k in 1.0e-3f64..1.0e3) {
+    fn scale_leaves_the_image_unchanged(case in ordinary(), k in 1.0e-3f64..1.0e3) {
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         let slack = Slack { relative: 0.0, absolute: 2.0 * 3f64.sqrt() * error };
         same_picture(&case, &scaled, false, slack)?;
@@ -211,7 +216,7 @@ proptest! {
     /// at the same depth within rounding: there the first listed wins.
     #[test]
     fn sphere_order_does_not_matter(
-        (case, order) in view_case().prop_flat_map(|c| {
+        (case, order) in ordinary().prop_flat_map(|c| {
             let n = c.scene.spheres.len();
             (Just(c), Just((0..n).collect::<Vec<_>>()).prop_shuffle())
         })
@@ -245,7 +250,7 @@ proptest! {
     /// same image.
     #[test]
     fn pan_round_trips_leave_the_image_unchanged(
-        case in view_case(),
+        case in ordinary(),
         pan in prop_oneof![Just(None), (-1.0e4f32..1.0e4).prop_map(Some)],
         d in prop_oneof![Just(360.0f32), Just(-360.0), -720.0f32..720.0],
     ) {
@@ -272,7 +277,9 @@ proptest! {
     /// Rendering row by row gives exactly the pixels of the whole frame, in
     /// brightness and in both integer formats of the `bound` tone.
     #[test]
-    fn row_streaming_equals_whole_frame(case in prop_oneof![view_case(), extreme_case()]) {
+    fn row_streaming_equals_whole_frame(
+        case in prop_oneof![view_case(), crowd_case(), extreme_case()]
+    ) {
         let frame = Frame::new(&case.scene, case.hit).expect("valid");
         let (w, n) = (frame.width() as usize, frame.pixel_count());
         let tone = frame.bound_tone();

@@ -19,7 +19,7 @@ use spherecast_core::{Ambient, Camera, HitMode, MAX_BRIGHTNESS, Material, Scene,
 use crate::reference::rotation;
 
 /// Sphere capacity of generated scenes.
-pub const CAPACITY: usize = 8;
+pub const CAPACITY: usize = 48;
 
 /// The scene type of the property tests.
 pub type TestScene = Scene<CAPACITY>;
@@ -113,11 +113,11 @@ fn material() -> impl Strategy<Value = Material> {
     (albedo, specular, shininess).prop_map(|(a, s, n)| Material::glossy(a, s, n))
 }
 
-fn view_sphere() -> impl Strategy<Value = ViewSphere> {
+fn view_sphere(largest: f32) -> impl Strategy<Value = ViewSphere> {
     let across = (-1.2f32..1.2, -1.2f32..1.2);
     // Mostly in front; now and then behind the eye.
     let depth = prop_oneof![6 => 2.0f32..64.0, 1 => -64.0f32..-1.0];
-    (across, depth, 0.02f32..0.7, material()).prop_map(|(across, depth, size, material)| {
+    (across, depth, 0.02f32..largest, material()).prop_map(|(across, depth, size, material)| {
         ViewSphere {
             across,
             depth,
@@ -167,6 +167,17 @@ fn size() -> impl Strategy<Value = u32> {
 /// multiple of `GRID` up to `2^17`, multiplying by a power of two, or
 /// panning by 360 degrees is exact in `f32`.
 pub fn view_case() -> impl Strategy<Value = Case> {
+    case_of(1..=5, 0.7)
+}
+
+/// Crowded scenes: 9 to 40 smaller spheres, many overlapping and casting
+/// shadows on each other (enough for the SIMD kernel's sphere binning to
+/// take its many-sphere paths), otherwise as [`view_case`].
+pub fn crowd_case() -> impl Strategy<Value = Case> {
+    case_of(9..=40, 0.3)
+}
+
+fn case_of(count: std::ops::RangeInclusive<usize>, largest: f32) -> impl Strategy<Value = Case> {
     let camera = (
         (size(), size()),
         (4u32..=64).prop_map(|k| k as f32 / 16.0), // f / max(W, H)
@@ -179,7 +190,7 @@ pub fn view_case() -> impl Strategy<Value = Case> {
         camera,
         light(),
         ambient(),
-        prop::collection::vec(view_sphere(), 1..=5),
+        prop::collection::vec(view_sphere(largest), count),
         coincident,
         hit,
     )
