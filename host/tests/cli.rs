@@ -211,6 +211,22 @@ fn unreadable_scene_file() {
         &["render", "binary.toml", "-o", "out.png"],
         &["cannot read scene file", "binary.toml", "UTF-8"],
     );
+    // No read permission stops everyone but a privileged user.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let locked = dir.path().join("locked.toml");
+        fs::write(&locked, good_scene()).unwrap();
+        fs::set_permissions(&locked, fs::Permissions::from_mode(0o000)).unwrap();
+        if fs::read(&locked).is_err() {
+            fails(
+                dir.path(),
+                &["render", "locked.toml", "-o", "out.png"],
+                &["cannot read scene file", "locked.toml", "denied"],
+            );
+        }
+        fs::set_permissions(&locked, fs::Permissions::from_mode(0o644)).unwrap();
+    }
 }
 
 #[test]
