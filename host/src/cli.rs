@@ -3,6 +3,8 @@
 //! Exit status is 0 on success and 2 for every usage, input or output
 //! error, each reported as one line on stderr.
 
+use std::fmt;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -29,7 +31,7 @@ pub fn main() -> ExitCode {
     match run(command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("spherecast: {e}");
+            complain(format_args!("{e}"));
             ExitCode::from(FAILURE)
         }
     }
@@ -54,7 +56,7 @@ fn usage_error(e: &clap::Error) -> ExitCode {
         .collect::<Vec<_>>()
         .join(" ");
     let message = message.strip_prefix("error: ").unwrap_or(&message);
-    eprintln!("spherecast: {message} (see `spherecast --help`)");
+    complain(format_args!("{message} (see `spherecast --help`)"));
     ExitCode::from(FAILURE)
 }
 
@@ -279,11 +281,10 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Figures(args) => figures_command(&args),
         Command::Scene { name } => {
             let scene = preset::preset(&name)?;
-            print!(
+            say(format_args!(
                 "# The report's {name} (spherecast scene {name}).\n\n{}",
                 scene_file::to_toml(&scene)
-            );
-            Ok(())
+            ))
         }
         Command::Bench(args) => bench_command(&args),
     }
@@ -297,8 +298,7 @@ fn render_command(args: &RenderArgs) -> Result<(), Error> {
     let renderer = Renderer::new(&args.look, args.tone)?;
     let origin = args.scene.display().to_string();
     let written = renderer.to_file(&scene, &origin, format, &args.output)?;
-    println!("wrote {written}");
-    Ok(())
+    say(format_args!("wrote {written}\n"))
 }
 
 fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
@@ -316,7 +316,7 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         view.apply(&mut scene)?;
         let path = args.out_dir.join(format!("{name}.png"));
         let written = renderer.to_file(&scene, &name, Format::Png(args.depth), &path)?;
-        println!("wrote {written}");
+        say(format_args!("wrote {written}\n"))?;
     }
     Ok(())
 }
@@ -373,24 +373,21 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     render::check_memory(frame.width(), frame.height(), 4)?;
     let threads = args.look.threads()?;
     let kernel = args.look.kernel();
-    println!(
-        "timing {} frames of {origin} ({}x{}) after one warm-up frame",
+    say(format_args!(
+        "timing {} frames of {origin} ({}x{}) after one warm-up frame\n",
         args.repeat,
         frame.width(),
         frame.height()
-    );
+    ))?;
     let timing = bench::time_frames(&frame, kernel, &threads, args.repeat)?;
-    println!(
-        "{}",
-        bench::summary(
-            &frame,
-            scene.spheres.len(),
-            kernel,
-            threads.count(),
-            &timing
-        )
+    let summary = bench::summary(
+        &frame,
+        scene.spheres.len(),
+        kernel,
+        threads.count(),
+        &timing,
     );
-    Ok(())
+    say(format_args!("{summary}\n"))
 }
 
 /// A bench target: a preset by name, else a scene file. A word that is
@@ -417,6 +414,22 @@ fn prepare(scene: &HostScene, origin: &str, hit: HitMode) -> Result<HostFrame, E
         origin: origin.to_owned(),
         error,
     })
+}
+
+/// Writes to stdout. A reader that has gone away (`| head`) is not an
+/// error: it has what it wanted. Any other failure is.
+fn say(text: fmt::Arguments) -> Result<(), Error> {
+    let mut out = io::stdout().lock();
+    match out.write_fmt(text).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
+        _ => Ok(()),
+    }
+}
+
+/// Reports a failure on stderr, in one line. If stderr itself is gone
+/// there is nowhere left to say it; the exit status still tells.
+fn complain(message: fmt::Arguments) {
+    let _ = writeln!(io::stderr().lock(), "spherecast: {message}");
 }
 
 fn parse_scale(s: &str) -> Result<f64, String> {

@@ -74,6 +74,9 @@ pub enum Error {
     Render(spherecast_core::Error),
     /// A worker thread pool could not be started.
     Threads(String),
+    /// Standard output could not be written (other than by a reader
+    /// that went away, which is not an error).
+    Stdout(io::Error),
 }
 
 impl fmt::Display for Error {
@@ -127,6 +130,7 @@ impl fmt::Display for Error {
             }
             Error::Render(error) => write!(f, "render failed: {error}"),
             Error::Threads(reason) => write!(f, "cannot start worker threads: {reason}"),
+            Error::Stdout(source) => write!(f, "cannot write to standard output: {source}"),
         }
     }
 }
@@ -141,7 +145,9 @@ fn one_line(message: &str) -> String {
 impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            Error::Read { source, .. } | Error::Write { source, .. } => Some(source),
+            Error::Read { source, .. } | Error::Write { source, .. } | Error::Stdout(source) => {
+                Some(source)
+            }
             Error::Scene { error, .. } | Error::Scale { error, .. } | Error::Render(error) => {
                 Some(error)
             }

@@ -1147,3 +1147,42 @@ fn bench_ends_with_its_summary_line() {
         );
     }
 }
+
+#[test]
+#[cfg(target_os = "linux")]
+fn a_full_stdout_is_an_error_and_a_closed_one_is_not() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    // /dev/full refuses every write: the printed scene is lost, so fail.
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(["scene", "fig1"])
+        .current_dir(dir.path())
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("spherecast: cannot write to standard output"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // A reader that stops early (`| head`) is normal use, not a panic.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(["figures", "--out-dir", "figs"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(dir.path().join("figs/fig10.png").is_file());
+}
