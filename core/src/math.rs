@@ -35,6 +35,24 @@ pub fn sqrt8(x: wide::f32x8) -> wide::f32x8 {
     }
 }
 
+/// The smaller of `a` and `b`, where `b` is not NaN (a NaN `a` gives
+/// `b`, as `f32::min` does).
+///
+/// A comparison and a select: `f32::min` must order `-0.0` below `0.0`
+/// and becomes a call to `fminf` on the Cortex-M4F, whose FPU has no
+/// minimum instruction (about 12 instructions against 3).
+#[inline]
+pub fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The larger of `a` and `b`, where `b` is not NaN (a NaN `a` gives `b`,
+/// as `f32::max` does). See [`min`] for why not `f32::max`.
+#[inline]
+pub fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
 /// `x` raised to `y`.
 #[inline]
 pub fn powf(x: f32, y: f32) -> f32 {

@@ -28,10 +28,10 @@ pub(crate) fn brightness(g: Geometry, lit: bool, a: f32, s: f32, n: f32, floor: 
     }
     let cgl = 2.0 * g.ml * g.mv - g.vl;
     let spec = if cgl > 0.0 {
-        math::powf(cgl.min(1.0), n)
+        math::powf(math::min(cgl, 1.0), n)
     } else {
         0.0
     };
-    let reflectance = (s * spec + (1.0 - s) * g.ml).min(1.0);
+    let reflectance = math::min(s * spec + (1.0 - s) * g.ml, 1.0);
     floor + a * reflectance
 }

@@ -1,6 +1,6 @@
 //! Tone mapping: linear brightness to pixel values.
 
-use crate::Error;
+use crate::{Error, math};
 
 /// How linear brightness becomes a pixel value in `[0, 1]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -55,15 +55,16 @@ impl ToneMap {
     pub fn value(&self, b: f32) -> f32 {
         let v = (b - self.low) * self.scale;
         // Not `clamp`: `max` first turns a NaN into 0 instead of passing it on.
-        #[allow(clippy::manual_clamp)]
-        v.max(0.0).min(1.0)
+        math::min(math::max(v, 0.0), 1.0)
     }
 
     /// Maps one brightness to an 8-bit level, `round(255 * value)`.
     #[inline]
     pub fn to_u8(&self, b: f32) -> u8 {
         // value in [0, 1], so the sum is in [0.5, 255.5]; truncation rounds.
-        (self.value(b) * 255.0 + 0.5) as u8
+        // Through u32: a float-to-u8 cast saturates with two compares that
+        // this range never needs; to u32 it is one instruction on ARM.
+        (self.value(b) * 255.0 + 0.5) as u32 as u8
     }
 
     /// Maps one brightness to a 16-bit level, `round(65535 * value)`.

@@ -42,15 +42,17 @@ fn trace<const N: usize>(frame: &Frame<N>, d: Vec3) -> f32 {
 /// The sphere with the smallest hit `t` along `d`, first listed on a tie.
 pub(super) fn nearest_hit<const N: usize>(frame: &Frame<N>, d: Vec3) -> Option<(usize, f32)> {
     let a2 = d.dot(d);
-    let mut best: Option<(usize, f32)> = None;
+    // Hits are finite, so the first one is below infinity.
+    let (mut best_index, mut best_t) = (None, f32::INFINITY);
     for (index, sphere) in frame.spheres.iter().enumerate() {
-        if let Some(t) = hit(sphere, d, a2, frame.hit)
-            && best.is_none_or(|(_, best_t)| t < best_t)
-        {
-            best = Some((index, t));
+        let Some(t) = hit(sphere, d, a2, frame.hit) else {
+            continue;
+        };
+        if t < best_t {
+            (best_index, best_t) = (Some(index), t);
         }
     }
-    best
+    best_index.map(|index| (index, best_t))
 }
 
 /// MODEL.md's hit rule for one sphere: `t0` if it is in front of the eye,

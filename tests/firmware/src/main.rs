@@ -28,10 +28,13 @@ use panic_semihosting as _;
 use spherecast_core::{Frame, Kernel, Scene, draw_frame};
 
 use display::ChecksumDisplay;
-use scenes::{CAPACITY, Case, Fnv1a, SIDE};
+use scenes::{CAPACITY, Case, Fnv1a, NAMES, SIDE};
 
 /// The only pixel memory: one row of the display.
 const ROW: usize = SIDE as usize;
+
+/// Pixels where the kernels disagree that are listed one by one, per case.
+const MAX_DIFFS: u32 = 100;
 
 #[entry]
 fn main() -> ! {
@@ -93,7 +96,7 @@ impl Command {
             None => Some(Command::Check),
             Some("bench") => {
                 let name = words.next()?;
-                let case = scenes::cases().iter().position(|c| c.name == name)?;
+                let case = scenes::NAMES.iter().position(|&n| n == name)?;
                 let kernel_name = words.next()?;
                 let kernel = Kernel::ALL.into_iter().find(|k| k.name() == kernel_name)?;
                 let frames = words.next()?.parse().ok()?;
@@ -131,31 +134,33 @@ fn cmdline(buf: &mut [u8]) -> &str {
 
 /// Renders case `case` `frames` times with `kernel`, whole frames of rows.
 fn bench(case: usize, kernel: Kernel, frames: u32) -> bool {
-    let cases = scenes::cases();
-    let Case { scene, hit, .. } = &cases[case];
+    let Some(Case { scene, hit, .. }) = scenes::case(case) else {
+        return false;
+    };
     let mut row = [0u8; ROW];
-    let mut sum = Fnv1a::new();
     for _ in 0..frames {
         // A moving camera needs a new Frame every frame; count it.
-        let Ok(frame) = Frame::new(scene, *hit) else {
+        let Ok(frame) = Frame::new(&scene, hit) else {
             return false;
         };
         for j in 0..frame.height() {
             if frame.render_row_u8(kernel, j, &mut row).is_err() {
                 return false;
             }
-            sum.add(core::hint::black_box(&row));
+            // Where a driver would send the row to the display; only the
+            // render is counted.
+            core::hint::black_box(&mut row);
         }
     }
-    hprintln!("bench frames={} fnv={:#010x}", frames, sum.0);
+    hprintln!("bench frames={}", frames);
     true
 }
 
 /// The check mode; prints its findings and says whether all checks passed.
 fn check() -> bool {
     let mut ok = true;
-    let mut row_stack = 0;
-    for case in scenes::cases() {
+    let (mut row_stack, mut new_stack) = (0, 0);
+    for case in (0..NAMES.len()).filter_map(scenes::case) {
         let frame = match Frame::new(&case.scene, case.hit) {
             Ok(frame) => frame,
             Err(e) => {
@@ -176,8 +181,20 @@ fn check() -> bool {
             }
             scalar.add(&a);
             simd.add(&b);
-            for (&x, &y) in a.iter().zip(&b) {
+            for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
                 let d = x.abs_diff(y);
+                if d != 0 && differ < MAX_DIFFS {
+                    // Enough for the host to rebuild this SIMD image from
+                    // the scalar one, which it reproduces bit for bit.
+                    hprintln!(
+                        "diff case={} x={} y={} scalar={} simd={}",
+                        case.name,
+                        i,
+                        j,
+                        x,
+                        y
+                    );
+                }
                 differ += u32::from(d != 0);
                 worst = worst.max(d);
             }
@@ -223,6 +240,9 @@ fn check() -> bool {
             ok &= good;
         }
 
+        new_stack = new_stack.max(stack::used_by(|| {
+            let _ = core::hint::black_box(Frame::new(&case.scene, case.hit));
+        }));
         for kernel in Kernel::ALL {
             row_stack = row_stack.max(stack::used_by(|| {
                 let _ = frame.render_row_u8(kernel, SIDE / 2, &mut a);
@@ -230,9 +250,10 @@ fn check() -> bool {
         }
     }
     hprintln!(
-        "memory row_buffer={} row_render_stack={} stack_high_water={} ram_static={}",
+        "memory row_buffer={} row_render_stack={} frame_new_stack={} stack_high_water={} ram_static={}",
         ROW,
         row_stack,
+        new_stack,
         stack::high_water(),
         stack::statics()
     );
@@ -242,6 +263,13 @@ fn check() -> bool {
         core::mem::size_of::<Frame<CAPACITY>>(),
         core::mem::size_of::<Scene<2>>() - core::mem::size_of::<Scene<1>>(),
         core::mem::size_of::<Frame<2>>() - core::mem::size_of::<Frame<1>>(),
+    );
+    hprintln!(
+        "memory scene1={} frame1={} scene32={} frame32={}",
+        core::mem::size_of::<Scene<1>>(),
+        core::mem::size_of::<Frame<1>>(),
+        core::mem::size_of::<Scene<32>>(),
+        core::mem::size_of::<Frame<32>>(),
     );
     ok
 }

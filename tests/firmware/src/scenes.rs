@@ -22,33 +22,23 @@ pub struct Case {
     pub hit: HitMode,
 }
 
-/// Number of cases, so that callers can size arrays.
-pub const CASES: usize = 4;
+/// Names of the cases, in the order the firmware renders them.
+pub const NAMES: [&str; 4] = ["fig1", "fig8", "fig8-far", "shadows"];
 
-/// The cases in the order the firmware prints them.
-pub fn cases() -> [Case; CASES] {
-    [
-        Case {
-            name: "fig1",
-            scene: at_side(figure(1)),
-            hit: HitMode::Near,
-        },
-        Case {
-            name: "fig8",
-            scene: at_side(figure(8)),
-            hit: HitMode::Near,
-        },
-        Case {
-            name: "fig8-far",
-            scene: at_side(figure(8)),
-            hit: HitMode::Far,
-        },
-        Case {
-            name: "shadows",
-            scene: shadows(),
-            hit: HitMode::Near,
-        },
-    ]
+/// The case called `NAMES[index]`, built on demand: holding all of them at
+/// once would cost the microbit 2 KiB of stack.
+pub fn case(index: usize) -> Option<Case> {
+    let (scene, hit) = match *NAMES.get(index)? {
+        "fig1" => (at_side(figure(1)), HitMode::Near),
+        "fig8" => (at_side(figure(8)), HitMode::Near),
+        "fig8-far" => (at_side(figure(8)), HitMode::Far),
+        _ => (shadows(), HitMode::Near),
+    };
+    Some(Case {
+        name: NAMES[index],
+        scene,
+        hit,
+    })
 }
 
 /// A report figure (200 x 200) re-framed for `SIDE` x `SIDE`: the focal
@@ -62,44 +52,31 @@ fn at_side(scene: Option<Scene<CAPACITY>>) -> Scene<CAPACITY> {
     scene
 }
 
-/// Five balls of different gloss resting on a large matte ball (a floor
+/// Six balls of different gloss resting on a large matte ball (a floor
 /// seen from slightly above), lit from the upper left and a little from
-/// behind the eye, so that every ball casts a shadow on the floor and two
-/// of them shadow each other.
+/// behind the eye: every ball casts a shadow on the floor, and the small
+/// ball right of the left one lies mostly in its shadow.
 fn shadows() -> Scene<CAPACITY> {
     let mut camera = spherecast_core::Camera::new(Vec3::new(0.0, -40.0, -60.0), 260.0, SIDE, SIDE);
     camera.tilt(-20.0);
-    // y points down: the light is up (-y), to the left (-x), behind (-z).
-    let mut scene = Scene::new(camera, Vec3::new(-1.0, -2.0, -0.7));
-    // The floor first, then the balls on it.
+    // y points down: the light is up (-y), to the left (-x), a little
+    // behind the eye (-z).
+    let mut scene = Scene::new(camera, Vec3::new(-1.0, -1.5, -0.3));
+    // The floor first (its top at y = 20), then the balls on it.
+    let (at, matte, glossy) = (Vec3::new, Material::matte, Material::glossy);
     let spheres = [
-        (Vec3::new(0.0, 2020.0, 150.0), 2000.0, Material::matte(1.0)),
-        (
-            Vec3::new(-35.0, 5.0, 140.0),
-            15.0,
-            Material::glossy(1.2, 0.6, 30.0),
-        ),
-        (
-            Vec3::new(0.0, 0.0, 170.0),
-            20.0,
-            Material::glossy(1.0, 0.3, 8.0),
-        ),
-        (
-            Vec3::new(30.0, 10.0, 125.0),
-            10.0,
-            Material::glossy(1.5, 0.9, 100.0),
-        ),
-        (Vec3::new(12.0, 12.0, 110.0), 8.0, Material::matte(1.3)),
-        (
-            Vec3::new(-10.0, 8.0, 120.0),
-            12.0,
-            Material::glossy(0.8, 0.5, 3.0),
-        ),
+        (at(0.0, 2020.0, 150.0), 2000.0, matte(1.0)),
+        (at(-40.0, 5.0, 150.0), 15.0, glossy(2.0, 0.4, 30.0)),
+        (at(-17.0, 14.0, 152.0), 6.0, matte(1.8)),
+        (at(5.0, 0.0, 175.0), 20.0, glossy(1.8, 0.3, 8.0)),
+        (at(38.0, 10.0, 135.0), 10.0, glossy(2.2, 0.6, 60.0)),
+        (at(22.0, 12.0, 108.0), 8.0, matte(1.6)),
+        (at(5.0, 10.0, 95.0), 10.0, glossy(1.5, 0.5, 4.0)),
     ];
     for (center, radius, material) in spheres {
         scene
             .push(Sphere::new(center, radius, material))
-            .expect("six valid spheres fit a capacity of 16");
+            .expect("seven valid spheres fit a capacity of 16");
     }
     scene
 }

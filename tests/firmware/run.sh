@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# The emulated firmware tests: builds tests/firmware for the Cortex-M4F
+# (thumbv7em-none-eabihf, QEMU mps2-an386) and the Cortex-M0
+# (thumbv6m-none-eabi, QEMU microbit), runs its check mode on both boards,
+# keeps what they print in tests/firmware/target/output/<board>.txt and
+# runs the host test that compares it with host renders
+# (`cargo test --test firmware`).
+#
+#   bash tests/firmware/run.sh            # check (about a minute)
+#   bash tests/firmware/run.sh --measure  # also code size and instructions
+#                                         # per pixel (a QEMU TCG plugin)
+#
+# Needs: qemu-system-arm, the two rustup targets, and for --measure gcc and
+# binutils-arm-none-eabi (see the README's Firmware section).
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+measure=false
+case "${1:-}" in
+"") ;;
+--measure) measure=true ;;
+*)
+    echo "usage: $0 [--measure]" >&2
+    exit 2
+    ;;
+esac
+
+for tool in qemu-system-arm timeout cargo; do
+    command -v "$tool" >/dev/null || {
+        echo "run.sh: $tool not found (apt-get install -y qemu-system-arm)" >&2
+        exit 1
+    }
+done
+
+host_target_dir=${CARGO_TARGET_DIR:-}
+fw_target=${FIRMWARE_TARGET_DIR:-$here/target}
+out=$here/target/output
+mkdir -p "$out"
+
+# board  rust-target  QEMU machine
+boards=(
+    "mps2-an386 thumbv7em-none-eabihf mps2-an386"
+    "microbit thumbv6m-none-eabi microbit"
+)
+
+elf() { echo "$fw_target/$1/release/${2:-spherecast-firmware}"; }
+
+qemu() { # machine elf [semihosting args...] -- [qemu options...]
+    local machine=$1 file=$2
+    shift 2
+    local semi="enable=on,target=native"
+    while [ $# -gt 0 ] && [ "$1" != -- ]; do
+        semi="$semi,arg=$1"
+        shift
+    done
+    [ $# -gt 0 ] && shift
+    timeout 60 qemu-system-arm -M "$machine" -nographic \
+        -semihosting-config "$semi" -kernel "$file" "$@"
+}
+
+for b in "${boards[@]}"; do
+    read -r board target _ <<<"$b"
+    echo "== build $target"
+    (cd "$here" && CARGO_TARGET_DIR=$fw_target cargo build --release --quiet --target "$target")
+done
+
+for b in "${boards[@]}"; do
+    read -r board target machine <<<"$b"
+    echo "== run on $machine"
+    if ! qemu "$machine" "$(elf "$target")" >"$out/$board.txt"; then
+        cat "$out/$board.txt"
+        echo "run.sh: the firmware failed on $machine" >&2
+        exit 1
+    fi
+    cat "$out/$board.txt"
+    # The README's example program: one frame, streamed, then exit 0.
+    qemu "$machine" "$(elf "$target" minimal)"
+done
+
+echo "== compare with the host"
+(cd "$root" && CARGO_TARGET_DIR=$host_target_dir cargo test --quiet -p spherecast-tests --test firmware)
+
+$measure || exit 0
+
+echo "== code size (.text, opt-level s, LTO)"
+for b in "${boards[@]}"; do
+    read -r board target _ <<<"$b"
+    f=$(elf "$target")
+    text=$(arm-none-eabi-size -A "$f" | awk '$1 == ".text" { print $2 }')
+    # The render path: everything of spherecast-core, glam, wide and libm
+    # that was linked in (after LTO, by symbol name).
+    kernel=0
+    while read -r _ size kind name; do
+        case "$kind:$name" in
+        [tT]:*spherecast_core* | [tT]:*glam* | [tT]:*wide* | [tT]:*libm*) kernel=$((kernel + 16#$size)) ;;
+        esac
+    done < <(arm-none-eabi-nm --size-sort -S -C "$f")
+    minimal=$(arm-none-eabi-size -A "$(elf "$target" minimal)" | awk '$1 == ".text" { print $2 }')
+    echo "$board: firmware .text $text bytes (spherecast_core/glam/wide/libm symbols: $kernel);" \
+        "minimal example (SIMD kernel only) .text $minimal bytes"
+done
+
+echo "== instructions per pixel (frames 3 minus frames 1, over 2 x 240 x 240)"
+plugin=$here/target/plugin/libinsn.so
+mkdir -p "$(dirname "$plugin")"
+gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/insn.c"
+count() { # machine elf case kernel frames
+    qemu "$1" "$2" fw bench "$3" "$4" "$5" -- -plugin "$plugin" -d plugin 2>&1 >/dev/null |
+        awk '$1 == "insns" { print $2 }'
+}
+echo "| scene | kernel | M4F (mps2-an386) | M0 (microbit) |"
+echo "|---|---|---:|---:|"
+for case in fig1 fig8 fig8-far shadows; do
+    for kernel in scalar simd; do
+        line="| $case | $kernel |"
+        for b in "${boards[@]}"; do
+            read -r board target machine <<<"$b"
+            one=$(count "$machine" "$(elf "$target")" "$case" "$kernel" 1)
+            three=$(count "$machine" "$(elf "$target")" "$case" "$kernel" 3)
+            line="$line $(awk -v a="$one" -v b="$three" 'BEGIN { printf "%.1f", (b - a) / 2 / 57600 }') |"
+        done
+        echo "$line"
+    done
+done
