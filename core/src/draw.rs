@@ -64,7 +64,7 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 ///     }
 /// }
 ///
-/// let frame = Frame::new(&figure::<1>(1).unwrap(), HitMode::Near)?;
+/// let frame = Frame::new(&figure::<1>(1).unwrap(), HitMode::Near).map_err(DrawError::Render)?;
 /// let mut row = [0u8; 200];
 /// let mut display = Sum(0);
 /// draw_frame(&frame, Kernel::Simd, Point::zero(), &mut row, &mut display)?;
