@@ -101,6 +101,13 @@ for b in "${boards[@]}"; do
         "minimal example (SIMD kernel only) .text $minimal bytes"
 done
 
+echo "== square roots on the M4F (expect vsqrt.f32; software f64 sqrt only in the per-frame set-up)"
+m4f=$(elf thumbv7em-none-eabihf)
+echo "vsqrt.f32 instructions: $(arm-none-eabi-objdump -d "$m4f" | grep -c 'vsqrt\.f32')"
+echo "functions that call a software sqrt:"
+arm-none-eabi-objdump -d -C "$m4f" |
+    awk '/^[0-9a-f]+ <.*>:$/ { f = $2 } /\tbl\t.*sqrt/ { print "  " f, "calls", $NF }' | sort -u
+
 echo "== instructions per pixel (frames 3 minus frames 1, over 2 x 240 x 240)"
 plugin=$here/target/plugin/libinsn.so
 mkdir -p "$(dirname "$plugin")"
