@@ -79,7 +79,12 @@ for b in "${boards[@]}"; do
 done
 
 echo "== compare with the host"
-(cd "$root" && CARGO_TARGET_DIR=$host_target_dir cargo test --quiet -p spherecast-tests --test firmware)
+(
+    cd "$root"
+    # The caller's target directory (or cargo's default), not the firmware's.
+    if [ -n "$host_target_dir" ]; then export CARGO_TARGET_DIR=$host_target_dir; else unset CARGO_TARGET_DIR; fi
+    cargo test --quiet -p spherecast-tests --test firmware
+)
 
 $measure || exit 0
 
