@@ -22,19 +22,21 @@
 //!   the spheres they may show). Failures print the pixel and the expected
 //!   outcome; the case prints as a scene file.
 //!
-//! `PROPTEST_CASES` sets the number of cases (default 96 per property).
+//! `PROPTEST_CASES` sets the number of cases (default 256 per property).
 
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use spherecast_core::{Frame, HitMode, Kernel, Material, Tone, ToneMap, Vec3, figure};
 use spherecast_tests::reference::{EPS, Expect, Reference, Slack};
-use spherecast_tests::scenes::{Case, GRID, TestScene, crowd_case, extreme_case, view_case};
+use spherecast_tests::scenes::{
+    Case, GRID, TestScene, crowd_case, extreme_case, uniform, view_case,
+};
 
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(96);
+        .unwrap_or(256);
     ProptestConfig {
         cases,
         ..ProptestConfig::default()
@@ -179,7 +181,7 @@ proptest! {
     #[test]
     fn translation_leaves_the_image_unchanged(
         case in ordinary(),
-        v in (-1.0e4f64..1.0e4, -1.0e4f64..1.0e4, -1.0e4f64..1.0e4),
+        v in (uniform(-1.0e4, 1.0e4), uniform(-1.0e4, 1.0e4), uniform(-1.0e4, 1.0e4)),
     ) {
         let v = [v.0, v.1, v.2];
         let (moved, error) = map_positions(
@@ -206,7 +208,10 @@ proptest! {
     /// Any other factor rounds every coordinate once; the image stays
     /// within the reference widened by that rounding.
     #[test]
-    fn scale_leaves_the_image_unchanged(case in ordinary(), k in 1.0e-3f64..1.0e3) {
+    fn scale_leaves_the_image_unchanged(
+        case in ordinary(),
+        k in uniform(-3.0, 3.0).prop_map(|e| 10f64.powf(e)),
+    ) {
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         let slack = Slack { relative: 0.0, absolute: 2.0 * 3f64.sqrt() * error };
         same_picture(&case, &scaled, false, slack)?;
@@ -251,8 +256,8 @@ proptest! {
     #[test]
     fn pan_round_trips_leave_the_image_unchanged(
         case in ordinary(),
-        pan in prop_oneof![Just(None), (-1.0e4f32..1.0e4).prop_map(Some)],
-        d in prop_oneof![Just(360.0f32), Just(-360.0), -720.0f32..720.0],
+        pan in prop_oneof![Just(None), uniform(-1.0e4, 1.0e4).prop_map(|p| Some(p as f32))],
+        d in prop_oneof![Just(360.0f32), Just(-360.0), uniform(-720.0, 720.0).prop_map(|d| d as f32)],
     ) {
         let mut case = case;
         if let Some(p) = pan {

@@ -79,6 +79,18 @@ pub fn to_toml<const N: usize>(scene: &Scene<N>) -> String {
     out
 }
 
+/// Uniform numbers in `lo..hi`, drawn as one of `2^40` evenly spaced
+/// steps, shrinking toward `lo`. (proptest's own float ranges trip a debug
+/// assertion of its sampler once in some ten thousand draws.)
+pub fn uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> + Clone {
+    const STEPS: u64 = 1 << 40;
+    (0..STEPS).prop_map(move |k| lo + (hi - lo) * (k as f64 / STEPS as f64))
+}
+
+fn uniform32(lo: f64, hi: f64) -> impl Strategy<Value = f32> + Clone {
+    uniform(lo, hi).prop_map(|x| x as f32)
+}
+
 fn on_grid(x: f64, grid: f32) -> f32 {
     let g = f64::from(grid);
     ((x / g).round() * g) as f32
@@ -114,17 +126,21 @@ fn material() -> impl Strategy<Value = Material> {
 }
 
 fn view_sphere(largest: f32) -> impl Strategy<Value = ViewSphere> {
-    let across = (-1.2f32..1.2, -1.2f32..1.2);
+    let across = (uniform32(-1.2, 1.2), uniform32(-1.2, 1.2));
     // Mostly in front; now and then behind the eye.
-    let depth = prop_oneof![6 => 2.0f32..64.0, 1 => -64.0f32..-1.0];
-    (across, depth, 0.02f32..largest, material()).prop_map(|(across, depth, size, material)| {
-        ViewSphere {
+    let depth = prop_oneof![6 => uniform32(2.0, 64.0), 1 => uniform32(-64.0, -1.0)];
+    (
+        across,
+        depth,
+        uniform32(0.02, f64::from(largest)),
+        material(),
+    )
+        .prop_map(|(across, depth, size, material)| ViewSphere {
             across,
             depth,
             size,
             material,
-        }
-    })
+        })
 }
 
 fn light() -> impl Strategy<Value = Vec3> {
@@ -330,7 +346,7 @@ fn tweak() -> impl Strategy<Value = Tweak> {
         (signed(), signed(), signed()).prop_map(|(x, y, z)| Tweak::Translate(Vec3::new(x, y, z))),
         (0usize..CAPACITY, direction())
             .prop_map(|(sphere, toward)| Tweak::EyeOnSphere { sphere, toward }),
-        (0usize..CAPACITY, 0.0f32..1.0, direction()).prop_map(|(sphere, depth, toward)| {
+        (0usize..CAPACITY, uniform32(0.0, 1.0), direction()).prop_map(|(sphere, depth, toward)| {
             Tweak::EyeInsideSphere {
                 sphere,
                 depth,
