@@ -21,37 +21,34 @@
 
 use wide::{f32x8, i32x8, u32x8};
 
-/// The largest shininess that [`pow_uniform`] raises by multiplication.
-const MAX_MULTIPLIED: f32 = 64.0;
+/// Twice the largest shininess that [`pow_uniform`] raises by
+/// multiplication: whole numbers up to 63 and the halves between.
+const MAX_TWICE: f32 = 127.0;
 
 /// `x^n` for one `n` shared by every lane, `x` in `(0, 1]`.
 ///
 /// Shininess is very often a small whole or half number (1, 2.5, 8, 40),
-/// and then `x^n` is a handful of multiplications (square and multiply on
-/// the bits of `n`), times `sqrt(x)` for a half: at most 12 roundings, a
-/// relative error below `1e-6`, far cheaper than the logarithm and
+/// and then `x^n` is a handful of multiplications: the squares `x^2,
+/// x^4 .. x^32` multiplied in where `n` has a bit, times `sqrt(x)` for a
+/// half. Without a branch on `n` (neighbouring groups often see different
+/// spheres): about 20 operations, a relative error below `4e-6` (the
+/// square `x^32` carries 31 roundings), far cheaper than the logarithm and
 /// exponential of [`pow`], which serves every other `n`.
 #[inline]
 pub(crate) fn pow_uniform(x: f32x8, n: f32) -> f32x8 {
     let twice = n * 2.0;
-    if !(n <= MAX_MULTIPLIED && twice == libm::truncf(twice)) {
+    // `n >= 0`, so the cast is exact exactly when 2n is a whole number.
+    if !(twice <= MAX_TWICE && (twice as u32) as f32 == twice) {
         return pow(x, f32x8::splat(n));
     }
-    let whole = n as u32;
-    let mut result = if twice as u32 & 1 == 1 {
-        crate::math::sqrt8(x)
-    } else {
-        f32x8::ONE
-    };
-    let (mut base, mut bits) = (x, whole);
-    while bits > 0 {
-        if bits & 1 == 1 {
-            result *= base;
-        }
-        bits >>= 1;
-        if bits > 0 {
-            base *= base;
-        }
+    let twice = twice as u32;
+    let has = |bit: u32| f32x8::from_bits(u32x8::splat(0).simd_ne(u32x8::splat(twice & bit)));
+    // Bit 0 of 2n is the half, bits 1.. are the whole part's.
+    let mut result = has(1).select(crate::math::sqrt8(x), f32x8::ONE);
+    let mut square = x;
+    for bit in 1..7 {
+        result *= has(1 << bit).select(square, f32x8::ONE);
+        square *= square;
     }
     result
 }

@@ -37,6 +37,11 @@ use crate::math::sqrt8 as sqrt;
 
 const LANES: usize = 8;
 
+/// Up to this many spheres, a group's shadow rays test every sphere
+/// instead of querying the light bins (measured: see the crossover in the
+/// README's performance section).
+const SHADOW_EVERY_MAX: usize = 4;
+
 /// Pixels of a row that share one candidate list: the row's list is
 /// filtered once per chunk, then each group filters the short result.
 const CHUNK: usize = 64;
@@ -66,8 +71,10 @@ pub(crate) fn render_span_with<const N: usize>(
     if search == Search::Every {
         let rays = RowRays::new(frame, row);
         for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
-            let b = trace(frame, rays.at(x), 0..frame.spheres.len(), search);
-            group.copy_from_slice(&b.as_array()[..group.len()]);
+            store(
+                group,
+                trace(frame, rays.at(x), 0..frame.spheres.len(), search),
+            );
         }
         return;
     }
@@ -106,12 +113,22 @@ pub(crate) fn render_span_with<const N: usize>(
                     .iter()
                     .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|s| usize::from(s.index));
-                let b = trace(frame, rays.at(x), candidates, search);
-                group.copy_from_slice(&b.as_array()[..group.len()]);
+                store(group, trace(frame, rays.at(x), candidates, search));
                 x += LANES as u32;
             }
         }
         chunk_x += chunk.len() as u32;
+    }
+}
+
+/// Stores the lanes of `b` that `group` (eight pixels or the last few of
+/// a span) has room for.
+#[inline]
+fn store(group: &mut [f32], b: f32x8) {
+    match <&mut [f32; LANES]>::try_from(&mut *group) {
+        // A whole group: one store, not a call to `memcpy` of unknown size.
+        Ok(whole) => *whole = b.to_array(),
+        Err(_) => group.copy_from_slice(&b.as_array()[..group.len()]),
     }
 }
 
@@ -209,7 +226,7 @@ fn trace<const N: usize>(
     let spec = if glossy.none() {
         f32x8::ZERO
     } else {
-        let x = cgl.min(f32x8::ONE);
+        let x = cgl.fast_min(f32x8::ONE);
         let x_n = if uniform {
             pow_uniform(x, frame.spheres[first as usize].shininess)
         } else {
@@ -218,7 +235,7 @@ fn trace<const N: usize>(
         glossy.select(x_n, f32x8::ZERO)
     };
     let reflectance =
-        (sphere.specular * spec + (f32x8::ONE - sphere.specular) * ml).min(f32x8::ONE);
+        (sphere.specular * spec + (f32x8::ONE - sphere.specular) * ml).fast_min(f32x8::ONE);
     let b = lit.select(floor + sphere.albedo * reflectance, floor);
     hit.select(b, background)
 }
@@ -245,7 +262,7 @@ fn nearest_hit<const N: usize>(
         if grazing_or_hit.none() {
             continue;
         }
-        let root = sqrt(disc.max(f32x8::ZERO));
+        let root = sqrt(disc.fast_max(f32x8::ZERO));
         let t0 = (-b - root) * inv_a2;
         let t1 = (-b + root) * inv_a2;
         let t1 = t1.simd_gt(f32x8::ZERO).select(t1, inf);
@@ -287,6 +304,12 @@ fn occluded<const N: usize>(
         blocked |= meets;
         (active & !blocked).none()
     };
+    // Below the crossover, testing every sphere beats finding the few.
+    let search = if frame.spheres.len() <= SHADOW_EVERY_MAX {
+        Search::Every
+    } else {
+        search
+    };
     match search {
         Search::Every => {
             let _ = (0..frame.spheres.len()).any(test);
@@ -312,9 +335,9 @@ fn occluded<const N: usize>(
 /// The smallest lane, by halving with lane shuffles.
 #[inline]
 fn lowest(x: f32x8) -> f32 {
-    let x = x.min(x.shuffle(u32x8::new([4, 5, 6, 7, 0, 1, 2, 3])));
-    let x = x.min(x.shuffle(u32x8::new([2, 3, 0, 1, 2, 3, 0, 1])));
-    let x = x.min(x.shuffle(u32x8::new([1, 0, 1, 0, 1, 0, 1, 0])));
+    let x = x.fast_min(x.shuffle(u32x8::new([4, 5, 6, 7, 0, 1, 2, 3])));
+    let x = x.fast_min(x.shuffle(u32x8::new([2, 3, 0, 1, 2, 3, 0, 1])));
+    let x = x.fast_min(x.shuffle(u32x8::new([1, 0, 1, 0, 1, 0, 1, 0])));
     x.as_array()[0]
 }
 
