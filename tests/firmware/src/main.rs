@@ -67,8 +67,8 @@ fn main() -> ! {
     }
 }
 
-/// A fault (bad memory access, undefined instruction, stack overflow into
-/// the vector table's neighbours...) fails the run instead of hanging it.
+/// A fault (a bad memory access, an undefined instruction...) fails the run
+/// instead of hanging it.
 #[exception]
 unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
     hprintln!("HardFault at pc={:#010x}", frame.pc());
@@ -257,6 +257,12 @@ fn check() -> bool {
         stack::high_water(),
         stack::statics()
     );
+    // The stack grows down into the statics without a fault; the paint
+    // shows it. (Nothing of the firmware's lies there: 8 bytes of statics.)
+    if stack::overflowed() {
+        hprintln!("stack overflow: the paint is gone down to the statics");
+        ok = false;
+    }
     hprintln!(
         "memory scene={} frame={} scene_per_sphere={} frame_per_sphere={}",
         core::mem::size_of::<Scene<CAPACITY>>(),

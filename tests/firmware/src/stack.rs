@@ -63,6 +63,12 @@ pub fn high_water() -> usize {
     top() - lowest_touched()
 }
 
+/// Whether the stack grew down to the statics since `paint` (the lowest
+/// painted word was written).
+pub fn overflowed() -> bool {
+    lowest_touched() <= bottom() as usize
+}
+
 /// Bytes of RAM taken by statics (`.data`, `.bss`, `.uninit`).
 pub fn statics() -> usize {
     bottom() as usize - 0x2000_0000
