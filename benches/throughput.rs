@@ -22,11 +22,8 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
-use spherecast::{HostFrame, HostScene};
+use spherecast::{HostFrame, HostScene, scene_file};
 use spherecast_core::{HitMode, Kernel};
-
-#[path = "support/scene_file.rs"]
-mod scene_file;
 
 /// The benchmark scenes, in the order of the table.
 const SCENES: [&str; 6] = [
@@ -46,6 +43,12 @@ fn scene_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("benches/scenes")
         .join(format!("{name}.toml"))
+}
+
+/// A benchmark scene, read with the CLI's own scene-file reader.
+fn load(name: &str) -> HostScene {
+    let path = scene_path(name);
+    scene_file::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn frame(scene: &HostScene) -> Box<HostFrame> {
@@ -81,7 +84,7 @@ fn configure(c: &mut Criterion) -> Criterion {
 
 fn scenes(c: &mut Criterion) {
     for name in SCENES {
-        let frame = frame(&scene_file::load(&scene_path(name)));
+        let frame = frame(&load(name));
         let mut out = vec![0.0f32; frame.pixel_count()];
         let mut group = c.benchmark_group(format!("scene/{name}"));
         group.throughput(Throughput::Elements(frame.pixel_count() as u64));
@@ -95,7 +98,7 @@ fn scenes(c: &mut Criterion) {
 }
 
 fn resolution(c: &mut Criterion) {
-    let base = scene_file::load(&scene_path("gloss-1024"));
+    let base = load("gloss-1024");
     let mut group = c.benchmark_group("resolution/gloss-1024");
     for size in [256u32, 512, 1024, 2048] {
         let mut scene = base.clone();
@@ -121,7 +124,7 @@ fn threads(c: &mut Criterion) {
         .build()
         .expect("a pool of two threads");
     for name in SCENES {
-        let frame = frame(&scene_file::load(&scene_path(name)));
+        let frame = frame(&load(name));
         let mut out = vec![0.0f32; frame.pixel_count()];
         let mut group = c.benchmark_group(format!("threads/{name}"));
         group.throughput(Throughput::Elements(frame.pixel_count() as u64));
@@ -142,7 +145,7 @@ fn threads(c: &mut Criterion) {
 
 fn prepare(c: &mut Criterion) {
     for name in SCENES {
-        let scene = scene_file::load(&scene_path(name));
+        let scene = load(name);
         c.bench_function(&format!("prepare/{name}"), |b| {
             b.iter(|| frame(std::hint::black_box(&scene)));
         });
