@@ -22,7 +22,7 @@ pub fn sqrt(x: f32) -> f32 {
 ///
 /// On a hard-float ARM (Cortex-M4F and up) `wide` has no vector square
 /// root and falls back to a software routine in `f64`, so the lanes go one
-/// by one through the FPU's `vsqrt.f32` instead: 8 instructions.
+/// by one through the FPU's `vsqrt.f32` instead.
 #[inline]
 pub fn sqrt8(x: wide::f32x8) -> wide::f32x8 {
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
@@ -70,7 +70,8 @@ pub fn sin_cos_degrees(degrees: f32) -> (f32, f32) {
     (libm::sin(radians) as f32, libm::cos(radians) as f32)
 }
 
-/// The FPU's square root, one instruction on every hard-float ARM target.
+/// The FPU's square root, `vsqrt.f32`, which every hard-float ARM target
+/// has.
 ///
 /// `libm::sqrtf` is a bit-by-bit software loop on ARM (hundreds of
 /// instructions); `vsqrt.f32` is IEEE 754's correctly rounded square root,
