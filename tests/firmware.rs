@@ -24,7 +24,6 @@ use std::path::{Path, PathBuf};
 
 use spherecast_core::{Frame, Kernel};
 
-#[allow(dead_code)] // the firmware uses a few items the host test does not
 #[path = "firmware/src/scenes.rs"]
 mod scenes;
 
