@@ -9,6 +9,8 @@
 #   bash tests/firmware/run.sh            # check (about a minute)
 #   bash tests/firmware/run.sh --measure  # also code size and instructions
 #                                         # per pixel (a QEMU TCG plugin)
+#   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|microbit]
+#                                         # instructions per pixel by function
 #
 # Needs: qemu-system-arm, the two rustup targets, and for --measure gcc and
 # binutils-arm-none-eabi (see the README's Firmware section).
@@ -17,11 +19,19 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 measure=false
+profile=()
 case "${1:-}" in
 "") ;;
 --measure) measure=true ;;
+--profile)
+    [ $# -ge 3 ] || {
+        echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|simd [mps2-an386|microbit]" >&2
+        exit 2
+    }
+    profile=("$2" "$3" "${4:-mps2-an386}")
+    ;;
 *)
-    echo "usage: $0 [--measure]" >&2
+    echo "usage: $0 [--measure | --profile CASE KERNEL [BOARD]]" >&2
     exit 2
     ;;
 esac
@@ -64,6 +74,48 @@ for b in "${boards[@]}"; do
     echo "== build $target"
     (cd "$here" && CARGO_TARGET_DIR=$fw_target cargo build --release --quiet --target "$target")
 done
+
+if [ ${#profile[@]} -gt 0 ]; then
+    read -r case kernel board <<<"${profile[*]}"
+    target=thumbv7em-none-eabihf
+    [ "$board" = microbit ] && target=thumbv6m-none-eabi
+    f=$(elf "$target")
+    lib=$here/target/plugin/libblocks.so
+    mkdir -p "$(dirname "$lib")"
+    gcc -shared -fPIC -O2 -Wall -Wextra -o "$lib" "$here/plugin/blocks.c"
+    for n in 1 3; do
+        qemu "$board" "$f" fw bench "$case" "$kernel" "$n" -- \
+            -plugin "$lib,out=$out/blocks-$n.txt" -d plugin >/dev/null
+    done
+    echo "== $case, $kernel kernel, $board: instructions per pixel by function (3 frames minus 1)"
+    # Symbols by address, then each block's count added to the function
+    # that holds it, for the two runs; print the difference per pixel.
+    arm-none-eabi-nm -n -S -C "$f" | awk '$3 ~ /^[tTwW]$/' >"$out/symbols.txt"
+    awk -v pixels=$((2 * 240 * 240)) '
+        FILENAME ~ /symbols/ { start[n] = strtonum_hex($1); end[n] = start[n] + strtonum_hex($2)
+            name[n] = substr($0, index($0, $4)); n++; next }
+        { a = strtonum_hex($1); lo = 0; hi = n - 1
+          while (lo < hi) { mid = int((lo + hi + 1) / 2); if (start[mid] <= a) lo = mid; else hi = mid - 1 }
+          key = (a >= start[lo] && a < end[lo]) ? name[lo] : "?"
+          sign = FILENAME ~ /blocks-3/ ? 1 : -1
+          cost[key] += sign * $2 * $3 }
+        END { for (k in cost) if (cost[k] != 0) printf "%9.1f  %s\n", cost[k] / pixels, k }
+        function strtonum_hex(h,   v, i, c) { v = 0; h = tolower(h)
+            for (i = 1; i <= length(h); i++) { c = index("0123456789abcdef", substr(h, i, 1)) - 1; v = v * 16 + c }
+            return v }
+    ' "$out/symbols.txt" "$out/blocks-1.txt" "$out/blocks-3.txt" | sort -rn | head -12
+    echo "== the same by source line (innermost inlined line of each block's start)"
+    cat "$out/blocks-1.txt" "$out/blocks-3.txt" | cut -d' ' -f1 | sort -u >"$out/addresses.txt"
+    sed 's/^/0x/' "$out/addresses.txt" | arm-none-eabi-addr2line -e "$f" |
+        sed 's/ (discriminator.*//; s|.*/\([^/]*/[^/]*\)$|\1|' |
+        paste -d' ' "$out/addresses.txt" - >"$out/lines.txt"
+    awk -v pixels=$((2 * 240 * 240)) '
+        FILENAME ~ /lines/ { line[$1] = $2; next }
+        { cost[line[$1]] += (FILENAME ~ /blocks-3/ ? 1 : -1) * $2 * $3 }
+        END { for (k in cost) if (cost[k] != 0) printf "%9.1f  %s\n", cost[k] / pixels, k }
+    ' "$out/lines.txt" "$out/blocks-1.txt" "$out/blocks-3.txt" | sort -rn | head -16
+    exit 0
+fi
 
 for b in "${boards[@]}"; do
     read -r board target machine <<<"$b"
