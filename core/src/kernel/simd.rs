@@ -8,8 +8,8 @@
 //! left out only where it provably cannot be hit), so the image is the
 //! same bit for bit as testing every sphere:
 //!
-//! - [`screen_bins`]: each sphere's bounding box on the image, binned into
-//!   row bands. A row keeps the spheres whose box it crosses, a chunk of
+//! - [`screen_bins`]: each sphere's bounding box on the image, sorted by
+//!   first row. A row keeps the spheres whose box it crosses, a chunk of
 //!   the row the ones that reach its columns, and a group of eight pixels
 //!   tests only those that cover it. A group that no box covers is
 //!   background without a single intersection test.

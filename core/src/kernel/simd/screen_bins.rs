@@ -1,7 +1,7 @@
 //! Which spheres a camera ray can hit, by pixel: each sphere's bounding
-//! box on the image and row bands that list the spheres whose box meets
-//! them. Built once per frame; the SIMD kernel then tests an eight-ray
-//! group only against the spheres whose box covers it.
+//! box on the image, and the boxes in order of their first row. Built once
+//! per frame; the SIMD kernel then tests an eight-ray group only against
+//! the spheres whose box covers it.
 //!
 //! The boxes are conservative: a sphere left out of a pixel's candidates
 //! provably gives `disc < 0` for that pixel's ray *as the kernel computes
@@ -17,17 +17,17 @@
 //!   moves the ray by at most `|oc| * 1e-6` at the sphere;
 //! - the box edges are rounded outward to whole pixels, plus one pixel.
 //!
+//! A row finds the boxes it crosses without a per-row table: the boxes are
+//! sorted by first row, and only those starting at most the tallest box's
+//! height above the row can reach it (the few tallest boxes are kept
+//! apart and checked on every row).
+//!
 //! A sphere that reaches the eye plane (so its image is unbounded, or it
 //! contains the eye) is given the whole image: it is always tested.
 
 use heapless::Vec;
 
 use crate::frame::Prepared;
-
-/// How many row bands a frame is cut into. The band lists hold at most
-/// `BANDS * N` indices, so this is a small constant: memory stays linear
-/// in `N`, whatever the image size.
-pub(crate) const BANDS: usize = 32;
 
 /// A sphere's candidate pixels, inclusive on both ends.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +42,16 @@ pub(crate) struct PixelBox {
     pub y1: u16,
 }
 
+impl PixelBox {
+    /// The box of a sphere that no pixel's ray can hit: no row lies in it.
+    const NONE: PixelBox = PixelBox {
+        x0: 1,
+        x1: 0,
+        y0: 1,
+        y1: 0,
+    };
+}
+
 /// A sphere that can be hit in one row, with its columns.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RowSphere {
@@ -53,17 +63,24 @@ pub(crate) struct RowSphere {
     pub x1: u16,
 }
 
-/// The per-frame screen-space bins.
+/// The per-frame screen-space bins: 10 bytes per sphere, whatever the
+/// image size.
 #[derive(Clone, Debug)]
 pub(crate) struct ScreenBins<const N: usize> {
-    /// One box per sphere of the frame, in the frame's order; `None` for a
-    /// sphere no pixel's ray can hit.
-    boxes: Vec<Option<PixelBox>, N>,
-    /// Band `k` covers rows `k * band_rows ..`; each lists, in sphere
-    /// order, the spheres whose box meets it.
-    bands: [Vec<u16, N>; BANDS],
-    band_rows: u32,
+    /// One box per sphere of the frame, in the frame's order.
+    boxes: Vec<PixelBox, N>,
+    /// The spheres that some pixel may see: first the `tall` tallest boxes
+    /// (at most [`TALL`]), then the others by their first row, so that
+    /// the boxes a row meets are a short run found by binary search.
+    by_top: Vec<u16, N>,
+    tall: usize,
+    /// The most rows a box of the sorted run spans, minus one.
+    reach: u16,
 }
+
+/// The tallest boxes (a sphere filling the view, one around the eye) are
+/// checked on every row, so that they do not lengthen every row's run.
+const TALL: usize = 8;
 
 /// The camera, as far as the boxes need it.
 pub(crate) struct View {
@@ -82,25 +99,36 @@ impl<const N: usize> ScreenBins<N> {
     pub fn new(spheres: &[Prepared], view: &View) -> Self {
         const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
         let mut boxes = Vec::new();
-        for sphere in spheres {
-            // Cannot fail: one box per sphere, at most N spheres.
-            let _ = boxes.push(pixel_box(sphere, view));
-        }
-        let band_rows = view.height.div_ceil(BANDS as u32);
-        let mut bands: [Vec<u16, N>; BANDS] = core::array::from_fn(|_| Vec::new());
-        for (index, b) in boxes.iter().enumerate() {
-            let Some(b) = b else { continue };
-            let first = u32::from(b.y0) / band_rows;
-            let last = u32::from(b.y1) / band_rows;
-            for band in &mut bands[first as usize..=last as usize] {
-                // Cannot fail: each sphere enters each band once.
-                let _ = band.push(index as u16);
+        let mut by_top: Vec<u16, N> = Vec::new();
+        for (index, sphere) in spheres.iter().enumerate() {
+            // Neither push can fail: one entry per sphere, at most N.
+            let b = pixel_box(sphere, view);
+            if b.y0 <= b.y1 {
+                let _ = by_top.push(index as u16);
             }
+            let _ = boxes.push(b);
         }
+        let height = |i: &u16| {
+            let b: &PixelBox = &boxes[usize::from(*i)];
+            b.y1 - b.y0
+        };
+        // The TALL tallest first (those taller than the (TALL+1)-th), then
+        // the rest by first row.
+        let tall = if by_top.len() <= TALL {
+            by_top.len()
+        } else {
+            let mut heights: Vec<u16, N> = by_top.iter().map(height).collect();
+            let k = heights.len() - TALL - 1;
+            let limit = *heights.select_nth_unstable(k).1;
+            by_top.sort_unstable_by_key(|i| (height(i) <= limit, boxes[usize::from(*i)].y0));
+            by_top.iter().take_while(|i| height(i) > limit).count()
+        };
+        let reach = by_top[tall..].iter().map(height).max().unwrap_or(0);
         Self {
             boxes,
-            bands,
-            band_rows,
+            by_top,
+            tall,
+            reach,
         }
     }
 
@@ -109,12 +137,15 @@ impl<const N: usize> ScreenBins<N> {
     /// columns clipped to that span.
     pub fn row(&self, row: u32, x0: u32, x1: u32, out: &mut Vec<RowSphere, N>) {
         out.clear();
-        let band = &self.bands[(row / self.band_rows) as usize];
-        for &index in band {
-            // Every index in a band has a box.
-            let Some(b) = self.boxes[usize::from(index)] else {
-                continue;
-            };
+        let (tall, sorted) = self.by_top.split_at(self.tall);
+        // Boxes that start more than `reach` rows above cannot reach `row`.
+        let from = row.saturating_sub(u32::from(self.reach));
+        let start = sorted.partition_point(|&i| u32::from(self.boxes[usize::from(i)].y0) < from);
+        let run = sorted[start..]
+            .iter()
+            .take_while(|&&i| u32::from(self.boxes[usize::from(i)].y0) <= row);
+        for &index in tall.iter().chain(run) {
+            let b = self.boxes[usize::from(index)];
             if u32::from(b.y0) <= row
                 && row <= u32::from(b.y1)
                 && u32::from(b.x0) <= x1
@@ -128,11 +159,20 @@ impl<const N: usize> ScreenBins<N> {
                 });
             }
         }
+        // Sphere order, for the first-listed rule on exact ties. The run is
+        // short (the spheres one row crosses), so this is an insertion sort.
+        out.sort_unstable_by_key(|s| s.index);
     }
 }
 
-/// The box of pixels whose rays may hit `sphere`, or `None` when none can.
-fn pixel_box(sphere: &Prepared, view: &View) -> Option<PixelBox> {
+/// The box of pixels whose rays may hit `sphere`; [`PixelBox::NONE`] when
+/// none can.
+fn pixel_box(sphere: &Prepared, view: &View) -> PixelBox {
+    pixel_box_or_whole(sphere, view).unwrap_or(PixelBox::NONE)
+}
+
+/// The box, `None` when no pixel can see the sphere.
+fn pixel_box_or_whole(sphere: &Prepared, view: &View) -> Option<PixelBox> {
     let whole = PixelBox {
         x0: 0,
         x1: (view.width - 1) as u16,

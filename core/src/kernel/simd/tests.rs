@@ -264,6 +264,47 @@ fn grazing_shadow_rays() {
     );
 }
 
+/// Exact ties: every sphere twice, same centre and radius, different
+/// materials, in shuffled order. The binned search must visit candidates in
+/// sphere order, so the first copy wins as with every sphere.
+#[test]
+fn exact_ties_go_to_the_first_listed_copy() {
+    let mut rng = Rng(0x71e5);
+    let mut seen = Seen::default();
+    for case in 0..200 {
+        let camera = random_camera(&mut rng);
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        let forward = camera.rotation() * Vec3::new(0.0, 0.0, 1.0);
+        let mut geometry = [(Vec3::ZERO, 0.0f32); N / 2];
+        let count = 1 + rng.below(N as u32 / 2) as usize;
+        for g in &mut geometry[..count] {
+            let centre = camera.eye + forward * rng.range(10.0, 120.0) + rng.vec(40.0);
+            *g = (centre, rng.log_range(0.5, 30.0));
+        }
+        // Each geometry twice, the copies at random places in the list.
+        let mut order = [0usize; N];
+        for (k, o) in order[..2 * count].iter_mut().enumerate() {
+            *o = k % count;
+        }
+        for k in (1..2 * count).rev() {
+            order.swap(k, rng.below(k as u32 + 1) as usize);
+        }
+        for &g in &order[..2 * count] {
+            let (centre, radius) = geometry[g];
+            let sphere = Sphere::new(centre, radius, rng.material());
+            scene.push(sphere).unwrap();
+        }
+        let frame = Frame::new(&scene, HitMode::Near).unwrap();
+        assert_same(&frame, Label("ties", case), &mut seen);
+    }
+    assert!(
+        seen.hit * 10 > seen.pixels,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
+}
+
 /// The bins do cull: in a 6 x 6 grid of small spheres, a row sees only
 /// a fraction of the spheres, and so does a shadow query.
 #[test]
