@@ -44,8 +44,8 @@ fn config() -> ProptestConfig {
 }
 
 /// Ordinary scenes: mostly a few spheres, sometimes a crowd.
-fn ordinary() -> impl Strategy<Value = Case> {
-    prop_oneof![3 => view_case(), 1 => crowd_case()]
+fn ordinary() -> BoxedStrategy<Case> {
+    prop_oneof![3 => view_case(), 1 => crowd_case()].boxed()
 }
 
 fn render(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<f32> {

@@ -13,9 +13,10 @@ use spherecast_core::{Error, Frame, HitMode, Kernel, Material, Scene, Sphere, To
 /// scene's own size, rendering at most this size so a run stays fast.
 pub const MAX_RENDER: u32 = 24;
 
-/// Sphere capacity of the kernel target's scenes: small, so that a full
-/// scene and [`Error::TooManySpheres`] are reached often.
-pub const KERNEL_CAPACITY: usize = 4;
+/// Sphere capacity of the kernel target's scenes: above the SIMD kernel's
+/// few-sphere paths (8), small enough that a full scene and
+/// [`Error::TooManySpheres`] are reached often.
+pub const KERNEL_CAPACITY: usize = 12;
 
 /// Reads numbers from fuzz bytes; past the end it reads zeros.
 struct Reader<'a> {

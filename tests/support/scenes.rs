@@ -9,7 +9,9 @@
 //! the light along the view, extreme shininess and brightness).
 //!
 //! A failing case prints as the TOML scene file of MODEL.md, so it can be
-//! read, and rendered with the CLI, as it is.
+//! read, and rendered with the CLI, as it is. The generators are boxed:
+//! unboxed, the nested value trees of their unions (each holding scenes
+//! inline) overflow a test thread's stack in debug builds.
 
 use std::fmt;
 
@@ -182,15 +184,15 @@ fn size() -> impl Strategy<Value = u32> {
 /// magnitude and every angle a multiple of [`ANGLE_GRID`], so that adding a
 /// multiple of `GRID` up to `2^17`, multiplying by a power of two, or
 /// panning by 360 degrees is exact in `f32`.
-pub fn view_case() -> impl Strategy<Value = Case> {
-    case_of(1..=5, 0.7)
+pub fn view_case() -> BoxedStrategy<Case> {
+    case_of(1..=5, 0.7).boxed()
 }
 
 /// Crowded scenes: 9 to 40 smaller spheres, many overlapping and casting
 /// shadows on each other (enough for the SIMD kernel's sphere binning to
 /// take its many-sphere paths), otherwise as [`view_case`].
-pub fn crowd_case() -> impl Strategy<Value = Case> {
-    case_of(9..=40, 0.3)
+pub fn crowd_case() -> BoxedStrategy<Case> {
+    case_of(9..=40, 0.3).boxed()
 }
 
 fn case_of(count: std::ops::RangeInclusive<usize>, largest: f32) -> impl Strategy<Value = Case> {
@@ -442,10 +444,11 @@ impl Tweak {
     }
 }
 
-/// Extreme but valid scenes: a [`view_case`] with up to four [`Tweak`]s
-/// applied, kept only when it still passes validation.
-pub fn extreme_case() -> impl Strategy<Value = Case> {
-    (view_case(), prop::collection::vec(tweak(), 1..=4))
+/// Extreme but valid scenes: a [`view_case`] or [`crowd_case`] with one to
+/// four [`Tweak`]s applied, kept only when it still passes validation.
+pub fn extreme_case() -> BoxedStrategy<Case> {
+    let base = prop_oneof![3 => view_case(), 1 => crowd_case()];
+    (base, prop::collection::vec(tweak(), 1..=4))
         .prop_map(|(mut case, tweaks)| {
             for t in tweaks {
                 t.apply(&mut case.scene);
@@ -455,4 +458,5 @@ pub fn extreme_case() -> impl Strategy<Value = Case> {
         .prop_filter("scene must stay valid", |case| {
             case.scene.validate().is_ok()
         })
+        .boxed()
 }
