@@ -28,7 +28,7 @@ mod tests;
 use heapless::Vec;
 use wide::{f32x8, u32x8};
 
-use self::light_bins::Query;
+use self::light_bins::{LightBins, Query};
 use self::screen_bins::RowSphere;
 use super::pow::{pow, pow_uniform};
 use super::vec3x8::Vec3x8;
@@ -70,10 +70,17 @@ pub(crate) fn render_span_with<const N: usize>(
 ) {
     if search == Search::Every {
         let rays = RowRays::new(frame, row);
+        let mut cache = ShadowCache::new();
         for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
             store(
                 group,
-                trace(frame, rays.at(x), 0..frame.spheres.len(), search),
+                trace(
+                    frame,
+                    rays.at(x),
+                    0..frame.spheres.len(),
+                    search,
+                    &mut cache,
+                ),
             );
         }
         return;
@@ -89,6 +96,7 @@ pub(crate) fn render_span_with<const N: usize>(
         return;
     }
     let rays = RowRays::new(frame, row);
+    let mut cache = ShadowCache::new();
     let mut local: Vec<RowSphere, N> = Vec::new();
     let mut chunk_x = x0;
     for chunk in out.chunks_mut(CHUNK) {
@@ -113,7 +121,10 @@ pub(crate) fn render_span_with<const N: usize>(
                     .iter()
                     .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|s| usize::from(s.index));
-                store(group, trace(frame, rays.at(x), candidates, search));
+                store(
+                    group,
+                    trace(frame, rays.at(x), candidates, search, &mut cache),
+                );
                 x += LANES as u32;
             }
         }
@@ -178,6 +189,7 @@ fn trace<const N: usize>(
     d: Vec3x8,
     candidates: impl Iterator<Item = usize>,
     search: Search,
+    cache: &mut ShadowCache,
 ) -> f32x8 {
     let background = f32x8::splat(frame.background);
     let (index, t) = nearest_hit(frame, d, candidates);
@@ -215,7 +227,7 @@ fn trace<const N: usize>(
     if facing.none() {
         return hit.select(floor, background);
     }
-    let lit = facing & !occluded(frame, index, p, facing, search);
+    let lit = facing & !occluded(frame, index, p, facing, search, cache);
     if lit.none() {
         return hit.select(floor, background);
     }
@@ -289,6 +301,7 @@ fn occluded<const N: usize>(
     p: Vec3x8,
     active: f32x8,
     search: Search,
+    cache: &mut ShadowCache,
 ) -> f32x8 {
     let l = frame.light;
     let mut blocked = f32x8::ZERO;
@@ -326,10 +339,75 @@ fn occluded<const N: usize>(
                 w_hi: highest(active.select(pw, neg_inf)),
                 l_lo: lowest(active.select(p.dot_one(l), inf)),
             };
-            bins.any(query, test);
+            if !cache.covers(query) {
+                cache.refill(bins, query);
+            }
+            if cache.overflowed {
+                bins.any(query, test);
+            } else {
+                let _ = cache.list.iter().map(|&i| usize::from(i)).any(test);
+            }
         }
     }
     blocked
+}
+
+/// Most candidates a [`ShadowCache`] keeps.
+const CACHED: usize = 16;
+
+/// The shadow candidates of a region of the light's plane, reused by the
+/// next groups of a row: neighbouring pixels' shadow rays start close
+/// together, so a query a little wider than one group's serves several.
+/// A superset of each group's own candidates, so nothing is lost.
+struct ShadowCache {
+    /// The region (and depth) the list is complete for; empty at first.
+    bounds: Query,
+    list: Vec<u16, CACHED>,
+    /// More than `CACHED` candidates: query the bins for each group while
+    /// inside `bounds`.
+    overflowed: bool,
+}
+
+impl ShadowCache {
+    fn new() -> Self {
+        Self {
+            bounds: Query {
+                u_lo: f32::INFINITY,
+                u_hi: f32::NEG_INFINITY,
+                w_lo: f32::INFINITY,
+                w_hi: f32::NEG_INFINITY,
+                l_lo: f32::INFINITY,
+            },
+            list: Vec::new(),
+            overflowed: false,
+        }
+    }
+
+    #[inline]
+    fn covers(&self, q: Query) -> bool {
+        let b = &self.bounds;
+        b.u_lo <= q.u_lo
+            && q.u_hi <= b.u_hi
+            && b.w_lo <= q.w_lo
+            && q.w_hi <= b.w_hi
+            && b.l_lo <= q.l_lo
+    }
+
+    /// Fills the list for `q` widened by the bins' margin.
+    #[inline(never)]
+    fn refill<const N: usize>(&mut self, bins: &LightBins<N>, q: Query) {
+        let m = bins.margin();
+        self.bounds = Query {
+            u_lo: q.u_lo - m,
+            u_hi: q.u_hi + m,
+            w_lo: q.w_lo - m,
+            w_hi: q.w_hi + m,
+            l_lo: q.l_lo - m,
+        };
+        self.list.clear();
+        let list = &mut self.list;
+        self.overflowed = bins.any(self.bounds, |i| list.push(i as u16).is_err());
+    }
 }
 
 /// The smallest lane, by halving with lane shuffles.

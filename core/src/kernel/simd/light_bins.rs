@@ -177,6 +177,14 @@ impl<const N: usize> LightBins<N> {
         }
     }
 
+    /// How much wider than one group's query a cached query is: half the
+    /// widest swept shadow, a few groups' worth of hit points (measured:
+    /// a quarter refills too often on small spheres, a whole one lists
+    /// too many candidates).
+    pub fn margin(&self) -> f32 {
+        self.reach * 0.5
+    }
+
     /// Calls `f` with the index of every sphere a shadow ray of `q` may
     /// meet, in no particular order, until `f` returns `true`; says whether
     /// it did.

@@ -120,7 +120,7 @@ impl<const N: usize> ScreenBins<N> {
             let mut heights: Vec<u16, N> = by_top.iter().map(height).collect();
             let k = heights.len() - TALL - 1;
             let limit = *heights.select_nth_unstable(k).1;
-            by_top.sort_unstable_by_key(|i| (height(i) <= limit, boxes[usize::from(*i)].y0));
+            by_top.sort_unstable_by_key(|i| (height(i) <= limit, boxes[usize::from(*i)].y0, *i));
             by_top.iter().take_while(|i| height(i) > limit).count()
         };
         let reach = by_top[tall..].iter().map(height).max().unwrap_or(0);
