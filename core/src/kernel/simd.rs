@@ -15,10 +15,14 @@
 //!   background without a single intersection test.
 //! - [`light_bins`]: each sphere's shadow in the plane perpendicular to
 //!   the light, sorted along one axis of that plane: a group's shadow rays
-//!   test only the spheres whose shadow overlaps theirs.
+//!   test only the spheres whose shadow overlaps theirs. A row caches the
+//!   candidates of a slightly wider query for the groups that follow
+//!   ([`ShadowCache`]); with at most [`SHADOW_EVERY_MAX`] spheres, shadow
+//!   rays test them all instead (measured crossover).
 //!
 //! Candidates are visited in sphere order, so an exact tie in `t` goes to
-//! the first listed sphere, as in the reference.
+//! the first listed sphere, as in the reference. `tests.rs` checks the
+//! binned search against [`Search::Every`] bit for bit.
 
 pub(crate) mod light_bins;
 pub(crate) mod screen_bins;
@@ -38,8 +42,9 @@ use crate::math::sqrt8 as sqrt;
 const LANES: usize = 8;
 
 /// Up to this many spheres, a group's shadow rays test every sphere
-/// instead of querying the light bins (measured: see the crossover in the
-/// README's performance section).
+/// instead of querying the light bins (measured: with 1 to 4 spheres that
+/// is 30 to 50% faster, at 5 even, beyond slower; see the README's
+/// performance section).
 const SHADOW_EVERY_MAX: usize = 4;
 
 /// Pixels of a row that share one candidate list: the row's list is
