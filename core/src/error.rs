@@ -138,8 +138,6 @@ pub enum Error {
         /// The image height.
         height: u32,
     },
-    /// `normalize` tone needs the whole frame; it cannot stream rows.
-    NormalizeNeedsFrame,
 }
 
 impl fmt::Display for Error {
@@ -159,9 +157,6 @@ impl fmt::Display for Error {
             ),
             Error::RowOutOfRange { row, height } => {
                 write!(f, "row {row} is outside an image of height {height}")
-            }
-            Error::NormalizeNeedsFrame => {
-                f.write_str("normalize tone needs the whole frame; use bound tone to stream rows")
             }
         }
     }

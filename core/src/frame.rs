@@ -227,6 +227,12 @@ impl<const N: usize> Frame<N> {
     /// row buffer of floats: brightness is produced in small chunks on the
     /// stack.
     ///
+    /// Rows are toned with `bound`, the one tone a single row determines:
+    /// `normalize` needs the brightness range of the whole frame, so it has
+    /// no row call. To stream a normalized image without a frame buffer,
+    /// find its map first with [`Frame::normalize_tone`] (one extra pass),
+    /// then tone each row of [`Frame::render_row`] with [`ToneMap::map_u8`].
+    ///
     /// # Errors
     /// As [`Frame::render_row`].
     pub fn render_row_u8(&self, kernel: Kernel, row: u32, out: &mut [u8]) -> Result<(), Error> {
