@@ -30,6 +30,9 @@ pub(crate) struct Prepared {
     pub c: f32,
     /// `r^2`.
     pub r2: f32,
+    /// Shadow rays starting this close to the sphere's surface, in
+    /// `c = |P - C|^2 - r^2`, start on it (see [`ON_SURFACE`]).
+    pub surface_tol: f32,
     /// `1 / r`.
     pub inv_r: f32,
     /// Albedo `a`.
@@ -39,6 +42,20 @@ pub(crate) struct Prepared {
     /// Shininess `n`.
     pub shininess: f32,
 }
+
+/// How close to a sphere's surface, relative to `r (1 + r)` in `c`, a
+/// shadow ray's start counts as on it.
+///
+/// A point hit on one sphere is rounded by a few `f32` ulps of its
+/// distance from the eye (below 1 in frame units), so for any other sphere
+/// whose surface passes through it `c = |P - C|^2 - r^2` comes out as
+/// noise of about `1e-6 r (1 + r)` around 0 instead of 0. Deciding "blocked"
+/// on the sign of that noise speckles the shadows of touching and
+/// coincident spheres. Within this band the ray is taken to start on the
+/// surface (`c = 0`), where MODEL.md's rule reduces to "blocked if it heads
+/// inside" (`b < 0`). The band is a distance of at most `4e-6` from the
+/// surface, inside the light bins' slack.
+pub(crate) const ON_SURFACE: f64 = 4e-6;
 
 /// Spheres smaller than this, relative to the scene's extent, are not drawn:
 /// the kernels form `r^2`, `c = |oc|^2 - r^2` and `a2 * c` (with `a2` down
@@ -114,6 +131,7 @@ impl<const N: usize> Frame<N> {
                 oc: oc.as_vec3(),
                 c: (oc.length_squared() - r * r) as f32,
                 r2: (r * r) as f32,
+                surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
                 inv_r: (1.0 / r) as f32,
                 albedo: s.material.albedo,
                 specular: s.material.specular,

@@ -318,3 +318,63 @@ fn figures_seven_to_ten_show_no_lit_point() {
         }
     }
 }
+
+#[test]
+fn coincident_spheres_tie_to_the_first_listed_without_shadow_acne() {
+    // Two spheres in the same place: every ray ties and the first listed
+    // one's material shows. Each lit point of one also lies on the other's
+    // surface, where the shadow ray leaves it (roots 0 and -2b): not
+    // blocked, so the pair must render exactly as the first sphere alone.
+    let bright = Sphere::new(
+        Vec3::new(3.0, -2.0, 60.0),
+        25.0,
+        Material::glossy(4.0, 0.5, 3.0),
+    );
+    let dim = Sphere {
+        material: Material::matte(0.5),
+        ..bright
+    };
+    let light = Vec3::new(0.3, -0.5, -1.0);
+    let camera = Camera::new(Vec3::ZERO, 20.0, 29, 17);
+    for kernel in Kernel::ALL {
+        for hit in [HitMode::Near, HitMode::Far] {
+            for (first, second) in [(bright, dim), (dim, bright)] {
+                let alone = render(&scene(camera, light, &[first]), hit, kernel);
+                let pair = render(&scene(camera, light, &[first, second]), hit, kernel);
+                assert!(alone.iter().any(|&b| b > 0.45 && b != 0.9), "nothing lit");
+                assert_eq!(alone, pair, "{kernel:?} {hit:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_sphere_resting_on_another_keeps_its_lit_side() {
+    // A small sphere resting on a large one, lit from straight above
+    // (-y is up): the shadow ray of the small sphere's lit top never meets
+    // the large sphere, so its lit pixels match the small sphere alone.
+    let floor = Sphere::new(Vec3::new(0.0, 1030.0, 100.0), 1000.0, Material::matte(1.0));
+    let ball = Sphere::new(
+        Vec3::new(0.0, 20.0, 100.0),
+        10.0,
+        Material::glossy(2.0, 0.4, 7.0),
+    );
+    let light = Vec3::new(0.2, -1.0, 0.1);
+    let camera = Camera::new(Vec3::ZERO, 60.0, 64, 48);
+    for kernel in Kernel::ALL {
+        let alone = render(&scene(camera, light, &[ball]), HitMode::Near, kernel);
+        let resting = render(&scene(camera, light, &[floor, ball]), HitMode::Near, kernel);
+        let mut compared = 0;
+        for (k, (&a, &r)) in alone.iter().zip(&resting).enumerate() {
+            if a > 0.45 && a != 0.9 {
+                // Not bit-equal: the floor changes the frame's scale.
+                assert!(
+                    (a - r).abs() < 1e-5,
+                    "{kernel:?}: lit pixel {k}: {a} alone, {r} resting"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared > 50, "{kernel:?}: only {compared} lit pixels");
+    }
+}

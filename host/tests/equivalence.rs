@@ -178,7 +178,9 @@ fn sphere() -> impl Strategy<Value = Sphere> {
 }
 
 /// Random valid scenes: up to 12 spheres in front of (and sometimes around)
-/// the eye, any light, a panned and tilted camera, small odd sizes.
+/// the eye, any light, a panned and tilted camera, small odd sizes. One
+/// sphere in ten repeats the previous one's centre and radius with its own
+/// material: an exact depth tie, which the first listed must win.
 fn scene() -> impl Strategy<Value = (Scene<N>, HitMode)> {
     let light = vec3(-1.0..1.0).prop_filter("non-zero light", |l| l.length() > 1e-3);
     let camera = (
@@ -191,14 +193,9 @@ fn scene() -> impl Strategy<Value = (Scene<N>, HitMode)> {
     );
     let ambient = (0.05f32..2.0, 0.0f32..=1.0);
     let hit = prop_oneof![3 => Just(HitMode::Near), 1 => Just(HitMode::Far)];
-    (
-        camera,
-        light,
-        ambient,
-        prop::collection::vec(sphere(), 1..12),
-        hit,
-    )
-        .prop_map(|((eye, f, w, h, pan, tilt), light, (a, k), spheres, hit)| {
+    let spheres = prop::collection::vec((sphere(), prop::bool::weighted(0.1)), 1..12);
+    (camera, light, ambient, spheres, hit).prop_map(
+        |((eye, f, w, h, pan, tilt), light, (a, k), spheres, hit)| {
             let mut camera = Camera::new(eye, f, w, h);
             camera.pan(pan);
             camera.tilt(tilt);
@@ -207,11 +204,16 @@ fn scene() -> impl Strategy<Value = (Scene<N>, HitMode)> {
                 ambient: a,
                 surface_ambient: k,
             };
-            for s in spheres {
+            for (mut s, coincide) in spheres {
+                if let (true, Some(previous)) = (coincide, scene.spheres.last()) {
+                    s.center = previous.center;
+                    s.radius = previous.radius;
+                }
                 scene.push(s).expect("generated spheres are valid");
             }
             (scene, hit)
-        })
+        },
+    )
 }
 
 #[test]

@@ -83,7 +83,14 @@ fn occluded<const N: usize>(frame: &Frame<N>, skip: usize, p: Vec3) -> bool {
         }
         let oc = p + sphere.oc; // P - C
         let b = l.dot(oc);
-        let disc = b * b - (oc.dot(oc) - sphere.r2);
+        let c = oc.dot(oc) - sphere.r2;
+        if c.abs() <= sphere.surface_tol {
+            // `p` lies on this sphere's surface to within rounding (the
+            // spheres touch or coincide there): with c = 0 the roots are
+            // 0 and -2b, so the ray is blocked only if it heads inside.
+            return b < 0.0;
+        }
+        let disc = b * b - c;
         disc >= 0.0 && -b + math::sqrt(disc) > 0.0
     })
 }

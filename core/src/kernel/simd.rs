@@ -298,7 +298,9 @@ fn nearest_hit<const N: usize>(
 /// meets a sphere other than the lane's own (`skip`, an index as `f32`).
 ///
 /// `-b + sqrt(b^2 - c) > 0` is tested as `b < 0 or c < 0` (given
-/// `disc >= 0`), the same condition without the square root.
+/// `disc >= 0`), the same condition without the square root. Where `p`
+/// lies on the sphere's surface to within rounding (`|c| <= surface_tol`,
+/// as in the scalar kernel) `c` is taken as 0: blocked only if `b < 0`.
 #[inline]
 fn occluded<const N: usize>(
     frame: &Frame<N>,
@@ -316,9 +318,10 @@ fn occluded<const N: usize>(
         let b = oc.dot_one(l);
         let c = oc.dot(oc) - f32x8::splat(sphere.r2);
         let disc = b * b - c;
-        let meets = disc.simd_ge(f32x8::ZERO)
-            & (b.simd_lt(f32x8::ZERO) | c.simd_lt(f32x8::ZERO))
-            & skip.simd_ne(f32x8::splat(index as f32));
+        let on_surface = c.abs().simd_le(f32x8::splat(sphere.surface_tol));
+        let inward = b.simd_lt(f32x8::ZERO);
+        let crosses = disc.simd_ge(f32x8::ZERO) & (inward | c.simd_lt(f32x8::ZERO));
+        let meets = on_surface.select(inward, crosses) & skip.simd_ne(f32x8::splat(index as f32));
         blocked |= meets;
         (active & !blocked).none()
     };
