@@ -109,16 +109,23 @@ struct RenderArgs {
     /// The image to write; `.png` or `.pfm` picks the format.
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
+    #[command(flatten)]
+    pixels: PixelArgs,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+/// How brightness becomes PNG samples; shared by `render` and `figures`.
+#[derive(Args, Default)]
+struct PixelArgs {
     /// PNG sample depth in bits (PFM is always 32-bit float).
     #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
     depth: Depth,
     /// How brightness becomes pixel levels (PNG only; PFM stores it as is).
     #[arg(long, value_enum, default_value_t)]
     tone: ToneArg,
-    #[command(flatten)]
-    look: LookArgs,
-    #[command(flatten)]
-    view: ViewArgs,
 }
 
 #[derive(Args)]
@@ -126,12 +133,8 @@ struct FiguresArgs {
     /// Directory for fig1.png .. fig10.png (created if missing).
     #[arg(long, value_name = "DIR", default_value = FIGURES_DIR)]
     out_dir: PathBuf,
-    /// PNG sample depth in bits.
-    #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
-    depth: Depth,
-    /// How brightness becomes pixel levels.
-    #[arg(long, value_enum, default_value_t)]
-    tone: ToneArg,
+    #[command(flatten)]
+    pixels: PixelArgs,
     #[command(flatten)]
     look: LookArgs,
     /// Multiply width, height and focal length by K (a positive number).
@@ -147,8 +150,7 @@ impl Default for FiguresArgs {
     fn default() -> Self {
         Self {
             out_dir: FIGURES_DIR.into(),
-            depth: Depth::default(),
-            tone: ToneArg::default(),
+            pixels: PixelArgs::default(),
             look: LookArgs::default(),
             scale: None,
         }
@@ -292,10 +294,10 @@ fn run(command: Command) -> Result<(), Error> {
 
 fn render_command(args: &RenderArgs) -> Result<(), Error> {
     let mut scene = scene_file::load(&args.scene)?;
-    let format = Format::for_path(&args.output, args.depth)?;
+    let format = Format::for_path(&args.output, args.pixels.depth)?;
     output::check_target(&args.output)?;
     args.view.view().apply(&mut scene)?;
-    let renderer = Renderer::new(&args.look, args.tone)?;
+    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
     let origin = args.scene.display().to_string();
     let written = renderer.to_file(&scene, &origin, format, &args.output)?;
     say(format_args!("wrote {written}\n"))
@@ -310,12 +312,12 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         scale: args.scale,
         ..View::default()
     };
-    let renderer = Renderer::new(&args.look, args.tone)?;
+    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
     for name in preset::names() {
         let mut scene = preset::preset(&name)?;
         view.apply(&mut scene)?;
         let path = args.out_dir.join(format!("{name}.png"));
-        let written = renderer.to_file(&scene, &name, Format::Png(args.depth), &path)?;
+        let written = renderer.to_file(&scene, &name, Format::Png(args.pixels.depth), &path)?;
         say(format_args!("wrote {written}\n"))?;
     }
     Ok(())
