@@ -9,10 +9,10 @@ use core::fmt;
 
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{Point, Size};
-use embedded_graphics_core::pixelcolor::Gray8;
+use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::{Error, Frame, Kernel};
+use crate::{Encoding, Error, Frame, Kernel};
 
 /// Why [`draw_frame`] stopped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,18 +36,20 @@ impl<E: fmt::Debug> fmt::Display for DrawError<E> {
 impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 
 /// Draws `frame` into `target` with its top-left pixel at `top_left`, as
-/// 8-bit `bound`-toned grey ([`Frame::render_row_u8`]) converted to the
-/// target's colour.
+/// 8-bit `bound`-toned colour ([`Frame::render_row_rgb8`], in `encoding`)
+/// converted to the target's colour: any colour that converts from
+/// `Rgb888`, such as an `Rgb565` display's (or `Gray8`, which takes the
+/// luma).
 ///
 /// Each row is rendered into `row` (which must hold exactly
-/// `frame.width()` pixels) and handed to the target in one
+/// `frame.width()` pixels, three bytes each) and handed to the target in one
 /// [`DrawTarget::fill_contiguous`] call covering that row; clipping to the
 /// display is the target's business, as everywhere in embedded-graphics.
 ///
 /// ```
 /// use core::convert::Infallible;
 /// use embedded_graphics_core::prelude::*;
-/// use embedded_graphics_core::pixelcolor::Gray8;
+/// use embedded_graphics_core::pixelcolor::Rgb888;
 /// use spherecast_core::{DrawError, Frame, HitMode, Kernel, draw_frame, figure};
 ///
 /// /// A display that only adds up what it is sent.
@@ -56,18 +58,18 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 ///     fn size(&self) -> Size { Size::new(200, 200) }
 /// }
 /// impl DrawTarget for Sum {
-///     type Color = Gray8;
+///     type Color = Rgb565;
 ///     type Error = Infallible;
-///     fn draw_iter<I: IntoIterator<Item = Pixel<Gray8>>>(&mut self, px: I) -> Result<(), Infallible> {
-///         px.into_iter().for_each(|Pixel(_, c)| self.0 += u64::from(c.luma()));
+///     fn draw_iter<I: IntoIterator<Item = Pixel<Rgb565>>>(&mut self, px: I) -> Result<(), Infallible> {
+///         px.into_iter().for_each(|Pixel(_, c)| self.0 += u64::from(c.g()));
 ///         Ok(())
 ///     }
 /// }
 ///
 /// let frame = Frame::new(&figure::<1>(1).unwrap(), HitMode::Near).map_err(DrawError::Render)?;
-/// let mut row = [0u8; 200];
+/// let mut row = [[0u8; 3]; 200];
 /// let mut display = Sum(0);
-/// draw_frame(&frame, Kernel::Simd, Point::zero(), &mut row, &mut display)?;
+/// draw_frame(&frame, Kernel::Simd, Encoding::Linear, Point::zero(), &mut row, &mut display)?;
 /// assert!(display.0 > 0);
 /// # Ok::<(), DrawError<Infallible>>(())
 /// ```
@@ -79,13 +81,14 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 pub fn draw_frame<const N: usize, D>(
     frame: &Frame<N>,
     kernel: Kernel,
+    encoding: Encoding,
     top_left: Point,
-    row: &mut [u8],
+    row: &mut [[u8; 3]],
     target: &mut D,
 ) -> Result<(), DrawError<D::Error>>
 where
     D: DrawTarget,
-    D::Color: From<Gray8>,
+    D::Color: From<Rgb888>,
 {
     if row.len() != frame.width() as usize {
         return Err(DrawError::Render(Error::BufferSize {
@@ -96,10 +99,12 @@ where
     let size = Size::new(frame.width(), 1);
     for j in 0..frame.height() {
         frame
-            .render_row_u8(kernel, j, row)
+            .render_row_rgb8(kernel, j, encoding, row)
             .map_err(DrawError::Render)?;
         let area = Rectangle::new(top_left + Point::new(0, j as i32), size);
-        let colors = row.iter().map(|&luma| D::Color::from(Gray8::new(luma)));
+        let colors = row
+            .iter()
+            .map(|&[r, g, b]| D::Color::from(Rgb888::new(r, g, b)));
         target
             .fill_contiguous(&area, colors)
             .map_err(DrawError::Target)?;

@@ -4,6 +4,7 @@ use core::fmt;
 
 /// A field of a scene, named as it is written in a scene file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Field {
     /// `image.width`
     Width,
@@ -13,6 +14,10 @@ pub enum Field {
     Ambient,
     /// `image.surface_ambient`
     SurfaceAmbient,
+    /// `image.background`
+    Background,
+    /// `image.samples`
+    Samples,
     /// `camera.eye`
     Eye,
     /// `camera.focal_length`
@@ -33,6 +38,8 @@ pub enum Field {
     Specular,
     /// `sphere[i].shininess`
     Shininess,
+    /// `sphere[i].color`
+    Color,
 }
 
 impl Field {
@@ -43,6 +50,8 @@ impl Field {
             Field::Height => "height",
             Field::Ambient => "ambient",
             Field::SurfaceAmbient => "surface_ambient",
+            Field::Background => "background",
+            Field::Samples => "samples",
             Field::Eye => "eye",
             Field::FocalLength => "focal_length",
             Field::Pan => "pan",
@@ -53,18 +62,27 @@ impl Field {
             Field::Albedo => "albedo",
             Field::Specular => "specular",
             Field::Shininess => "shininess",
+            Field::Color => "color",
         }
     }
 
     /// The table the field lives in (`image`, `camera`, `light`, `sphere`).
     pub const fn table(self) -> &'static str {
         match self {
-            Field::Width | Field::Height | Field::Ambient | Field::SurfaceAmbient => "image",
+            Field::Width
+            | Field::Height
+            | Field::Ambient
+            | Field::SurfaceAmbient
+            | Field::Background
+            | Field::Samples => "image",
             Field::Eye | Field::FocalLength | Field::Pan | Field::Tilt => "camera",
             Field::LightDirection => "light",
-            Field::Center | Field::Radius | Field::Albedo | Field::Specular | Field::Shininess => {
-                "sphere"
-            }
+            Field::Center
+            | Field::Radius
+            | Field::Albedo
+            | Field::Specular
+            | Field::Shininess
+            | Field::Color => "sphere",
         }
     }
 
@@ -73,6 +91,9 @@ impl Field {
         match self {
             Field::Width | Field::Height => "must be in 1..=16384",
             Field::Ambient | Field::Albedo => "must be in [0, 1e30]",
+            Field::Background => "each channel must be in [0, 1e30]",
+            Field::Samples => "must be in 1..=16",
+            Field::Color => "each channel must be in [0, 1]",
             Field::Shininess => "must be >= 0",
             Field::SurfaceAmbient | Field::Specular => "must be in [0, 1]",
             Field::FocalLength | Field::Radius => "must be > 0",
@@ -106,6 +127,7 @@ impl fmt::Display for Location {
 /// Small and `Copy`: no strings, no allocation. Scene errors name the field
 /// (and the sphere's index) in the form a scene file writes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Error {
     /// A number is NaN or infinite.
     NotFinite(Location),

@@ -45,6 +45,7 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 
 mod camera;
+mod color;
 #[cfg(feature = "embedded-graphics")]
 mod draw;
 mod error;
@@ -52,11 +53,13 @@ mod figures;
 mod frame;
 mod kernel;
 mod math;
+mod prepared;
 mod scene;
 mod shade;
 mod tone;
 
 pub use camera::Camera;
+pub use color::{Encoding, Rgb};
 #[cfg(feature = "embedded-graphics")]
 pub use draw::{DrawError, draw_frame};
 pub use error::{Error, Field, Location};
@@ -64,7 +67,7 @@ pub use figures::{FIGURES, figure};
 pub use frame::{Frame, HitMode};
 pub use kernel::Kernel;
 pub use scene::{Ambient, MAX_BRIGHTNESS, Material, Scene, Sphere};
-pub use tone::{Tone, ToneMap};
+pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 
 /// The math types of the public API, re-exported so that users need not
 /// depend on the same `glam` version.

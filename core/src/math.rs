@@ -53,10 +53,51 @@ pub fn max(a: f32, b: f32) -> f32 {
     if a > b { a } else { b }
 }
 
+/// Absolute value.
+#[inline]
+pub fn abs(x: f32) -> f32 {
+    libm::fabsf(x)
+}
+
 /// `x` raised to `y`.
 #[inline]
 pub fn powf(x: f32, y: f32) -> f32 {
     libm::powf(x, y)
+}
+
+/// `x = m 2^e` with `m` in `[0.5, 1)`, in `f64`.
+pub fn frexp(x: f64) -> (f64, i32) {
+    libm::frexp(x)
+}
+
+/// `x 2^e`, in `f64`.
+pub fn ldexp(x: f64, e: i32) -> f64 {
+    libm::ldexp(x, e)
+}
+
+/// Square root in `f64`, for per-frame set-up.
+pub fn sqrt64(x: f64) -> f64 {
+    libm::sqrt(x)
+}
+
+/// Floor and ceiling in `f64`, for per-frame set-up.
+pub fn floor64(x: f64) -> f64 {
+    libm::floor(x)
+}
+
+/// See [`floor64`].
+pub fn ceil64(x: f64) -> f64 {
+    libm::ceil(x)
+}
+
+/// `atan2(y, x)`, sine and cosine in `f64`, for per-frame set-up.
+pub fn atan2_64(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
+/// See [`atan2_64`].
+pub fn sin_cos64(x: f64) -> (f64, f64) {
+    (libm::sin(x), libm::cos(x))
 }
 
 /// Sine and cosine of an angle given in degrees, computed in `f64`.

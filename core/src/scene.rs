@@ -4,8 +4,8 @@
 use glam::Vec3;
 use heapless::Vec;
 
-use crate::Camera;
 use crate::error::{Error, Field, Location};
+use crate::{Camera, Rgb};
 
 /// How a sphere's surface reflects light: the report's semi-gloss model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,6 +16,9 @@ pub struct Material {
     pub specular: f32,
     /// Shininess `n >= 0`, the sharpness of the gloss highlight.
     pub shininess: f32,
+    /// Colour of the ambient and diffuse light, each channel in `[0, 1]`
+    /// (default white). The highlight keeps the light's white.
+    pub color: Rgb,
 }
 
 impl Material {
@@ -25,6 +28,7 @@ impl Material {
             albedo,
             specular: 0.0,
             shininess: 1.0,
+            color: Rgb::WHITE,
         }
     }
 
@@ -34,7 +38,13 @@ impl Material {
             albedo,
             specular,
             shininess,
+            color: Rgb::WHITE,
         }
+    }
+
+    /// The same material in colour `color`.
+    pub const fn with_color(self, color: Rgb) -> Self {
+        Self { color, ..self }
     }
 }
 
@@ -72,7 +82,10 @@ impl Sphere {
         check(self.material.specular, at(Field::Specular), |s| {
             (0.0..=1.0).contains(&s)
         })?;
-        check(self.material.shininess, at(Field::Shininess), |n| n >= 0.0)
+        check(self.material.shininess, at(Field::Shininess), |n| n >= 0.0)?;
+        check_rgb(self.material.color, at(Field::Color), |c| {
+            (0.0..=1.0).contains(&c)
+        })
     }
 }
 
@@ -110,6 +123,12 @@ pub struct Scene<const N: usize> {
     pub ambient: Ambient,
     /// The spheres, in order: on an exact depth tie the first one wins.
     pub spheres: Vec<Sphere, N>,
+    /// The colour a ray that misses shows, each channel `>= 0`; `None`
+    /// is the ambient grey `(A, A, A)`.
+    pub background: Option<Rgb>,
+    /// Rays per pixel along each axis, `1..=16`: `samples^2` rays on a
+    /// regular grid are averaged (anti-aliasing). 1 is the pixel centre.
+    pub samples: u32,
 }
 
 impl<const N: usize> Scene<N> {
@@ -123,7 +142,26 @@ impl<const N: usize> Scene<N> {
                 surface_ambient: 0.5,
             },
             spheres: Vec::new(),
+            background: None,
+            samples: 1,
         }
+    }
+
+    /// The most samples per pixel axis a scene may ask for.
+    pub const MAX_SAMPLES: u32 = 16;
+
+    /// The background colour, `(A, A, A)` unless set.
+    pub fn background(&self) -> Rgb {
+        self.background
+            .unwrap_or(Rgb::grey(self.ambient.ambient))
+    }
+
+    /// Whether every channel renders the same: no sphere has a colour other
+    /// than white and the background is grey. Such a scene renders as one
+    /// channel, exactly as its colour twin would in each of three.
+    pub fn is_grey(&self) -> bool {
+        self.background().is_grey()
+            && self.spheres.iter().all(|s| s.material.color == Rgb::WHITE)
     }
 
     /// Checks and appends a sphere.
@@ -157,6 +195,11 @@ impl<const N: usize> Scene<N> {
             at(Field::SurfaceAmbient),
             |k| (0.0..=1.0).contains(&k),
         )?;
+        if let Some(bg) = self.background {
+            check_rgb(bg, at(Field::Background), brightness_ok)?;
+        }
+        let samples_ok = |n: f32| (1.0..=Self::MAX_SAMPLES as f32).contains(&n);
+        check(self.samples as f32, at(Field::Samples), samples_ok)?;
         finite_vec(self.camera.eye, at(Field::Eye))?;
         check(self.camera.focal_length, at(Field::FocalLength), |f| {
             f > 0.0
@@ -183,7 +226,8 @@ impl<const N: usize> Scene<N> {
     }
 
     /// The largest brightness the scene can produce,
-    /// `max(A, k*A + max albedo)`: the `bound` tone's white.
+    /// `max(max background channel, k*A + max albedo)` (for a grey scene
+    /// `max(A, k*A + max albedo)`): the `bound` tone's white.
     pub fn white(&self) -> f32 {
         let Ambient {
             ambient: a,
@@ -194,7 +238,7 @@ impl<const N: usize> Scene<N> {
             .iter()
             .map(|s| s.material.albedo)
             .fold(0.0f32, f32::max);
-        a.max(k * a + brightest)
+        self.background().max_channel().max(k * a + brightest)
     }
 }
 
@@ -217,6 +261,13 @@ fn check(value: f32, at: Location, ok: impl Fn(f32) -> bool) -> Result<(), Error
             value: f64::from(value),
         })
     }
+}
+
+fn check_rgb(c: Rgb, at: Location, ok: impl Fn(f32) -> bool) -> Result<(), Error> {
+    for v in c.to_array() {
+        check(v, at, &ok)?;
+    }
+    Ok(())
 }
 
 fn finite_vec(v: Vec3, at: Location) -> Result<(), Error> {

@@ -1,9 +1,10 @@
 //! Tone mapping: linear brightness to pixel values.
 
-use crate::{Error, math};
+use crate::{Encoding, Error, Rgb, math};
 
 /// How linear brightness becomes a pixel value in `[0, 1]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Tone {
     /// `clamp(B / white, 0, 1)` with `white = max(A, k*A + max albedo)`:
     /// the same for every camera position, and computable row by row.
@@ -14,11 +15,16 @@ pub enum Tone {
     Normalize,
 }
 
-/// The brightness range a tone maps onto `[0, 1]`: `value = (B - low) * scale`.
+/// The brightness range a tone maps onto `[0, 1]`, `(B - low) * scale`
+/// clamped, and the encoding of the result.
+///
+/// Every channel of a colour pixel goes through the same map, so hues
+/// survive toning.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToneMap {
     low: f32,
     scale: f32,
+    encoding: Encoding,
 }
 
 impl ToneMap {
@@ -27,6 +33,7 @@ impl ToneMap {
         Self {
             low: 0.0,
             scale: if white > 0.0 { 1.0 / white } else { 0.0 },
+            encoding: Encoding::Linear,
         }
     }
 
@@ -37,7 +44,18 @@ impl ToneMap {
         Self {
             low: min,
             scale: if span > 0.0 { 1.0 / span } else { 0.0 },
+            encoding: Encoding::Linear,
         }
+    }
+
+    /// The same map, encoding its values with `encoding`.
+    pub const fn with_encoding(self, encoding: Encoding) -> Self {
+        Self { encoding, ..self }
+    }
+
+    /// The encoding applied after the map.
+    pub const fn encoding(&self) -> Encoding {
+        self.encoding
     }
 
     /// The `normalize` map of the frame `brightness`.
@@ -50,12 +68,27 @@ impl ToneMap {
         Self::normalize(min, max)
     }
 
-    /// Maps one brightness to `[0, 1]`.
+    /// The `normalize` map of the colour frame `brightness`: the range
+    /// over all three channels.
+    pub fn normalize_rgb_frame(brightness: &[Rgb]) -> Self {
+        let (min, max) = brightness
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c.min_channel()), hi.max(c.max_channel()))
+            });
+        Self::normalize(min, max)
+    }
+
+    /// Maps one brightness to `[0, 1]`, encoded.
     #[inline]
     pub fn value(&self, b: f32) -> f32 {
         let v = (b - self.low) * self.scale;
         // Not `clamp`: `max` first turns a NaN into 0 instead of passing it on.
-        math::min(math::max(v, 0.0), 1.0)
+        let v = math::min(math::max(v, 0.0), 1.0);
+        match self.encoding {
+            Encoding::Linear => v,
+            e => e.encode(v),
+        }
     }
 
     /// Maps one brightness to an 8-bit level, `round(255 * value)`.
@@ -71,6 +104,14 @@ impl ToneMap {
     #[inline]
     pub fn to_u16(&self, b: f32) -> u16 {
         (self.value(b) * 65535.0 + 0.5) as u16
+    }
+
+    /// Maps a colour to a display's RGB565 word:
+    /// `round(31 r) << 11 | round(63 g) << 5 | round(31 b)`.
+    #[inline]
+    pub fn to_rgb565(&self, c: Rgb) -> u16 {
+        let level = |v: f32, max: f32| (self.value(v) * max + 0.5) as u32 as u16;
+        (level(c.r, 31.0) << 11) | (level(c.g, 63.0) << 5) | level(c.b, 31.0)
     }
 
     /// Maps a slice of brightness to 8-bit levels.
@@ -103,5 +144,79 @@ fn same_len(expected: usize, actual: usize) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::BufferSize { expected, actual })
+    }
+}
+
+/// A pixel value that toned brightness can be stored as: grey levels
+/// (`u8`, `u16`) or colour (`[u8; 3]`, `[u16; 3]`, [`Rgb565`]).
+///
+/// A grey pixel of a colour scene holds the colour's
+/// [luminance](Rgb::luminance); a colour pixel of a grey scene holds the
+/// grey in each channel.
+pub trait Pixel: Copy {
+    /// The pixel of brightness `b` under `map`.
+    fn from_grey(map: &ToneMap, b: f32) -> Self;
+    /// The pixel of colour `c` under `map`.
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self;
+}
+
+impl Pixel for u8 {
+    #[inline]
+    fn from_grey(map: &ToneMap, b: f32) -> Self {
+        map.to_u8(b)
+    }
+    #[inline]
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
+        map.to_u8(c.luminance())
+    }
+}
+
+impl Pixel for u16 {
+    #[inline]
+    fn from_grey(map: &ToneMap, b: f32) -> Self {
+        map.to_u16(b)
+    }
+    #[inline]
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
+        map.to_u16(c.luminance())
+    }
+}
+
+impl Pixel for [u8; 3] {
+    #[inline]
+    fn from_grey(map: &ToneMap, b: f32) -> Self {
+        [map.to_u8(b); 3]
+    }
+    #[inline]
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
+        c.to_array().map(|v| map.to_u8(v))
+    }
+}
+
+impl Pixel for [u16; 3] {
+    #[inline]
+    fn from_grey(map: &ToneMap, b: f32) -> Self {
+        [map.to_u16(b); 3]
+    }
+    #[inline]
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
+        c.to_array().map(|v| map.to_u16(v))
+    }
+}
+
+/// A 16-bit display word: 5 bits of red, 6 of green, 5 of blue, red in
+/// the high bits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(transparent)]
+pub struct Rgb565(pub u16);
+
+impl Pixel for Rgb565 {
+    #[inline]
+    fn from_grey(map: &ToneMap, b: f32) -> Self {
+        Rgb565(map.to_rgb565(Rgb::grey(b)))
+    }
+    #[inline]
+    fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
+        Rgb565(map.to_rgb565(c))
     }
 }

@@ -1,24 +1,36 @@
 //! The two interchangeable kernels behind one API.
 //!
-//! [`scalar`] follows MODEL.md line by line with `glam::Vec3`, one pixel at
-//! a time: the reference. [`simd`] casts eight consecutive pixels of a row
-//! at once with `wide::f32x8`, structure of arrays, masks and blends
-//! instead of per-lane branches. They share the prepared [`Frame`] and
-//! nothing else, so each can be read (and checked) on its own.
+//! The mathematics is written once, generic over the lane width
+//! ([`lanes`]): the ray generator ([`ray`]), the hit tests ([`hit`]), the
+//! nearest hit and its shading ([`trace`], [`crate::shade`]). [`scalar`]
+//! runs it at `f32`, one ray at a time, testing every sphere: the
+//! reference. [`simd`] runs it at `f32x8`, eight consecutive pixels of a
+//! row at once, and narrows the search with its own bins.
+//!
+//! Both read the [`Prepared`] scene and nothing else of the frame; the
+//! SIMD kernel's bins are built from it on their own.
 
+pub(crate) mod hit;
+pub(crate) mod lanes;
 pub(crate) mod pow;
+pub(crate) mod ray;
 pub(crate) mod scalar;
 pub(crate) mod simd;
-pub(crate) mod vec3x8;
+pub(crate) mod trace;
 
-use crate::Frame;
+pub(crate) use ray::Sample;
+pub(crate) use simd::Bins;
+
+use crate::prepared::Prepared;
+use crate::shade::Paint;
 
 /// Which kernel renders a frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Kernel {
-    /// One ray at a time, plain `glam::Vec3` code: the readable reference.
+    /// One ray at a time, every sphere tested: the readable reference.
     Scalar,
-    /// Eight rays per `wide::f32x8` lane group.
+    /// Eight rays per `wide::f32x8` lane group, with screen and light bins.
     #[default]
     Simd,
 }
@@ -36,18 +48,21 @@ impl Kernel {
     }
 }
 
-/// Renders pixels `x0 .. x0 + out.len()` of row `row` as linear brightness.
-/// The caller has checked that the span lies inside the image.
-pub(crate) fn render_span<const N: usize>(
+/// Renders pixels `x0 .. x0 + out.len()` of row `row`, one ray per pixel
+/// through `sample`. The caller has checked that the span lies inside the
+/// image.
+pub(crate) fn render_span<const N: usize, P: Paint>(
     kernel: Kernel,
-    frame: &Frame<N>,
+    pre: &Prepared<N>,
+    bins: Option<&Bins<N>>,
     row: u32,
     x0: u32,
-    out: &mut [f32],
+    sample: Sample,
+    out: &mut [P],
 ) {
     match kernel {
-        Kernel::Scalar => scalar::render_span(frame, row, x0, out),
-        Kernel::Simd => simd::render_span(frame, row, x0, out),
+        Kernel::Scalar => scalar::render_span(pre, row, x0, sample, out),
+        Kernel::Simd => simd::render_span(pre, bins, row, x0, sample, out),
     }
 }
 

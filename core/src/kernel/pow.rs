@@ -140,7 +140,7 @@ mod tests {
             for chunk in xs.chunks(8) {
                 let mut lanes = [1.0f32; 8];
                 lanes[..chunk.len()].copy_from_slice(chunk);
-                let got = pow(f32x8::new(lanes), f32x8::splat(n)).to_array();
+                let got = pow(f32x8::from_array(lanes), f32x8::splat(n)).to_array();
                 for (k, &x) in chunk.iter().enumerate() {
                     let want = libm::powf(x, n);
                     let err = (got[k] - want).abs();
@@ -173,7 +173,7 @@ mod tests {
             for k in 0..1000 {
                 let lanes: [f32; 8] =
                     core::array::from_fn(|j| 1.0 - (k * 8 + j) as f32 / 8000.0 * 0.999);
-                let got = pow_uniform(f32x8::new(lanes), n).to_array();
+                let got = pow_uniform(f32x8::from_array(lanes), n).to_array();
                 for (j, &x) in lanes.iter().enumerate() {
                     let want = libm::powf(x, n);
                     let err = (got[j] - want).abs() / want.max(1e-30);
@@ -193,8 +193,8 @@ mod tests {
 
     #[test]
     fn pow_edge_cases() {
-        let x = f32x8::new([1.0, 0.5, 1e-30, 1e-45, 0.999, 0.25, 1.0, 0.5]);
-        let n = f32x8::new([0.0, 0.0, 0.0, 3.0, 1e30, 0.5, 1e30, 1.0]);
+        let x = f32x8::from_array([1.0, 0.5, 1e-30, 1e-45, 0.999, 0.25, 1.0, 0.5]);
+        let n = f32x8::from_array([0.0, 0.0, 0.0, 3.0, 1e30, 0.5, 1e30, 1.0]);
         let got = pow(x, n).to_array();
         let want = [1.0, 1.0, 1.0, 0.0, 0.0, 0.5, 1.0, 0.5];
         for k in 0..8 {

@@ -21,7 +21,8 @@ use heapless::Vec;
 use wide::f32x8;
 
 use super::screen_bins::PAD_DISC;
-use crate::frame::Prepared;
+use crate::math;
+use crate::prepared::Ball;
 
 /// The widest spheres (at most this many) are checked by every group
 /// instead of being swept, so that one huge sphere does not widen the
@@ -95,18 +96,18 @@ struct Entry {
 
 impl<const N: usize> LightBins<N> {
     /// Bins `spheres` (eye-relative, scaled) for the unit light `light`.
-    pub fn new(spheres: &[Prepared], light: Vec3) -> Self {
+    pub fn new(spheres: &[Ball], light: Vec3) -> Self {
         let l = light.as_dvec3();
         let (u, w) = spread_axes(spheres, l);
 
         let mut entries: Vec<Entry, N> = Vec::new();
         for (index, sphere) in spheres.iter().enumerate() {
-            let centre = -sphere.oc.as_dvec3();
+            let centre = sphere.center.as_dvec3();
             let reach = 1.0 + centre.length();
-            let r = libm::sqrt(f64::from(sphere.r2) + PAD_DISC * reach * reach) + SLACK;
+            let r = math::sqrt64(f64::from(sphere.r2) + PAD_DISC * reach * reach) + SLACK;
             let (cu, cw, cl) = (centre.dot(u), centre.dot(w), centre.dot(l));
             // Cannot fail: one entry per sphere.
-            let _ = entries.push(Entry {
+            let pushed = entries.push(Entry {
                 u_lo: (cu - r) as f32,
                 u_hi: (cu + r) as f32,
                 w_lo: (cw - r) as f32,
@@ -114,6 +115,7 @@ impl<const N: usize> LightBins<N> {
                 l_hi: (cl + r) as f32,
                 index: index as u16,
             });
+            debug_assert!(pushed.is_ok());
         }
 
         // The widest ones first: at most WIDE entries wider than the
@@ -262,9 +264,9 @@ fn load<const N: usize>(v: &[f32; N], at: usize) -> f32x8 {
     if N >= 8 {
         let mut a = [0.0f32; 8];
         a.copy_from_slice(&v[at..at + 8]);
-        f32x8::new(a)
+        f32x8::from_array(a)
     } else {
-        f32x8::new(core::array::from_fn(|j| {
+        f32x8::from_array(core::array::from_fn(|j| {
             v.get(j).copied().unwrap_or(f32::INFINITY)
         }))
     }
@@ -284,15 +286,15 @@ fn bucket_lo(base: f32, inv_width: f32, b: usize) -> f32 {
 /// along the direction in which the spheres' centres spread most there
 /// (the principal axis of their projections), so that a sweep along it
 /// meets few of them.
-fn spread_axes(spheres: &[Prepared], l: DVec3) -> (DVec3, DVec3) {
+fn spread_axes(spheres: &[Ball], l: DVec3) -> (DVec3, DVec3) {
     let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
     let a = (helper - l * helper.dot(l)).normalize();
     let b = l.cross(a).normalize();
     let n = spheres.len() as f64;
-    let mean = spheres.iter().fold(DVec3::ZERO, |s, p| s - p.oc.as_dvec3()) / n;
+    let mean = spheres.iter().fold(DVec3::ZERO, |s, p| s + p.center.as_dvec3()) / n;
     let (mut saa, mut sab, mut sbb) = (0.0, 0.0, 0.0);
     for p in spheres {
-        let d = -p.oc.as_dvec3() - mean;
+        let d = p.center.as_dvec3() - mean;
         let (x, y) = (d.dot(a), d.dot(b));
         saa += x * x;
         sab += x * y;
@@ -300,8 +302,8 @@ fn spread_axes(spheres: &[Prepared], l: DVec3) -> (DVec3, DVec3) {
     }
     // The principal axis of [[saa, sab], [sab, sbb]] is at angle theta
     // with tan(2 theta) = 2 sab / (saa - sbb).
-    let theta = 0.5 * libm::atan2(2.0 * sab, saa - sbb);
-    let (s, c) = (libm::sin(theta), libm::cos(theta));
+    let theta = 0.5 * math::atan2_64(2.0 * sab, saa - sbb);
+    let (s, c) = math::sin_cos64(theta);
     let u = (a * c + b * s).normalize();
     let w = l.cross(u).normalize();
     if u.is_finite() && w.is_finite() {

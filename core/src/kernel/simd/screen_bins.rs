@@ -27,7 +27,8 @@
 
 use heapless::Vec;
 
-use crate::frame::Prepared;
+use crate::math;
+use crate::prepared::{Ball, Prepared};
 
 /// A sphere's candidate pixels, inclusive on both ends.
 #[derive(Clone, Copy, Debug)]
@@ -83,30 +84,37 @@ pub(crate) struct ScreenBins<const N: usize> {
 const TALL: usize = 8;
 
 /// The camera, as far as the boxes need it.
-pub(crate) struct View {
-    /// Camera-to-world rotation columns (the kernel's `f32` matrix).
-    pub cols: [[f64; 3]; 3],
+struct View {
     /// Focal length in pixels.
-    pub focal: f64,
-    /// Image width and height in pixels.
-    pub width: u32,
+    focal: f64,
+    /// Image width in pixels.
+    width: u32,
     /// Image height in pixels.
-    pub height: u32,
+    height: u32,
 }
 
 impl<const N: usize> ScreenBins<N> {
-    /// Bins `spheres` (the frame's, eye-relative and scaled) for `view`.
-    pub fn new(spheres: &[Prepared], view: &View) -> Self {
+    /// Bins the spheres of `pre` for its camera.
+    pub fn new(pre: &Prepared<N>) -> Self {
         const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
+        let view = &View {
+            // Exact: the retina scale is a power of two.
+            focal: f64::from(pre.focal) / f64::from(pre.retina_scale),
+            width: pre.width,
+            height: pre.height,
+        };
+        let spheres = &pre.spheres;
         let mut boxes = Vec::new();
         let mut by_top: Vec<u16, N> = Vec::new();
         for (index, sphere) in spheres.iter().enumerate() {
             // Neither push can fail: one entry per sphere, at most N.
             let b = pixel_box(sphere, view);
             if b.y0 <= b.y1 {
-                let _ = by_top.push(index as u16);
+                let pushed = by_top.push(index as u16);
+                debug_assert!(pushed.is_ok());
             }
-            let _ = boxes.push(b);
+            let pushed = boxes.push(b);
+            debug_assert!(pushed.is_ok());
         }
         let height = |i: &u16| {
             let b: &PixelBox = &boxes[usize::from(*i)];
@@ -152,11 +160,12 @@ impl<const N: usize> ScreenBins<N> {
                 && x0 <= u32::from(b.x1)
             {
                 // Cannot fail: at most one entry per sphere.
-                let _ = out.push(RowSphere {
+                let pushed = out.push(RowSphere {
                     index,
                     x0: b.x0.max(x0 as u16),
                     x1: b.x1.min(x1 as u16),
                 });
+                debug_assert!(pushed.is_ok());
             }
         }
         // Sphere order, for the first-listed rule on exact ties. The run is
@@ -167,29 +176,24 @@ impl<const N: usize> ScreenBins<N> {
 
 /// The box of pixels whose rays may hit `sphere`; [`PixelBox::NONE`] when
 /// none can.
-fn pixel_box(sphere: &Prepared, view: &View) -> PixelBox {
+fn pixel_box(sphere: &Ball, view: &View) -> PixelBox {
     pixel_box_or_whole(sphere, view).unwrap_or(PixelBox::NONE)
 }
 
 /// The box, `None` when no pixel can see the sphere.
-fn pixel_box_or_whole(sphere: &Prepared, view: &View) -> Option<PixelBox> {
+fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox> {
     let whole = PixelBox {
         x0: 0,
         x1: (view.width - 1) as u16,
         y0: 0,
         y1: (view.height - 1) as u16,
     };
-    // The centre relative to the eye, in camera space: R^T (C - E).
-    let centre = [
-        -f64::from(sphere.oc.x),
-        -f64::from(sphere.oc.y),
-        -f64::from(sphere.oc.z),
-    ];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let [cx, cy, cz] = view.cols.map(|col| dot(col, centre));
-    let distance2 = dot(centre, centre);
+    // The centre relative to the eye, in camera space.
+    let centre = sphere.center.as_dvec3();
+    let (cx, cy, cz) = (centre.x, centre.y, centre.z);
+    let distance2 = centre.length_squared();
     let r2 = f64::from(sphere.r2);
-    let r = libm::sqrt(r2 + PAD_DISC * distance2) + PAD_ANGLE * libm::sqrt(distance2);
+    let r = math::sqrt64(r2 + PAD_DISC * distance2) + PAD_ANGLE * math::sqrt64(distance2);
 
     // Tangent planes through the eye containing the camera's y axis bound
     // the columns (x = k z); those containing the x axis bound the rows.
@@ -198,15 +202,15 @@ fn pixel_box_or_whole(sphere: &Prepared, view: &View) -> Option<PixelBox> {
         return Some(whole);
     }
     let slopes = |c: f64| {
-        let root = libm::sqrt(c * c + denom);
+        let root = math::sqrt64(c * c + denom);
         ((c * cz - r * root) / denom, (c * cz + r * root) / denom)
     };
     let span = |c: f64, size: u32| -> Option<Option<(u16, u16)>> {
         let (lo, hi) = slopes(c);
         // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
         let half = f64::from(size) / 2.0 - 0.5;
-        let first = libm::floor(lo * view.focal + half) - 1.0;
-        let last = libm::ceil(hi * view.focal + half) + 1.0;
+        let first = math::floor64(lo * view.focal + half) - 1.0;
+        let last = math::ceil64(hi * view.focal + half) + 1.0;
         if !(first.is_finite() && last.is_finite()) {
             return None;
         }

@@ -81,8 +81,9 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
         // renderers do), which clips the row's boxes.
         for x0 in [0, w / 3] {
             let (b, e) = (&mut binned[x0..w], &mut every[x0..w]);
-            render_span_with(frame, j, x0 as u32, b, Search::Binned);
-            render_span_with(frame, j, x0 as u32, e, Search::Every);
+            let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
+            render_span_with(pre, bins, j, x0 as u32, b, Search::Binned);
+            render_span_with(pre, bins, j, x0 as u32, e, Search::Every);
             for (i, (b, e)) in b.iter().zip(e.iter()).enumerate() {
                 assert!(
                     b.to_bits() == e.to_bits(),
@@ -93,8 +94,8 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
         }
         for &e in &every[..w] {
             seen.pixels += 1;
-            seen.hit += usize::from(e != frame.background);
-            seen.lit += usize::from(e > frame.floor);
+            seen.hit += usize::from(e != frame.prepared().background.r);
+            seen.lit += usize::from(e > frame.prepared().floor);
         }
     }
 }
@@ -322,7 +323,7 @@ fn bins_cull_most_spheres_of_a_grid() {
     let mut row = heapless::Vec::new();
     let mut listed = 0;
     for j in 0..frame.height() {
-        frame.screen.row(j, 0, frame.width() - 1, &mut row);
+        frame.bins().unwrap().screen.row(j, 0, frame.width() - 1, &mut row);
         listed += row.len();
     }
     assert!(listed > 0);

@@ -1,0 +1,379 @@
+//! One arithmetic for both lane widths.
+//!
+//! The kernels' mathematics (ray generation, the hit test, shading) is
+//! written once, generic over [`Real`]: `f32` is one ray, `f32x8` eight.
+//! A comparison gives a [`Real::Mask`] (`bool` for one lane, an all-ones
+//! lane pattern for eight) and a branch becomes a [`Real::select`]; with
+//! `f32` the compiler turns those back into ordinary branches and moves.
+//!
+//! No operation here is fused or reassociated: both widths round every
+//! step the same way, so the scalar and the SIMD kernel differ only where
+//! the SIMD one takes a documented shortcut (its own `pow`).
+
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+use glam::Vec3;
+use wide::{f32x8, u32x8};
+
+use super::pow;
+use crate::math;
+
+/// A lane group of `f32`: one value (`f32`) or eight (`f32x8`).
+pub(crate) trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The result of a comparison, one flag per lane.
+    type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+    /// A sphere index per lane (integer lanes).
+    type Index: Copy;
+
+    /// Lanes in a group.
+    const LANES: usize;
+    /// The lanes' offsets from the group's first column: `0, 1, .. LANES-1`.
+    fn lane_offsets() -> Self;
+
+    /// Every lane `x`.
+    fn splat(x: f32) -> Self;
+    /// Lane-wise `<`, `<=`, `>`, `>=`.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// See [`Real::lt`].
+    fn le(self, o: Self) -> Self::Mask;
+    /// See [`Real::lt`].
+    fn gt(self, o: Self) -> Self::Mask;
+    /// See [`Real::lt`].
+    fn ge(self, o: Self) -> Self::Mask;
+    /// `a` where `m`, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// The smaller of the two, `o` not NaN (a NaN `self` gives `o`).
+    fn min(self, o: Self) -> Self;
+    /// The larger of the two, `o` not NaN.
+    fn max(self, o: Self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `self^n` for `self` in `(0, 1]`, `n >= 0` per lane.
+    fn pow(self, n: Self) -> Self;
+    /// `self^n` with one `n` for every lane.
+    fn pow_uniform(self, n: f32) -> Self;
+
+    /// Whether any lane of `m` is set.
+    fn any(m: Self::Mask) -> bool;
+    /// Whether no lane of `m` is set.
+    fn none(m: Self::Mask) -> bool {
+        !Self::any(m)
+    }
+
+    /// Every lane `i`.
+    fn splat_index(i: usize) -> Self::Index;
+    /// `a` where `m`, else `b`.
+    fn select_index(m: Self::Mask, a: Self::Index, b: Self::Index) -> Self::Index;
+    /// Lane-wise `a != b`.
+    fn index_ne(a: Self::Index, b: Self::Index) -> Self::Mask;
+    /// The index of the first lane set in `m` (`m` not empty).
+    fn first_index(index: Self::Index, m: Self::Mask) -> usize;
+    /// Lane `k`'s index, for `k < LANES`.
+    fn index_lane(index: Self::Index, k: usize) -> usize;
+    /// A value built lane by lane.
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self;
+    /// Lane `k`.
+    fn lane(self, k: usize) -> f32;
+    /// Stores the first `out.len()` (at most `LANES`) lanes.
+    fn store(self, out: &mut [f32]);
+}
+
+impl Real for f32 {
+    type Mask = bool;
+    type Index = u32;
+    const LANES: usize = 1;
+
+    #[inline]
+    fn lane_offsets() -> Self {
+        0.0
+    }
+    #[inline]
+    fn splat(x: f32) -> Self {
+        x
+    }
+    #[inline]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m { a } else { b }
+    }
+    #[inline]
+    fn min(self, o: Self) -> Self {
+        math::min(self, o)
+    }
+    #[inline]
+    fn max(self, o: Self) -> Self {
+        math::max(self, o)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        math::sqrt(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        math::abs(self)
+    }
+    #[inline]
+    fn pow(self, n: Self) -> Self {
+        math::powf(self, n)
+    }
+    #[inline]
+    fn pow_uniform(self, n: f32) -> Self {
+        math::powf(self, n)
+    }
+    #[inline]
+    fn any(m: bool) -> bool {
+        m
+    }
+    #[inline]
+    fn splat_index(i: usize) -> u32 {
+        i as u32
+    }
+    #[inline]
+    fn select_index(m: bool, a: u32, b: u32) -> u32 {
+        if m { a } else { b }
+    }
+    #[inline]
+    fn index_ne(a: u32, b: u32) -> bool {
+        a != b
+    }
+    #[inline]
+    fn first_index(index: u32, _: bool) -> usize {
+        index as usize
+    }
+    #[inline]
+    fn index_lane(index: u32, _: usize) -> usize {
+        index as usize
+    }
+    #[inline]
+    fn from_fn(mut f: impl FnMut(usize) -> f32) -> Self {
+        f(0)
+    }
+    #[inline]
+    fn lane(self, _: usize) -> f32 {
+        self
+    }
+    #[inline]
+    fn store(self, out: &mut [f32]) {
+        if let Some(o) = out.first_mut() {
+            *o = self;
+        }
+    }
+}
+
+impl Real for f32x8 {
+    type Mask = f32x8;
+    type Index = u32x8;
+    const LANES: usize = 8;
+
+    #[inline]
+    fn lane_offsets() -> Self {
+        f32x8::from_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
+    }
+    #[inline]
+    fn splat(x: f32) -> Self {
+        f32x8::splat(x)
+    }
+    #[inline]
+    fn lt(self, o: Self) -> Self {
+        self.simd_lt(o)
+    }
+    #[inline]
+    fn le(self, o: Self) -> Self {
+        self.simd_le(o)
+    }
+    #[inline]
+    fn gt(self, o: Self) -> Self {
+        self.simd_gt(o)
+    }
+    #[inline]
+    fn ge(self, o: Self) -> Self {
+        self.simd_ge(o)
+    }
+    #[inline]
+    fn select(m: Self, a: Self, b: Self) -> Self {
+        m.select(a, b)
+    }
+    #[inline]
+    fn min(self, o: Self) -> Self {
+        self.fast_min(o)
+    }
+    #[inline]
+    fn max(self, o: Self) -> Self {
+        self.fast_max(o)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        math::sqrt8(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f32x8::abs(self)
+    }
+    #[inline]
+    fn pow(self, n: Self) -> Self {
+        pow::pow(self, n)
+    }
+    #[inline]
+    fn pow_uniform(self, n: f32) -> Self {
+        pow::pow_uniform(self, n)
+    }
+    #[inline]
+    fn any(m: Self) -> bool {
+        m.to_bitmask() != 0
+    }
+    #[inline]
+    fn splat_index(i: usize) -> u32x8 {
+        u32x8::splat(i as u32)
+    }
+    #[inline]
+    fn select_index(m: Self, a: u32x8, b: u32x8) -> u32x8 {
+        m.to_bits().select(a, b)
+    }
+    #[inline]
+    fn index_ne(a: u32x8, b: u32x8) -> Self {
+        f32x8::from_bits(!a.simd_eq(b))
+    }
+    #[inline]
+    fn first_index(index: u32x8, m: Self) -> usize {
+        index.as_array()[m.to_bitmask().trailing_zeros() as usize] as usize
+    }
+    #[inline]
+    fn index_lane(index: u32x8, k: usize) -> usize {
+        index.as_array()[k] as usize
+    }
+    #[inline]
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+        f32x8::from_array(core::array::from_fn(f))
+    }
+    #[inline]
+    fn lane(self, k: usize) -> f32 {
+        self.as_array()[k]
+    }
+    #[inline]
+    fn store(self, out: &mut [f32]) {
+        match <&mut [f32; 8]>::try_from(&mut *out) {
+            // A whole group: one store, not a call to `memcpy` of unknown size.
+            Ok(whole) => *whole = self.to_array(),
+            Err(_) => out.copy_from_slice(&self.as_array()[..out.len()]),
+        }
+    }
+}
+
+/// A 3-vector of lane groups, structure of arrays: the lane twin of
+/// `glam::Vec3` (`V3<f32>` is one vector).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct V3<R> {
+    pub x: R,
+    pub y: R,
+    pub z: R,
+}
+
+impl<R: Real> V3<R> {
+    /// The same vector in every lane.
+    #[inline]
+    pub fn splat(v: Vec3) -> Self {
+        Self {
+            x: R::splat(v.x),
+            y: R::splat(v.y),
+            z: R::splat(v.z),
+        }
+    }
+
+    /// Lane-wise dot product.
+    #[inline]
+    pub fn dot(self, o: Self) -> R {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// Lane-wise dot product with one vector.
+    #[inline]
+    pub fn dot_one(self, o: Vec3) -> R {
+        self.x * R::splat(o.x) + self.y * R::splat(o.y) + self.z * R::splat(o.z)
+    }
+
+    /// Built lane by lane from one vector per lane.
+    #[inline]
+    pub fn from_fn(mut f: impl FnMut(usize) -> Vec3) -> Self {
+        let mut lanes = [Vec3::ZERO; 8];
+        for (k, v) in lanes.iter_mut().enumerate().take(R::LANES) {
+            *v = f(k);
+        }
+        Self {
+            x: R::from_fn(|k| lanes[k].x),
+            y: R::from_fn(|k| lanes[k].y),
+            z: R::from_fn(|k| lanes[k].z),
+        }
+    }
+}
+
+impl<R: Real> Add for V3<R> {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+}
+
+impl<R: Real> Sub for V3<R> {
+    type Output = Self;
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+}
+
+impl<R: Real> Mul<R> for V3<R> {
+    type Output = Self;
+    #[inline]
+    fn mul(self, s: R) -> Self {
+        Self {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+}
+
+impl<R: Real> Neg for V3<R> {
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Self {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! Camera rays, for one or eight pixels at a time.
+
+use super::lanes::{Real, V3};
+use crate::prepared::Prepared;
+
+/// Where inside its pixel a ray passes, in pixel units from the pixel's
+/// top-left corner: `((u + 0.5) / n, (v + 0.5) / n)` for sample `(u, v)`
+/// of an `n x n` grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Sample {
+    pub x: f32,
+    pub y: f32,
+}
+
+impl Sample {
+    /// The pixel's centre: the one ray of `samples = 1`.
+    pub const CENTRE: Sample = Sample { x: 0.5, y: 0.5 };
+
+    /// Sample `(u, v)` of the `n x n` grid.
+    pub fn grid(u: u32, v: u32, n: u32) -> Self {
+        let n = n as f32;
+        Self {
+            x: (u as f32 + 0.5) / n,
+            y: (v as f32 + 0.5) / n,
+        }
+    }
+}
+
+/// What every ray of one row (and one sample position) shares. The rays
+/// are in camera space: pixel `(i, j)` looks along its retina point
+/// `q = (i + sample.x - W/2, j + sample.y - H/2, f)`, scaled.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rays {
+    /// `sample.x - W/2`, scaled later with the column.
+    x_origin: f32,
+    /// The row's scaled `q.y`.
+    qy: f32,
+    /// The scaled focal length: every ray's `q.z`.
+    qz: f32,
+    scale: f32,
+}
+
+impl Rays {
+    pub fn new<const N: usize>(pre: &Prepared<N>, row: u32, sample: Sample) -> Self {
+        let scale = pre.retina_scale;
+        Self {
+            x_origin: sample.x - pre.width as f32 / 2.0,
+            qy: (row as f32 + (sample.y - pre.height as f32 / 2.0)) * scale,
+            qz: pre.focal,
+            scale,
+        }
+    }
+
+    /// The rays of the `R::LANES` pixels starting at column `x`.
+    #[inline]
+    pub fn at<R: Real>(&self, x: u32) -> V3<R> {
+        let qx = (R::splat(x as f32) + R::lane_offsets() + R::splat(self.x_origin))
+            * R::splat(self.scale);
+        V3 {
+            x: qx,
+            y: R::splat(self.qy),
+            z: R::splat(self.qz),
+        }
+    }
+}

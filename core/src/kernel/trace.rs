@@ -1,0 +1,127 @@
+//! What one group of camera rays sees, written once for both lane widths:
+//! the nearest hit among some candidate spheres, then the shading of the
+//! hit points. The kernels differ only in which spheres they offer as
+//! candidates and how they search for shadowing spheres.
+
+use super::hit;
+use super::lanes::{Real, V3};
+use crate::HitMode;
+use crate::prepared::Prepared;
+use crate::shade::{self, Geometry, Lanes, Surface};
+
+/// Per lane: the sphere with the smallest hit `t` among `candidates` (in
+/// sphere order, so that an exact tie goes to the first listed), its `t`
+/// and its `tau` (see [`hit::CameraHit`]); `t` is infinity for a miss.
+#[inline]
+pub(crate) fn nearest<R: Real, const N: usize>(
+    pre: &Prepared<N>,
+    q: V3<R>,
+    inv_a2: R,
+    candidates: impl Iterator<Item = usize>,
+) -> (R::Index, R, R) {
+    let mut best_t = R::splat(f32::INFINITY);
+    let mut best_tau = R::splat(0.0);
+    let mut best_index = R::splat_index(0);
+    for index in candidates {
+        let Some(h) = hit::camera_ray(&pre.spheres[index], q, inv_a2, pre.hit) else {
+            continue;
+        };
+        let closer = h.mask & h.t.lt(best_t);
+        best_t = R::select(closer, h.t, best_t);
+        best_tau = R::select(closer, h.tau, best_tau);
+        best_index = R::select_index(closer, R::splat_index(index), best_index);
+    }
+    (best_index, best_t, best_tau)
+}
+
+/// Shades what rays `q` see among `candidates`.
+///
+/// `occluded(index, p, active)` says, for the lanes of `active`, whether
+/// the shadow ray from hit point `p` (on sphere `index`) toward the light
+/// meets another sphere.
+#[inline]
+pub(crate) fn trace<R: Real, const N: usize>(
+    pre: &Prepared<N>,
+    q: V3<R>,
+    candidates: impl Iterator<Item = usize>,
+    occluded: impl FnOnce(R::Index, V3<R>, R::Mask) -> R::Mask,
+) -> Surface<R> {
+    let zero = R::splat(0.0);
+    let a2 = q.dot(q);
+    let inv_a2 = R::splat(1.0) / a2;
+    let (index, t, tau) = nearest(pre, q, inv_a2, candidates);
+    let hit = t.lt(R::splat(f32::INFINITY));
+    if R::none(hit) {
+        return Surface::miss();
+    }
+    // The sphere each lane sees. A lane that missed takes the first hit
+    // lane's sphere, and is blended away when painted.
+    let first = R::first_index(index, hit);
+    let index = R::select_index(hit, index, R::splat_index(first));
+    let uniform = R::none(R::index_ne(index, R::splat_index(first)));
+    let balls = &pre.spheres[..];
+    let (material, e, inv_r) = if uniform {
+        let ball = &balls[first];
+        (
+            Lanes::splat(ball),
+            hit::offset(ball, q),
+            R::splat(ball.inv_r),
+        )
+    } else {
+        let at = |k: usize| &balls[R::index_lane(index, k)];
+        let e = V3::from_fn(|k| {
+            let e = hit::offset::<f32>(at(k), q_lane(q, k));
+            glam::Vec3::new(e.x, e.y, e.z)
+        });
+        (
+            Lanes::gather(balls, index),
+            e,
+            R::from_fn(|k| at(k).inv_r),
+        )
+    };
+
+    let tau = R::select(hit, tau, zero);
+    let m = (q * tau - e) * inv_r; // (P - C) / r, from the anchor
+    let v = shade::toward_eye(q, a2);
+    let l = pre.light;
+    let g = Geometry {
+        ml: m.dot_one(l),
+        mv: m.dot(v),
+        vl: v.dot_one(l),
+    };
+    let seen_from_inside = match pre.hit {
+        HitMode::Near => g.mv.lt(zero),
+        HitMode::Far => zero.lt(zero),
+    };
+    let facing = hit & !seen_from_inside & g.ml.gt(zero);
+    let mut surface = Surface {
+        hit,
+        lit: facing,
+        index,
+        uniform,
+        albedo: material.albedo,
+        gloss: zero,
+        diffuse: zero,
+    };
+    if R::none(facing) {
+        return surface;
+    }
+    let p = q * R::select(hit, t, zero); // hit points, relative to the eye
+    let lit = facing & !occluded(index, p, facing);
+    surface.lit = lit;
+    if R::none(lit) {
+        return surface;
+    }
+    (surface.gloss, surface.diffuse) = shade::reflectance(g, lit, &material);
+    surface
+}
+
+/// Lane `k` of a lane group of vectors, as one vector.
+#[inline]
+fn q_lane<R: Real>(q: V3<R>, k: usize) -> V3<f32> {
+    V3 {
+        x: q.x.lane(k),
+        y: q.y.lane(k),
+        z: q.z.lane(k),
+    }
+}
