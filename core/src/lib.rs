@@ -19,6 +19,8 @@
 //! the ranges of the model, at least one sphere) and precomputes what the
 //! inner loops need; after that no render call can panic.
 //!
+//! The model itself, the specification both kernels follow, is [`model`].
+//!
 //! ```
 //! use spherecast_core::{Camera, Frame, HitMode, Kernel, Material, Scene, Sphere};
 //! use glam::Vec3;
@@ -55,6 +57,9 @@ mod math;
 mod scene;
 mod shade;
 mod tone;
+
+#[doc = include_str!("../MODEL.md")]
+pub mod model {}
 
 pub use camera::Camera;
 #[cfg(feature = "embedded-graphics")]
