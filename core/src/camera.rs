@@ -1,7 +1,7 @@
 //! The pinhole camera of the report: an eye, a retina plane at the focal
 //! length, and pan / tilt rotations about the eye.
 
-use glam::{Mat3, Vec3};
+use glam::{DMat3, DVec3, Mat3, Vec3};
 
 use crate::math;
 
@@ -73,6 +73,25 @@ impl Camera {
             Vec3::new(1.0, 0.0, 0.0),
             Vec3::new(0.0, ct, st),
             Vec3::new(0.0, -st, ct),
+        );
+        ry * rx
+    }
+
+    /// The rotation in `f64`, before rounding: the frame moves the spheres
+    /// into camera space with it, so that the camera's orientation is not
+    /// rounded into every far sphere's position.
+    pub(crate) fn rotation_f64(&self) -> DMat3 {
+        let (sp, cp) = math::sin_cos_degrees64(self.pan);
+        let (st, ct) = math::sin_cos_degrees64(self.tilt);
+        let ry = DMat3::from_cols(
+            DVec3::new(cp, 0.0, -sp),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(sp, 0.0, cp),
+        );
+        let rx = DMat3::from_cols(
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, ct, st),
+            DVec3::new(0.0, -st, ct),
         );
         ry * rx
     }

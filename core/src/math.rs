@@ -106,9 +106,15 @@ pub fn sin_cos64(x: f64) -> (f64, f64) {
 /// exactly 360 degrees gives back the same matrix (to the last bit) as no
 /// pan at all.
 pub fn sin_cos_degrees(degrees: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_degrees64(degrees);
+    (s as f32, c as f32)
+}
+
+/// [`sin_cos_degrees`] before rounding to `f32`.
+pub fn sin_cos_degrees64(degrees: f32) -> (f64, f64) {
     let reduced = libm::fmod(f64::from(degrees), 360.0);
     let radians = reduced.to_radians();
-    (libm::sin(radians) as f32, libm::cos(radians) as f32)
+    (libm::sin(radians), libm::cos(radians))
 }
 
 /// The FPU's square root, `vsqrt.f32`, which every hard-float ARM target

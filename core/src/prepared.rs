@@ -45,6 +45,10 @@ use crate::{Error, HitMode, Rgb, Scene};
 pub(crate) struct Ball {
     /// `C - E`, rotated into camera space and scaled.
     pub center: Vec3,
+    /// What `center` leaves out of the exact centre (its rounding error),
+    /// so that the offset between two spheres' centres is accurate even
+    /// where both are far from the eye.
+    pub center_lo: Vec3,
     /// The anchor's depth scale `s` (0 for a sphere with no projection).
     pub depth: f32,
     /// The centre's retina point, `(C.x, C.y) / s` (0 when `s = 0`).
@@ -55,9 +59,13 @@ pub(crate) struct Ball {
     pub r2: f32,
     /// `1 / r`.
     pub inv_r: f32,
-    /// A shadow ray starting within this of the surface, in
-    /// `c = |P - C|^2 - r^2`, starts on it (see [`ON_SURFACE`]).
+    /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
+    /// may start on the surface: the split origin decides (see
+    /// [`ON_SURFACE`]).
     pub surface_tol: f32,
+    /// `(ON_SURFACE r)^2`: from the split origin, a start with
+    /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
+    pub surface_tol2: f32,
     /// The rounding error bound of a shadow ray's plain `b^2 - c` for
     /// this sphere: within it, the well-conditioned form decides.
     pub shadow_slop: f32,
@@ -71,18 +79,21 @@ pub(crate) struct Ball {
     pub color: Rgb,
 }
 
-/// How close to a sphere's surface, relative to `r (1 + r)` in `c`, a
-/// shadow ray's start counts as on it.
+/// How close to a sphere's surface, relative to its radius, a shadow ray's
+/// start counts as on it.
 ///
-/// A point hit on one sphere is rounded by a few `f32` ulps of its
-/// distance from the eye (below 1 in frame units), so for any other sphere
-/// whose surface passes through it `c = |P - C|^2 - r^2` comes out as
-/// noise of about `1e-6 r (1 + r)` around 0 instead of 0. Deciding "blocked"
-/// on the sign of that noise speckles the shadows of touching and
-/// coincident spheres. Within this band the ray is taken to start on the
-/// surface (`c = 0`), where the model's rule reduces to "blocked if it
-/// heads inside" (`b < 0`). The band is a distance of at most `4e-6` from
-/// the surface, inside the light bins' slack.
+/// A point hit on one sphere is rounded, so for any other sphere whose
+/// surface passes through it `c = |P - C|^2 - r^2` comes out as noise
+/// around 0 instead of 0. Deciding "blocked" on the sign of that noise
+/// speckles the shadows of touching and coincident spheres. Within this
+/// band the ray is taken to start on the surface (`c = 0`), where the
+/// model's rule reduces to "blocked if it heads inside" (`b < 0`).
+///
+/// The plain origin's noise is a few `f32` ulps of its distance from the
+/// eye (below 1 in frame units), about `1e-6 r (1 + r)` in `c`: that wide a
+/// band only sends a start to the split origin, whose noise is relative to
+/// the radii, and there the band is `|c| <= 4e-6 r |P - C|`: a distance of
+/// `2e-6 r` from the surface, inside the light bins' slack.
 pub(crate) const ON_SURFACE: f64 = 4e-6;
 
 /// The plain shadow `disc = b^2 - c` has a rounding error below
@@ -131,7 +142,7 @@ impl<const N: usize> Prepared<N> {
         let cam = &scene.camera;
         let eye = cam.eye.as_dvec3();
         // Camera space: the transpose of the camera-to-world rotation.
-        let to_camera = cam.rotation().as_dmat3().transpose();
+        let to_camera = cam.rotation_f64().transpose();
 
         // Scene extent seen from the eye, rounded up to a power of two.
         let extent = scene
@@ -162,12 +173,14 @@ impl<const N: usize> Prepared<N> {
             let (depth, proj, resid) = anchor(center, f64::from(focal));
             let ball = Ball {
                 center: center.as_vec3(),
+                center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
                 depth,
                 proj,
                 resid,
                 r2: (r * r) as f32,
                 inv_r: (1.0 / r) as f32,
                 surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
+                surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
                 shadow_slop: (SHADOW_SLOP * reach * reach) as f32,
                 albedo: s.material.albedo,
                 specular: s.material.specular,

@@ -152,16 +152,14 @@ impl<const N: usize> Scene<N> {
 
     /// The background colour, `(A, A, A)` unless set.
     pub fn background(&self) -> Rgb {
-        self.background
-            .unwrap_or(Rgb::grey(self.ambient.ambient))
+        self.background.unwrap_or(Rgb::grey(self.ambient.ambient))
     }
 
     /// Whether every channel renders the same: no sphere has a colour other
     /// than white and the background is grey. Such a scene renders as one
     /// channel, exactly as its colour twin would in each of three.
     pub fn is_grey(&self) -> bool {
-        self.background().is_grey()
-            && self.spheres.iter().all(|s| s.material.color == Rgb::WHITE)
+        self.background().is_grey() && self.spheres.iter().all(|s| s.material.color == Rgb::WHITE)
     }
 
     /// Checks and appends a sphere.

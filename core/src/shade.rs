@@ -158,7 +158,11 @@ impl Paint for f32 {
         let one = R::splat(1.0);
         let floor = R::splat(pre.floor);
         let lit = floor + s.albedo * (s.gloss + s.diffuse).min(one);
-        let b = R::select(s.hit, R::select(s.lit, lit, floor), R::splat(pre.background.r));
+        let b = R::select(
+            s.hit,
+            R::select(s.lit, lit, floor),
+            R::splat(pre.background.r),
+        );
         b.store(out);
     }
 

@@ -134,6 +134,8 @@ pub fn tone_map(frame: &HostFrame, tone: Tone, brightness: &[f32]) -> ToneMap {
     match tone {
         Tone::Bound => frame.bound_tone(),
         Tone::Normalize => ToneMap::normalize_frame(brightness),
+        // A tone added to the core later: its bound map until the host learns it.
+        _ => frame.bound_tone(),
     }
 }
 

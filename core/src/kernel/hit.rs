@@ -75,31 +75,56 @@ pub(crate) fn camera_ray<R: Real>(
     })
 }
 
-/// Whether shadow rays from `p` toward the unit light `l` meet `ball`
+/// Where shadow rays start: the hit points, plainly (`p`, eye-relative)
+/// and split as `base + rel` with `base` the hit sphere's rounded centre
+/// and `rel` the small rest (its centre's rounding error plus `r m`), so
+/// that the offset to a nearby sphere is formed without the rounding of
+/// either point's distance from the eye.
+#[derive(Clone, Copy)]
+pub(crate) struct Origin<R> {
+    pub p: V3<R>,
+    pub base: V3<R>,
+    pub rel: V3<R>,
+}
+
+/// Whether shadow rays from `o` toward the unit light `l` meet `ball`
 /// (`u > 0`; grazing blocks).
 ///
 /// `-b + sqrt(b^2 - c) > 0` is tested as `b < 0 or c < 0` (given
-/// `disc >= 0`), the same condition without the square root. Where `p`
-/// lies on the sphere's surface to within rounding (`|c| <= surface_tol`)
-/// `c` is taken as 0: blocked only if the ray heads inside. Where the plain
-/// `disc = b^2 - c` is within its rounding error of 0, the well-conditioned
-/// `r^2 - |oc - b l|^2` decides.
+/// `disc >= 0`), the same condition without the square root. The plain
+/// `disc = b^2 - c` from `p` decides where it is clear of its rounding
+/// error and `p` clearly off the surface; elsewhere the well-conditioned
+/// form does, from the split origin: `oc = (base - C) + (rel - C_lo)`,
+/// `disc = r^2 - |oc - b l|^2`, and where that origin lies on the surface to
+/// within rounding `c` is taken as 0: blocked only if the ray heads inside
+/// (see [`ON_SURFACE`](crate::prepared::ON_SURFACE)).
 #[inline]
-pub(crate) fn shadow_ray<R: Real>(ball: &Ball, p: V3<R>, l: Vec3) -> R::Mask {
+pub(crate) fn shadow_ray<R: Real>(ball: &Ball, o: &Origin<R>, l: Vec3) -> R::Mask {
     let zero = R::splat(0.0);
-    let oc = p - V3::splat(ball.center); // P - C
+    let center = V3::splat(ball.center);
+    let oc = o.p - center; // P - C
     let b = oc.dot_one(l);
     let c = oc.dot(oc) - R::splat(ball.r2);
     let plain = b * b - c;
-    let unsure = plain.abs().le(R::splat(ball.shadow_slop));
-    let disc = if R::any(unsure) {
-        let perp = oc - V3::splat(l) * b;
-        R::select(unsure, R::splat(ball.r2) - perp.dot(perp), plain)
+    let unsure =
+        plain.abs().le(R::splat(ball.shadow_slop)) | c.abs().le(R::splat(ball.surface_tol));
+    let (b, c, disc, on_surface) = if R::any(unsure) {
+        let oc = (o.base - center) + (o.rel - V3::splat(ball.center_lo));
+        let oc2 = oc.dot(oc);
+        let b_split = oc.dot_one(l);
+        let perp = oc - V3::splat(l) * b_split;
+        let c_split = oc2 - R::splat(ball.r2);
+        let on_surface = (c_split * c_split).le(R::splat(ball.surface_tol2) * oc2);
+        (
+            R::select(unsure, b_split, b),
+            R::select(unsure, c_split, c),
+            R::select(unsure, R::splat(ball.r2) - perp.dot(perp), plain),
+            unsure & on_surface,
+        )
     } else {
-        plain
+        (b, c, plain, zero.lt(zero))
     };
     let inward = b.lt(zero);
-    let on_surface = c.abs().le(R::splat(ball.surface_tol));
     let crosses = disc.ge(zero) & (inward | c.lt(zero));
     (on_surface & inward) | (!on_surface & crosses)
 }

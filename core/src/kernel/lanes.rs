@@ -28,7 +28,10 @@ pub(crate) trait Real:
     + Neg<Output = Self>
 {
     /// The result of a comparison, one flag per lane.
-    type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
     /// A sphere index per lane (integer lanes).
     type Index: Copy;
 

@@ -1,8 +1,8 @@
 //! The reference kernel: one ray at a time, every sphere tested, with the
 //! shared mathematics of [`trace`](super::trace) at `f32`.
 
-use super::hit;
-use super::lanes::{Real, V3};
+use super::hit::{self, Origin};
+use super::lanes::Real;
 use super::ray::{Rays, Sample};
 use super::trace::trace;
 use crate::prepared::Prepared;
@@ -17,19 +17,19 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
 ) {
     let rays = Rays::new(pre, row, sample);
     for (i, px) in (x0..).zip(out.iter_mut()) {
-        let surface = trace::<f32, N>(pre, rays.at(i), 0..pre.spheres.len(), |skip, p, _| {
-            occluded(pre, skip, p)
+        let surface = trace::<f32, N>(pre, rays.at(i), 0..pre.spheres.len(), |skip, o, _| {
+            occluded(pre, skip, o)
         });
         P::paint(pre, &surface, core::slice::from_mut(px));
     }
 }
 
-/// Whether the shadow ray from `p` toward the light meets a sphere other
+/// Whether the shadow ray from `o` toward the light meets a sphere other
 /// than the one hit, `skip`.
-fn occluded<const N: usize>(pre: &Prepared<N>, skip: u32, p: V3<f32>) -> bool {
+fn occluded<const N: usize>(pre: &Prepared<N>, skip: u32, o: &Origin<f32>) -> bool {
     let l = pre.light;
     pre.spheres
         .iter()
         .enumerate()
-        .any(|(index, ball)| index != skip as usize && f32::any(hit::shadow_ray(ball, p, l)))
+        .any(|(index, ball)| index != skip as usize && f32::any(hit::shadow_ray(ball, o, l)))
 }

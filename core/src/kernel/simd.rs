@@ -38,7 +38,7 @@ use wide::{f32x8, u32x8};
 
 use self::light_bins::{LightBins, Query};
 use self::screen_bins::{RowSphere, ScreenBins};
-use super::hit;
+use super::hit::{self, Origin};
 use super::lanes::{Real, V3};
 use super::ray::{Rays, Sample};
 use super::trace::trace;
@@ -172,26 +172,26 @@ fn trace_group<const N: usize>(
     candidates: impl Iterator<Item = usize>,
     cache: &mut ShadowCache,
 ) -> Surface<f32x8> {
-    trace(pre, q, candidates, |skip, p, active| {
-        occluded(pre, bins, skip, p, active, cache)
+    trace(pre, q, candidates, |skip, o, active| {
+        occluded(pre, bins, skip, o, active, cache)
     })
 }
 
-/// Per lane of `active`: whether the shadow ray from `p` toward the light
+/// Per lane of `active`: whether the shadow ray from `o` toward the light
 /// meets a sphere other than the lane's own (`skip`).
 #[inline]
 fn occluded<const N: usize>(
     pre: &Prepared<N>,
     bins: Option<&Bins<N>>,
     skip: u32x8,
-    p: V3<f32x8>,
+    o: &Origin<f32x8>,
     active: f32x8,
     cache: &mut ShadowCache,
 ) -> f32x8 {
     let l = pre.light;
     let mut blocked = f32x8::ZERO;
     let test = |index: usize| {
-        let meets = hit::shadow_ray(&pre.spheres[index], p, l)
+        let meets = hit::shadow_ray(&pre.spheres[index], o, l)
             & f32x8::index_ne(skip, f32x8::splat_index(index));
         blocked |= meets;
         (active & !blocked).none()
@@ -204,6 +204,7 @@ fn occluded<const N: usize>(
     };
     let bins = &bins.shadow;
     let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
+    let p = o.p;
     let pu = p.dot_one(bins.u);
     let pw = p.dot_one(bins.w);
     let query = Query {
@@ -295,4 +296,3 @@ fn lowest(x: f32x8) -> f32 {
 fn highest(x: f32x8) -> f32 {
     -lowest(-x)
 }
-

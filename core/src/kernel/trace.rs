@@ -3,7 +3,7 @@
 //! hit points. The kernels differ only in which spheres they offer as
 //! candidates and how they search for shadowing spheres.
 
-use super::hit;
+use super::hit::{self, Origin};
 use super::lanes::{Real, V3};
 use crate::HitMode;
 use crate::prepared::Prepared;
@@ -36,15 +36,15 @@ pub(crate) fn nearest<R: Real, const N: usize>(
 
 /// Shades what rays `q` see among `candidates`.
 ///
-/// `occluded(index, p, active)` says, for the lanes of `active`, whether
-/// the shadow ray from hit point `p` (on sphere `index`) toward the light
-/// meets another sphere.
+/// `occluded(index, origin, active)` says, for the lanes of `active`,
+/// whether the shadow ray from the hit point `origin` (on sphere `index`)
+/// toward the light meets another sphere.
 #[inline]
 pub(crate) fn trace<R: Real, const N: usize>(
     pre: &Prepared<N>,
     q: V3<R>,
     candidates: impl Iterator<Item = usize>,
-    occluded: impl FnOnce(R::Index, V3<R>, R::Mask) -> R::Mask,
+    occluded: impl FnOnce(R::Index, &Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
     let a2 = q.dot(q);
@@ -60,12 +60,14 @@ pub(crate) fn trace<R: Real, const N: usize>(
     let index = R::select_index(hit, index, R::splat_index(first));
     let uniform = R::none(R::index_ne(index, R::splat_index(first)));
     let balls = &pre.spheres[..];
-    let (material, e, inv_r) = if uniform {
+    let (material, e, inv_r, base, lo) = if uniform {
         let ball = &balls[first];
         (
             Lanes::splat(ball),
             hit::offset(ball, q),
             R::splat(ball.inv_r),
+            V3::splat(ball.center),
+            V3::splat(ball.center_lo),
         )
     } else {
         let at = |k: usize| &balls[R::index_lane(index, k)];
@@ -77,11 +79,14 @@ pub(crate) fn trace<R: Real, const N: usize>(
             Lanes::gather(balls, index),
             e,
             R::from_fn(|k| at(k).inv_r),
+            V3::from_fn(|k| at(k).center),
+            V3::from_fn(|k| at(k).center_lo),
         )
     };
 
     let tau = R::select(hit, tau, zero);
-    let m = (q * tau - e) * inv_r; // (P - C) / r, from the anchor
+    let from_centre = q * tau - e; // P - C, from the anchor
+    let m = from_centre * inv_r;
     let v = shade::toward_eye(q, a2);
     let l = pre.light;
     let g = Geometry {
@@ -106,8 +111,12 @@ pub(crate) fn trace<R: Real, const N: usize>(
     if R::none(facing) {
         return surface;
     }
-    let p = q * R::select(hit, t, zero); // hit points, relative to the eye
-    let lit = facing & !occluded(index, p, facing);
+    let origin = Origin {
+        p: q * R::select(hit, t, zero), // hit points, relative to the eye
+        base,
+        rel: lo + from_centre,
+    };
+    let lit = facing & !occluded(index, &origin, facing);
     surface.lit = lit;
     if R::none(lit) {
         return surface;

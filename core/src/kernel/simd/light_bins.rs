@@ -291,7 +291,10 @@ fn spread_axes(spheres: &[Ball], l: DVec3) -> (DVec3, DVec3) {
     let a = (helper - l * helper.dot(l)).normalize();
     let b = l.cross(a).normalize();
     let n = spheres.len() as f64;
-    let mean = spheres.iter().fold(DVec3::ZERO, |s, p| s + p.center.as_dvec3()) / n;
+    let mean = spheres
+        .iter()
+        .fold(DVec3::ZERO, |s, p| s + p.center.as_dvec3())
+        / n;
     let (mut saa, mut sab, mut sbb) = (0.0, 0.0, 0.0);
     for p in spheres {
         let d = p.center.as_dvec3() - mean;

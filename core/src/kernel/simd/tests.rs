@@ -323,7 +323,11 @@ fn bins_cull_most_spheres_of_a_grid() {
     let mut row = heapless::Vec::new();
     let mut listed = 0;
     for j in 0..frame.height() {
-        frame.bins().unwrap().screen.row(j, 0, frame.width() - 1, &mut row);
+        frame
+            .bins()
+            .unwrap()
+            .screen
+            .row(j, 0, frame.width() - 1, &mut row);
         listed += row.len();
     }
     assert!(listed > 0);
