@@ -8,7 +8,10 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
-use spherecast_core::{DrawError, Error, Frame, HitMode, Kernel, Tone, draw_frame, figure};
+use spherecast_core::{
+    DrawError, Encoding, Error, Frame, HitMode, Kernel, Material, Rgb, Scene, Sphere, Tone, Vec3,
+    draw_frame, figure,
+};
 
 /// A colour display held in memory that records every call it gets.
 struct Memory {
@@ -114,8 +117,16 @@ fn every_row_arrives_whole_in_one_call_with_the_rendered_pixels() {
     for kernel in Kernel::ALL {
         let want = whole(&frame, kernel);
         let mut display = Memory::new(200, 200);
-        let mut row = [0u8; 200];
-        draw_frame(&frame, kernel, Point::zero(), &mut row, &mut display).expect("drawn");
+        let mut row = [[0u8; 3]; 200];
+        draw_frame(
+            &frame,
+            kernel,
+            Encoding::Linear,
+            Point::zero(),
+            &mut row,
+            &mut display,
+        )
+        .expect("drawn");
 
         assert_eq!(display.loose, 0, "no pixel-by-pixel writes");
         let rows: Vec<Rectangle> = (0..200)
@@ -141,9 +152,17 @@ fn an_offset_frame_is_clipped_by_the_display() {
     let frame = fig8();
     let want = whole(&frame, Kernel::Scalar);
     let mut display = Memory::new(120, 90);
-    let mut row = [0u8; 200];
+    let mut row = [[0u8; 3]; 200];
     let origin = Point::new(-50, 30);
-    draw_frame(&frame, Kernel::Scalar, origin, &mut row, &mut display).expect("drawn");
+    draw_frame(
+        &frame,
+        Kernel::Scalar,
+        Encoding::Linear,
+        origin,
+        &mut row,
+        &mut display,
+    )
+    .expect("drawn");
 
     assert_eq!(display.fills.len(), 200);
     assert_eq!(display.fills[7].top_left, Point::new(-50, 37));
@@ -160,8 +179,15 @@ fn an_offset_frame_is_clipped_by_the_display() {
 fn a_row_buffer_of_the_wrong_length_draws_nothing() {
     let frame = fig8();
     let mut display = Memory::new(200, 200);
-    let mut row = [0u8; 199];
-    let got = draw_frame(&frame, Kernel::Simd, Point::zero(), &mut row, &mut display);
+    let mut row = [[0u8; 3]; 199];
+    let got = draw_frame(
+        &frame,
+        Kernel::Simd,
+        Encoding::Linear,
+        Point::zero(),
+        &mut row,
+        &mut display,
+    );
     assert_eq!(
         got,
         Err(DrawError::Render(Error::BufferSize {
@@ -178,10 +204,61 @@ fn a_display_error_stops_the_drawing_at_that_row() {
     let frame = fig8();
     let mut display = Memory::new(200, 200);
     display.fail_at = Some(3);
-    let mut row = [0u8; 200];
-    let got = draw_frame(&frame, Kernel::Simd, Point::zero(), &mut row, &mut display);
+    let mut row = [[0u8; 3]; 200];
+    let got = draw_frame(
+        &frame,
+        Kernel::Simd,
+        Encoding::Linear,
+        Point::zero(),
+        &mut row,
+        &mut display,
+    );
     assert_eq!(got, Err(DrawError::Target(Full)));
     assert_eq!(display.fills.len(), 3, "rows 0, 1 and 2 were drawn");
     assert!(display.at(0, 2).is_some() && display.at(0, 3).is_none());
     assert_eq!(got.unwrap_err().to_string(), "display: Full");
+}
+
+/// A colour scene: what arrives is the frame's own 8-bit RGB render, in
+/// both encodings, and an `Rgb565` display gets the same colours reduced.
+#[test]
+fn colour_arrives_as_rendered_in_either_encoding() {
+    let mut scene: Scene<2> = Scene::new(
+        spherecast_core::Camera::new(Vec3::new(0.0, 0.0, -40.0), 40.0, 48, 32),
+        Vec3::new(-1.0, -2.0, -1.5),
+    );
+    scene.background = Some(Rgb::new(0.05, 0.1, 0.3));
+    let red = Material::glossy(1.0, 0.3, 8.0).with_color(Rgb::new(0.9, 0.2, 0.1));
+    scene
+        .push(Sphere::new(Vec3::new(-6.0, 0.0, 30.0), 12.0, red))
+        .unwrap();
+    let frame = Frame::new(&scene, HitMode::Near).unwrap();
+    for encoding in Encoding::ALL {
+        let mut want = vec![[0u8; 3]; frame.pixel_count()];
+        frame
+            .render_pixels(Kernel::Simd, Tone::Bound, encoding, &mut want)
+            .unwrap();
+        let mut display = Memory::new(48, 32);
+        let mut row = [[0u8; 3]; 48];
+        draw_frame(
+            &frame,
+            Kernel::Simd,
+            encoding,
+            Point::zero(),
+            &mut row,
+            &mut display,
+        )
+        .unwrap();
+        for y in 0..32 {
+            for x in 0..48 {
+                let [r, g, b] = want[(y * 48 + x) as usize];
+                assert_eq!(display.at(x, y), Some(Rgb888::new(r, g, b)), "({x}, {y})");
+            }
+        }
+        // Red dominates on the sphere, blue on the background.
+        let [r, g, b] = want[16 * 48 + 14];
+        assert!(r > g && r > b, "sphere pixel {:?}", [r, g, b]);
+        let [r, _, b] = want[0];
+        assert!(b > r, "background {:?}", want[0]);
+    }
 }

@@ -49,6 +49,10 @@ pub(crate) struct Ball {
     /// so that the offset between two spheres' centres is accurate even
     /// where both are far from the eye.
     pub center_lo: Vec3,
+    /// `|center|^2`: a ray whose anchor lies farther than this from the
+    /// centre (far off to the side of a very wide lens) uses the eye as its
+    /// anchor instead.
+    pub center2: f32,
     /// The anchor's depth scale `s` (0 for a sphere with no projection).
     pub depth: f32,
     /// The centre's retina point, `(C.x, C.y) / s` (0 when `s = 0`).
@@ -174,6 +178,7 @@ impl<const N: usize> Prepared<N> {
             let ball = Ball {
                 center: center.as_vec3(),
                 center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
+                center2: center.length_squared() as f32,
                 depth,
                 proj,
                 resid,
@@ -221,6 +226,11 @@ fn anchor(center: DVec3, focal: f64) -> (f32, [f32; 2], Vec3) {
     let s = (center.z / focal) as f32;
     let s64 = f64::from(s);
     let proj = [(center.x / s64) as f32, (center.y / s64) as f32];
+    // A centre so close to the eye that its depth scale underflows has no
+    // useful anchor either.
+    if !(s >= f32::MIN_POSITIVE && proj[0].is_finite() && proj[1].is_finite()) {
+        return (0.0, [0.0; 2], center.as_vec3());
+    }
     // What the rounded s and proj leave: exactly zero across would move the
     // centre by their rounding; keeping the residual keeps it in place.
     let resid = center - DVec3::new(f64::from(proj[0]), f64::from(proj[1]), focal) * s64;

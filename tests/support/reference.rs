@@ -312,6 +312,7 @@ impl Reference {
                 -1 => None,
                 _ => Some(maybe(t1 - sigma)),
             },
+            mode => unimplemented!("the reference does not know {mode:?}"),
         }
     }
 

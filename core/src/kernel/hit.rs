@@ -9,16 +9,34 @@ use super::lanes::{Real, V3};
 use crate::HitMode;
 use crate::prepared::Ball;
 
-/// The centre's offset from the anchor point `s q` of each ray: `C - s q`.
+/// The centre's offset from the anchor point `s q` of each ray, `C - s q`,
+/// and the `s` used: the sphere's anchor, or the eye (`s = 0`, `e = C`)
+/// for rays whose anchor lies farther from the centre than the eye does
+/// (rays far off to the side of a very wide lens), where it would only add
+/// rounding.
 #[inline]
-pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> V3<R> {
+pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
     let s = R::splat(ball.depth);
-    V3 {
+    let e = V3 {
         x: s * (R::splat(ball.proj[0]) - q.x) + R::splat(ball.resid.x),
         y: s * (R::splat(ball.proj[1]) - q.y) + R::splat(ball.resid.y),
         z: R::splat(ball.resid.z),
+    };
+    let far = e.dot(e).gt(R::splat(ball.center2));
+    if R::any(far) {
+        let zero = R::splat(0.0);
+        (
+            V3::select(far, V3::splat(ball.center), e),
+            R::select(far, zero, s),
+        )
+    } else {
+        (e, s)
     }
 }
+
+/// `r^2 - |e|^2 + b^2 / a2` is within this times `|e|^2` of its value in
+/// exact arithmetic (a first-order count gives about `6 eps`).
+const UNSURE: f32 = 16.0 * f32::EPSILON / 2.0;
 
 /// Where camera rays `t q` meet a sphere: per lane the hit `t` (infinity
 /// for a miss) and `tau = t - s`, the distance from the anchor, from
@@ -42,17 +60,29 @@ pub(crate) fn camera_ray<R: Real>(
     inv_a2: R,
     mode: HitMode,
 ) -> Option<CameraHit<R>> {
-    let e = offset(ball, q);
+    let (e, s) = offset(ball, q);
     let b = q.dot(e);
-    // r^2 - |perp|^2, perp = e - (b / a2) q.
-    let disc = (R::splat(ball.r2) - e.dot(e)) + b * b * inv_a2;
+    let ee = e.dot(e);
+    let r2 = R::splat(ball.r2);
+    // r^2 - |perp|^2, perp = e - (b / a2) q: as r^2 - |e|^2 + b^2 / a2, off
+    // by at most a few eps |e|^2. That is small wherever a ray passes near
+    // the sphere, but the anchor of a ray far off to the side of a very
+    // wide lens lies far from the sphere (|e| >> |perp|): there, and at the
+    // silhouette, the offset itself decides.
+    let quick = (r2 - ee) + b * b * inv_a2;
+    let unsure = quick.abs().le(ee * R::splat(UNSURE));
+    let disc = if R::any(unsure) {
+        let perp = e - q * (b * inv_a2);
+        R::select(unsure, r2 - perp.dot(perp), quick)
+    } else {
+        quick
+    };
     let meets = disc.ge(R::splat(0.0));
     if R::none(meets) {
         return None;
     }
     let root = (disc.max(R::splat(0.0)) * inv_a2).sqrt();
     let mid = b * inv_a2;
-    let s = R::splat(ball.depth);
     let inf = R::splat(f32::INFINITY);
     let (tau0, tau1) = (mid - root, mid + root);
     let (t0, t1) = (s + tau0, s + tau1);

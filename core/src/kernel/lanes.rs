@@ -318,6 +318,16 @@ impl<R: Real> V3<R> {
         self.x * R::splat(o.x) + self.y * R::splat(o.y) + self.z * R::splat(o.z)
     }
 
+    /// `a` where `m`, else `b`, lane by lane.
+    #[inline]
+    pub fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        Self {
+            x: R::select(m, a.x, b.x),
+            y: R::select(m, a.y, b.y),
+            z: R::select(m, a.z, b.z),
+        }
+    }
+
     /// Built lane by lane from one vector per lane.
     #[inline]
     pub fn from_fn(mut f: impl FnMut(usize) -> Vec3) -> Self {

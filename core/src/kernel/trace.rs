@@ -64,7 +64,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
         let ball = &balls[first];
         (
             Lanes::splat(ball),
-            hit::offset(ball, q),
+            hit::offset(ball, q).0,
             R::splat(ball.inv_r),
             V3::splat(ball.center),
             V3::splat(ball.center_lo),
@@ -72,7 +72,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
     } else {
         let at = |k: usize| &balls[R::index_lane(index, k)];
         let e = V3::from_fn(|k| {
-            let e = hit::offset::<f32>(at(k), q_lane(q, k));
+            let (e, _) = hit::offset::<f32>(at(k), q_lane(q, k));
             glam::Vec3::new(e.x, e.y, e.z)
         });
         (
