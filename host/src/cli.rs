@@ -31,7 +31,7 @@ pub fn main() -> ExitCode {
     match run(command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            complain(format_args!("{e}"));
+            complain(format_args!("{}", e.report()));
             ExitCode::from(FAILURE)
         }
     }

@@ -1,17 +1,26 @@
 //! The host's one error type: everything a user can get wrong, each told
 //! in one line.
+//!
+//! `Display` says what went wrong in the host's words and leaves the cause
+//! to [`source()`](std::error::Error::source), so a reporter that walks
+//! the chain prints each part once. [`Error::report`] is that reporter:
+//! the error and its causes joined with `": "` on one line, as the
+//! `spherecast` binary prints them.
 
-use std::fmt;
 use std::io;
 use std::path::PathBuf;
+
+use spherecast_core::Field;
 
 /// Everything that can go wrong between a command line and an image file.
 ///
 /// Every variant displays as a single line that says what to fix; the
-/// `spherecast` binary prints it on stderr and exits with status 2.
-#[derive(Debug)]
+/// `spherecast` binary prints it with its causes ([`Error::report`]) on
+/// stderr and exits with status 2.
+#[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The scene file could not be read.
+    #[error("cannot read scene file `{}`", path.display())]
     Read {
         /// The file.
         path: PathBuf,
@@ -20,6 +29,7 @@ pub enum Error {
     },
     /// The scene text is not valid TOML, or does not have the shape of a
     /// scene (unknown key, missing field, wrong type).
+    #[error("{origin}: {}{}", at(*position), one_line(message))]
     Syntax {
         /// Where the text came from (a file path).
         origin: String,
@@ -29,6 +39,11 @@ pub enum Error {
         message: String,
     },
     /// The scene is well formed but a value breaks MODEL.md's rules.
+    ///
+    /// The message is the kernel's, with the rejected number written as a
+    /// person writes it (see [`describe`]); so `error` is not also given
+    /// as the `source()`.
+    #[error("{origin}: {}", describe(error))]
     Scene {
         /// Where the scene came from (a file path or a preset name).
         origin: String,
@@ -36,8 +51,10 @@ pub enum Error {
         error: spherecast_core::Error,
     },
     /// A preset name that is not one of `fig1` .. `fig10`.
+    #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),
     /// `--scale` would give an image size outside MODEL.md's range.
+    #[error("--scale {scale}: {}", describe(error))]
     Scale {
         /// The factor given.
         scale: f64,
@@ -45,9 +62,14 @@ pub enum Error {
         error: spherecast_core::Error,
     },
     /// An output file name whose extension names no supported format.
+    #[error(
+        "unsupported output extension in `{}`: use .png or .pfm",
+        .0.display()
+    )]
     Extension(PathBuf),
     /// The output's directory does not exist, is not a directory, or the
     /// output path itself is a directory.
+    #[error("cannot write `{}`: {reason}", path.display())]
     OutputPath {
         /// The output path.
         path: PathBuf,
@@ -55,6 +77,7 @@ pub enum Error {
         reason: String,
     },
     /// Writing the output failed (the target is left untouched).
+    #[error("cannot write `{}`", path.display())]
     Write {
         /// The output path.
         path: PathBuf,
@@ -62,6 +85,12 @@ pub enum Error {
         source: io::Error,
     },
     /// The image's buffers would exceed the memory cap.
+    #[error(
+        "image {width}x{height} needs {:.2} GiB of buffers ({bytes_per_pixel} bytes per pixel), \
+         over the {} GiB memory cap: lower --scale or the image size",
+        gib(u64::from(*width) * u64::from(*height) * *bytes_per_pixel as u64),
+        gib(crate::MEMORY_CAP)
+    )]
     TooLarge {
         /// Image width.
         width: u32,
@@ -71,87 +100,126 @@ pub enum Error {
         bytes_per_pixel: usize,
     },
     /// A kernel error after the scene was checked (a bug, not bad input).
-    Render(spherecast_core::Error),
+    #[error("render failed")]
+    Render(#[source] spherecast_core::Error),
     /// A worker thread pool could not be started.
+    #[error("cannot start worker threads: {0}")]
     Threads(String),
     /// Standard output could not be written (other than by a reader
     /// that went away, which is not an error).
-    Stdout(io::Error),
+    #[error("cannot write to standard output")]
+    Stdout(#[source] io::Error),
 }
 
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::Read { path, source } => {
-                write!(f, "cannot read scene file `{}`: {source}", path.display())
-            }
-            Error::Syntax {
-                origin,
-                position,
-                message,
-            } => match position {
-                Some((line, column)) => write!(
-                    f,
-                    "{origin}: line {line}, column {column}: {}",
-                    one_line(message)
-                ),
-                None => write!(f, "{origin}: {}", one_line(message)),
-            },
-            Error::Scene { origin, error } => write!(f, "{origin}: {error}"),
-            Error::UnknownPreset(name) => {
-                write!(f, "unknown preset `{name}`: the presets are fig1 .. fig10")
-            }
-            Error::Scale { scale, error } => write!(f, "--scale {scale}: {error}"),
-            Error::Extension(path) => write!(
-                f,
-                "unsupported output extension in `{}`: use .png or .pfm",
-                path.display()
-            ),
-            Error::OutputPath { path, reason } => {
-                write!(f, "cannot write `{}`: {reason}", path.display())
-            }
-            Error::Write { path, source } => {
-                write!(f, "cannot write `{}`: {source}", path.display())
-            }
-            Error::TooLarge {
-                width,
-                height,
-                bytes_per_pixel,
-            } => {
-                let bytes = u64::from(*width) * u64::from(*height) * *bytes_per_pixel as u64;
-                write!(
-                    f,
-                    "image {width}x{height} needs {:.2} GiB of buffers \
-                     ({bytes_per_pixel} bytes per pixel), over the {} GiB memory cap: \
-                     lower --scale or the image size",
-                    bytes as f64 / GIB,
-                    crate::MEMORY_CAP as f64 / GIB
-                )
-            }
-            Error::Render(error) => write!(f, "render failed: {error}"),
-            Error::Threads(reason) => write!(f, "cannot start worker threads: {reason}"),
-            Error::Stdout(source) => write!(f, "cannot write to standard output: {source}"),
+impl Error {
+    /// The error and every cause under it, joined with `": "` on one
+    /// line: what the `spherecast` binary prints after `spherecast: `.
+    pub fn report(&self) -> String {
+        let mut parts = vec![self.to_string()];
+        let mut cause = std::error::Error::source(self);
+        while let Some(e) = cause {
+            parts.push(one_line(&e.to_string()));
+            cause = e.source();
         }
+        parts.join(": ")
     }
 }
 
-const GIB: f64 = (1u64 << 30) as f64;
+/// A kernel error as one line, with the rejected number as a person
+/// writes it: the shortest text that reads back to the kernel's `f32`
+/// (`-0.1`, `1e31`), or the whole number for an image size.
+pub(crate) fn describe(error: &spherecast_core::Error) -> String {
+    match *error {
+        spherecast_core::Error::OutOfRange { at, value } => {
+            let value = match at.field {
+                Field::Width | Field::Height => integer(value),
+                _ => number(value as f32),
+            };
+            format!("{at} = {value}: {}", at.field.rule())
+        }
+        other => other.to_string(),
+    }
+}
+
+/// An `f32` in the shortest form that reads back to it, without a
+/// trailing `.0` and with an exponent when that is shorter (`1e31`).
+pub(crate) fn number(x: f32) -> String {
+    let text = format!("{x:?}");
+    match text.strip_suffix(".0") {
+        Some(whole) => whole.to_owned(),
+        None => text,
+    }
+}
+
+/// An image size: a whole number as written, else as [`number`].
+fn integer(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 9.0e18 {
+        format!("{}", x as i64)
+    } else {
+        number(x as f32)
+    }
+}
+
+fn gib(bytes: u64) -> f64 {
+    bytes as f64 / (1u64 << 30) as f64
+}
+
+/// `line L, column C: ` when known.
+fn at(position: Option<(usize, usize)>) -> String {
+    match position {
+        Some((line, column)) => format!("line {line}, column {column}: "),
+        None => String::new(),
+    }
+}
 
 /// Keeps a message to one line, whatever a library put in it.
 fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-impl std::error::Error for Error {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Error::Read { source, .. } | Error::Write { source, .. } | Error::Stdout(source) => {
-                Some(source)
-            }
-            Error::Scene { error, .. } | Error::Scale { error, .. } | Error::Render(error) => {
-                Some(error)
-            }
-            _ => None,
-        }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spherecast_core::Location;
+
+    fn out_of_range(field: Field, value: f64) -> String {
+        describe(&spherecast_core::Error::OutOfRange {
+            at: Location {
+                field,
+                sphere: Some(2),
+            },
+            value,
+        })
+    }
+
+    #[test]
+    fn numbers_are_echoed_as_written() {
+        assert_eq!(
+            out_of_range(Field::Specular, f64::from(-0.1f32)),
+            "sphere[2].specular = -0.1: must be in [0, 1]"
+        );
+        assert!(out_of_range(Field::Albedo, f64::from(1e31f32)).contains("albedo = 1e31:"));
+        assert!(out_of_range(Field::Radius, -4.0).contains("radius = -4:"));
+        assert!(out_of_range(Field::Width, 99_999_999_999.0).contains("= 99999999999:"));
+        assert_eq!(number(0.25), "0.25");
+        assert_eq!(number(16385.0), "16385");
+    }
+
+    #[test]
+    fn display_leaves_the_cause_to_source_and_report_joins_them() {
+        let e = Error::Write {
+            path: "out.png".into(),
+            source: io::Error::other("disk full"),
+        };
+        assert_eq!(e.to_string(), "cannot write `out.png`");
+        assert_eq!(
+            std::error::Error::source(&e).unwrap().to_string(),
+            "disk full"
+        );
+        assert_eq!(e.report(), "cannot write `out.png`: disk full");
+        // Nothing of the cause in the message itself.
+        let r = Error::Render(spherecast_core::Error::NoSpheres);
+        assert!(!r.to_string().contains("sphere"), "{r}");
+        assert!(r.report().contains("no sphere"), "{}", r.report());
     }
 }

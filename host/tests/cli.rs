@@ -437,7 +437,7 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             CAMERA.into(),
             LIGHT.into(),
             GOOD_SPHERE.into(),
-            vec!["image.height", "1..=16384"],
+            vec!["image.height = 99999999999:", "1..=16384"],
         ),
         (
             image("ambient = -0.5"),
@@ -458,7 +458,8 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             CAMERA.into(),
             LIGHT.into(),
             GOOD_SPHERE.into(),
-            vec!["image.surface_ambient", "[0, 1]"],
+            // As written, not as the f64 of the f32 (-0.10000000149011612).
+            vec!["image.surface_ambient = -0.1:", "[0, 1]"],
         ),
         (
             IMAGE.into(),
@@ -501,6 +502,14 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             LIGHT.into(),
             "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = -2.0".into(),
             vec!["sphere[2].albedo = -2"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = 1e31".into(),
+            // Not thirty-two digits.
+            vec!["sphere[2].albedo = 1e31:", "[0, 1e30]"],
         ),
         (
             IMAGE.into(),
