@@ -51,12 +51,14 @@ impl Format {
         }
     }
 
-    /// Buffer bytes per pixel: the `f32` brightness plus the output sample
-    /// (see [`render::MEMORY_CAP`]).
+    /// Buffer bytes per pixel: the `f32` brightness plus the output
+    /// samples (see [`render::MEMORY_CAP`]). A 16-bit PNG holds its `u16`
+    /// levels and also their big-endian bytes for the encoder
+    /// ([`image::write_png_u16`]): 4 + 2 + 2.
     pub fn bytes_per_pixel(self) -> usize {
         4 + match self {
             Format::Png(Depth::Eight) => 1,
-            Format::Png(Depth::Sixteen) => 2,
+            Format::Png(Depth::Sixteen) => 2 + 2,
             Format::Pfm => 0,
         }
     }
@@ -249,6 +251,18 @@ mod tests {
         write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
         assert!(fs::read(&target).unwrap().starts_with(b"Pf\n1 1\n"));
         assert_eq!(names(dir.path()), ["out.pfm"]);
+    }
+
+    #[test]
+    fn the_memory_estimate_counts_every_buffer() {
+        assert_eq!(Format::Pfm.bytes_per_pixel(), 4);
+        assert_eq!(Format::Png(Depth::Eight).bytes_per_pixel(), 5);
+        // f32 brightness, u16 levels, and the levels' big-endian copy.
+        assert_eq!(Format::Png(Depth::Sixteen).bytes_per_pixel(), 8);
+        // 16384 x 9000: 6 bytes a pixel would pass the 1 GiB cap, 8 do not.
+        let bpp = Format::Png(Depth::Sixteen).bytes_per_pixel();
+        assert!(render::check_memory(16384, 9000, bpp).is_err());
+        assert!(render::check_memory(16384, 9000, 6).is_ok());
     }
 
     #[test]

@@ -14,8 +14,9 @@ use crate::{Error, HostFrame};
 /// The most memory the image buffers of one render may take: 1 GiB.
 ///
 /// Counted as `width * height * bytes_per_pixel`, where a pixel costs 4
-/// bytes of brightness (`f32`) plus its output sample (1 byte for 8-bit
-/// PNG, 2 for 16-bit, none for PFM, which is written from the brightness).
+/// bytes of brightness (`f32`) plus its output samples (1 byte for 8-bit
+/// PNG; 4 for 16-bit, the `u16` levels and their big-endian bytes; none
+/// for PFM, which is written from the brightness).
 /// A larger image is refused before anything is allocated.
 pub const MEMORY_CAP: u64 = 1 << 30;
 

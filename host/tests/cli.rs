@@ -742,7 +742,7 @@ fn over_the_memory_cap() {
         &["render", "scene.toml", "-o", "out.png"],
         &["16384x16384", "memory cap", "1 GiB"],
     );
-    // --scale can push a small scene over it too (16-bit: 6 bytes a pixel).
+    // --scale can push a small scene over it too (16-bit: 8 bytes a pixel).
     let dir = dir_with_scene(&good_scene());
     fails(
         dir.path(),
@@ -756,7 +756,7 @@ fn over_the_memory_cap() {
             "--scale",
             "409",
         ],
-        &["16360x12270", "memory cap"],
+        &["16360x12270", "(8 bytes per pixel)", "memory cap"],
     );
 }
 
