@@ -1,15 +1,16 @@
 //! Output files: the format chosen by extension, and writes that never
 //! leave a partial file.
 //!
-//! An image is written to a temporary file beside its target and renamed
-//! onto it only once complete, so the target either keeps its old contents
-//! or gets the whole new image. Same directory means same file system, so
-//! the rename is atomic.
+//! An image is written to a temporary file beside its target (tempfile's
+//! [`NamedTempFile`](tempfile::NamedTempFile)) and persisted onto it only
+//! once complete and synced, then the directory is synced; so the target
+//! either keeps its old contents or gets the whole new image. Same
+//! directory means same file system, so the rename is atomic. A symbolic
+//! link is followed: the file it points to is replaced, the link stays.
 
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufWriter};
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 
 use spherecast_core::ToneMap;
 
@@ -64,138 +65,176 @@ impl Format {
     }
 }
 
-/// Writes a rendered frame to `path` in `format`, atomically: `map` tones
-/// PNG pixels, PFM gets the brightness itself.
+/// Encodes a rendered frame in `format` into `out`: `map` tones PNG
+/// pixels, PFM gets the brightness itself. This is what [`write_image`]
+/// writes into its temporary file, and what `-o -` writes to stdout.
 ///
 /// # Errors
-/// [`Error::OutputPath`] or [`Error::Write`]; the target is then untouched
-/// and no temporary file remains.
-pub fn write_image(
-    path: &Path,
+/// Any I/O or encoder error.
+pub fn encode(
+    out: impl Write,
     format: Format,
     (width, height): (u32, u32),
     map: &ToneMap,
     brightness: &[f32],
-) -> Result<(), Error> {
-    let mut file = PendingFile::create(path)?;
-    let result = match format {
-        Format::Png(Depth::Eight) => image::write_png_u8(
-            file.writer(),
-            width,
-            height,
-            &render::to_u8(map, brightness),
-        ),
-        Format::Png(Depth::Sixteen) => image::write_png_u16(
-            file.writer(),
-            width,
-            height,
-            &render::to_u16(map, brightness),
-        ),
-        Format::Pfm => image::write_pfm(file.writer(), width, height, brightness),
-    };
-    result.map_err(|source| Error::Write {
-        path: path.to_owned(),
-        source,
-    })?;
-    file.commit()
+) -> io::Result<()> {
+    match format {
+        Format::Png(Depth::Eight) => {
+            image::write_png_u8(out, width, height, &render::to_u8(map, brightness))
+        }
+        Format::Png(Depth::Sixteen) => {
+            image::write_png_u16(out, width, height, &render::to_u16(map, brightness))
+        }
+        Format::Pfm => image::write_pfm(out, width, height, brightness),
+    }
 }
 
-/// Checks that `path` can be an output file: its directory exists and
-/// `path` is not itself a directory. (Whether the directory is writable
-/// shows when the temporary file is created.)
+/// Writes a rendered frame to `path` in `format` (see [`encode`]),
+/// atomically: into a temporary file beside the target, synced, renamed
+/// onto the target, and the directory synced. A symbolic link at `path`
+/// keeps being a link: the file it points to is the one replaced.
+///
+/// # Errors
+/// [`Error::OutputPath`] (see [`check_target`]) or [`Error::Write`]; the
+/// target is then untouched and no temporary file remains.
+pub fn write_image(
+    path: &Path,
+    format: Format,
+    size: (u32, u32),
+    map: &ToneMap,
+    brightness: &[f32],
+) -> Result<(), Error> {
+    let target = check_target(path)?;
+    let dir = directory_of(&target);
+    let write_error = |source| Error::Write {
+        path: path.to_owned(),
+        source,
+    };
+    let name = target.file_name().unwrap_or_default().to_string_lossy();
+    let temp = temp_builder(&target)
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| Error::OutputPath {
+            path: path.to_owned(),
+            reason: format!("cannot create a file in `{}`: {e}", dir.display()),
+        })?;
+    // From here on, an error drops `temp`, which deletes the file.
+    let mut writer = BufWriter::new(temp);
+    encode(&mut writer, format, size, map, brightness).map_err(write_error)?;
+    let temp = writer
+        .into_inner()
+        .map_err(|e| write_error(e.into_error()))?;
+    // On disk before the rename, so a crash cannot expose an empty file.
+    temp.as_file().sync_all().map_err(write_error)?;
+    temp.persist(&target).map_err(|e| write_error(e.error))?;
+    sync_directory(dir).map_err(write_error)
+}
+
+/// The temporary file's permissions: an existing target's own (so that
+/// replacing a file keeps its mode), else those of a newly created file
+/// (`0o666` less the umask), not tempfile's private `0o600`.
+fn temp_builder(target: &Path) -> tempfile::Builder<'static, 'static> {
+    let mut builder = tempfile::Builder::new();
+    match fs::metadata(target) {
+        Ok(meta) => {
+            builder.permissions(meta.permissions());
+        }
+        Err(_) => {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                builder.permissions(fs::Permissions::from_mode(0o666));
+            }
+        }
+    }
+    builder
+}
+
+/// Makes the rename itself durable. File systems that cannot sync a
+/// directory say so with `InvalidInput` or `Unsupported`; that is no
+/// failure of the write.
+fn sync_directory(dir: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    match File::open(dir).and_then(|d| d.sync_all()) {
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::InvalidInput | io::ErrorKind::Unsupported
+            ) => {}
+        other => return other,
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
+}
+
+/// Checks that `path` can be an output file and returns the file that
+/// will be replaced: `path` itself, or the file a symbolic link at `path`
+/// points to (through any chain of links; it need not exist yet). Its
+/// directory must exist, and it must not be a directory nor an existing
+/// read-only file. (Whether the directory is writable shows when the
+/// temporary file is created.)
 ///
 /// # Errors
 /// [`Error::OutputPath`] saying which.
-pub fn check_target(path: &Path) -> Result<(), Error> {
+pub fn check_target(path: &Path) -> Result<PathBuf, Error> {
     let bad = |reason: String| Error::OutputPath {
         path: path.to_owned(),
         reason,
     };
-    let dir = directory_of(path);
+    let target = follow_links(path).map_err(|e| bad(format!("cannot follow the link: {e}")))?;
+    let linked = if target == path {
+        String::new()
+    } else {
+        format!(" (the link's target `{}`)", target.display())
+    };
+    let dir = directory_of(&target);
     match fs::metadata(dir) {
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            Err(bad(format!("directory `{}` does not exist", dir.display())))
+            return Err(bad(format!(
+                "directory `{}` does not exist{linked}",
+                dir.display()
+            )));
         }
-        Err(e) => Err(bad(format!("directory `{}`: {e}", dir.display()))),
-        Ok(meta) if !meta.is_dir() => Err(bad(format!("`{}` is not a directory", dir.display()))),
-        Ok(_) if path.is_dir() => Err(bad("it is a directory".into())),
-        Ok(_) => Ok(()),
+        Err(e) => return Err(bad(format!("directory `{}`: {e}", dir.display()))),
+        Ok(meta) if !meta.is_dir() => {
+            return Err(bad(format!("`{}` is not a directory", dir.display())));
+        }
+        Ok(_) => {}
     }
+    match fs::metadata(&target) {
+        Ok(meta) if meta.is_dir() => Err(bad(format!("it is a directory{linked}"))),
+        Ok(meta) if meta.permissions().readonly() => Err(bad(format!(
+            "it is read-only{linked}, so it is not replaced: make it writable or choose another name"
+        ))),
+        _ => Ok(target),
+    }
+}
+
+/// The path a chain of symbolic links at `path` ends in (`path` itself
+/// when it is no link). A relative link is read from the link's own
+/// directory, as the system does.
+fn follow_links(path: &Path) -> io::Result<PathBuf> {
+    // As many links as Linux follows before it gives up (ELOOP).
+    const MAX_LINKS: usize = 40;
+    let mut current = path.to_owned();
+    for _ in 0..MAX_LINKS {
+        match fs::symlink_metadata(&current) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let next = fs::read_link(&current)?;
+                current = directory_of(&current).join(next);
+            }
+            _ => return Ok(current),
+        }
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
 }
 
 fn directory_of(path: &Path) -> &Path {
     match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
-    }
-}
-
-/// A temporary file beside its target, renamed onto the target by
-/// [`PendingFile::commit`] and deleted if dropped before that.
-struct PendingFile {
-    target: PathBuf,
-    temp: PathBuf,
-    writer: Option<BufWriter<File>>,
-}
-
-impl PendingFile {
-    fn create(target: &Path) -> Result<Self, Error> {
-        check_target(target)?;
-        // Unique per process and per call; `create_new` refuses to reuse
-        // a name, so a stale file from a killed run is never overwritten.
-        static NEXT: AtomicU32 = AtomicU32::new(0);
-        let name = target.file_name().unwrap_or_default().to_string_lossy();
-        let temp = directory_of(target).join(format!(
-            ".{name}.{}-{}.tmp",
-            std::process::id(),
-            NEXT.fetch_add(1, Ordering::Relaxed)
-        ));
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp)
-            .map_err(|e| Error::OutputPath {
-                path: target.to_owned(),
-                reason: format!(
-                    "cannot create a file in `{}`: {e}",
-                    directory_of(target).display()
-                ),
-            })?;
-        Ok(Self {
-            target: target.to_owned(),
-            temp,
-            writer: Some(BufWriter::new(file)),
-        })
-    }
-
-    fn writer(&mut self) -> &mut BufWriter<File> {
-        // Only `commit` takes the writer, and it consumes `self`.
-        self.writer.as_mut().expect("writer present until commit")
-    }
-
-    fn commit(mut self) -> Result<(), Error> {
-        let write_error = |source| Error::Write {
-            path: self.target.clone(),
-            source,
-        };
-        let writer = self.writer.take().expect("writer present until commit");
-        let file = writer
-            .into_inner()
-            .map_err(|e| write_error(e.into_error()))?;
-        // On disk before the rename, so a crash cannot expose an empty file.
-        file.sync_all().map_err(write_error)?;
-        drop(file);
-        fs::rename(&self.temp, &self.target).map_err(write_error)
-        // Drop then finds no temporary file left to remove, or removes it
-        // when the rename failed.
-    }
-}
-
-impl Drop for PendingFile {
-    fn drop(&mut self) {
-        drop(self.writer.take());
-        // Gone already after a successful rename; nothing to report then.
-        let _ = fs::remove_file(&self.temp);
     }
 }
 
@@ -233,24 +272,82 @@ mod tests {
     }
 
     #[test]
-    fn a_dropped_pending_file_leaves_nothing() {
-        let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("out.png");
-        let mut pending = PendingFile::create(&target).unwrap();
-        std::io::Write::write_all(pending.writer(), b"partial").unwrap();
-        assert_eq!(names(dir.path()).len(), 1, "the temporary file exists");
-        drop(pending);
-        assert!(names(dir.path()).is_empty());
-    }
-
-    #[test]
-    fn a_commit_renames_onto_the_target() {
+    fn a_write_replaces_the_target_and_leaves_no_temporary() {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("out.pfm");
         fs::write(&target, b"old").unwrap();
         write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
         assert!(fs::read(&target).unwrap().starts_with(b"Pf\n1 1\n"));
         assert_eq!(names(dir.path()), ["out.pfm"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_keeps_being_a_link_and_its_target_is_replaced() {
+        use std::os::unix::fs::symlink;
+        let dir = tempfile::tempdir().unwrap();
+        let sub = dir.path().join("sub");
+        fs::create_dir(&sub).unwrap();
+        let real = sub.join("real.pfm");
+        fs::write(&real, b"old").unwrap();
+        // A relative link in another directory: read from the link's own.
+        let link = dir.path().join("link.pfm");
+        symlink("sub/real.pfm", &link).unwrap();
+        assert_eq!(
+            check_target(&link).unwrap(),
+            dir.path().join("sub/real.pfm")
+        );
+        write_image(&link, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert!(fs::read(&real).unwrap().starts_with(b"Pf\n1 1\n"));
+        assert_eq!(names(dir.path()), ["link.pfm", "sub"]);
+        assert_eq!(names(&sub), ["real.pfm"]);
+        // A dangling link: the file it names is created.
+        let dangling = dir.path().join("dangling.pfm");
+        symlink(sub.join("new.pfm"), &dangling).unwrap();
+        write_image(&dangling, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
+        assert!(sub.join("new.pfm").is_file());
+        assert!(
+            fs::symlink_metadata(&dangling)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        // A loop is an error, not a hang.
+        symlink("loop.pfm", dir.path().join("loop.pfm")).unwrap();
+        let err = check_target(&dir.path().join("loop.pfm")).unwrap_err();
+        assert!(err.to_string().contains("symbolic links"), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_read_only_file_is_not_replaced_and_modes_are_kept() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.pfm");
+        fs::write(&target, b"old").unwrap();
+        fs::set_permissions(&target, fs::Permissions::from_mode(0o444)).unwrap();
+        // Refused even for root, who could rename over it.
+        let err =
+            write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap_err();
+        assert!(err.to_string().contains("read-only"), "{err}");
+        assert_eq!(fs::read(&target).unwrap(), b"old");
+        // A writable file keeps its own mode; a new one is not 0o600.
+        fs::set_permissions(&target, fs::Permissions::from_mode(0o640)).unwrap();
+        write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
+        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&target), 0o640);
+        let new = dir.path().join("new.pfm");
+        write_image(&new, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap();
+        let probe = dir.path().join("probe");
+        fs::write(&probe, b"").unwrap();
+        assert_eq!(mode(&new), mode(&probe), "not as a new file's");
+        assert_eq!(names(dir.path()), ["new.pfm", "out.pfm", "probe"]);
     }
 
     #[test]

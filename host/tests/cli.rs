@@ -684,6 +684,55 @@ fn a_successful_render_replaces_the_output_and_leaves_no_temporary_file() {
     assert_eq!(decode_png(&out).0, 40);
 }
 
+#[test]
+#[cfg(unix)]
+fn a_symlinked_output_replaces_the_links_target() {
+    use std::os::unix::fs::symlink;
+    let dir = dir_with_scene(&good_scene());
+    fs::create_dir(dir.path().join("real")).unwrap();
+    fs::write(dir.path().join("real/out.png"), b"old").unwrap();
+    symlink("real/out.png", dir.path().join("link.png")).unwrap();
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "link.png"]);
+    let link = dir.path().join("link.png");
+    assert!(
+        fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(decode_png(&dir.path().join("real/out.png")).0, 40);
+    assert_eq!(
+        listing(dir.path()),
+        ["link.png", "real", "real/out.png", "scene.toml"]
+            .into_iter()
+            .map(PathBuf::from)
+            .collect()
+    );
+}
+
+#[test]
+#[cfg(unix)]
+fn a_read_only_output_is_not_replaced() {
+    use std::os::unix::fs::{PermissionsExt, symlink};
+    let dir = dir_with_scene(&good_scene());
+    let out = dir.path().join("kept.png");
+    fs::write(&out, b"precious").unwrap();
+    fs::set_permissions(&out, fs::Permissions::from_mode(0o444)).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "kept.png"],
+        &["cannot write `kept.png`", "read-only"],
+    );
+    // Through a link, the message names the file it points to.
+    symlink("kept.png", dir.path().join("link.png")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "link.png"],
+        &["`link.png`", "read-only", "target `./kept.png`"],
+    );
+    fs::set_permissions(&out, fs::Permissions::from_mode(0o644)).unwrap();
+}
+
 // ---------------------------------------------------------------- options
 
 #[test]
