@@ -8,7 +8,8 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::{RangedU64ValueParser, TypedValueParser};
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use spherecast::output::{self, Depth, Format};
 use spherecast::render::{self, Threads};
 use spherecast::view::View;
@@ -38,8 +39,9 @@ pub fn main() -> ExitCode {
 }
 
 /// Help and version go to stdout with status 0; anything else clap
-/// rejects becomes one line on stderr (clap's own text, joined) and
-/// status 2.
+/// rejects becomes one line on stderr, made from the error's kind and
+/// context (not from clap's rendered text), pointing to the `--help` of
+/// the subcommand it happened in; status 2.
 fn usage_error(e: &clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
@@ -47,17 +49,91 @@ fn usage_error(e: &clap::Error) -> ExitCode {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
-    let text = e.render().to_string();
-    let message = text
-        .lines()
-        .map(str::trim)
-        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(" ");
-    let message = message.strip_prefix("error: ").unwrap_or(&message);
-    complain(format_args!("{message} (see `spherecast --help`)"));
+    let help = match subcommand_in(std::env::args_os()) {
+        Some(name) => format!("spherecast {name} --help"),
+        None => "spherecast --help".to_owned(),
+    };
+    complain(format_args!("{} (see `{help}`)", usage_message(e)));
     ExitCode::from(FAILURE)
+}
+
+/// The subcommand a command line runs, if its first argument names one
+/// (the top level has no options that take a value, so it comes first).
+fn subcommand_in(mut args: impl Iterator<Item = std::ffi::OsString>) -> Option<String> {
+    let first = args.nth(1)?;
+    let cmd = Cli::command();
+    let sub = cmd.find_subcommand(first.to_str()?)?;
+    Some(sub.get_name().to_owned())
+}
+
+/// One line saying what clap rejected, from the error's kind and context.
+fn usage_message(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = |kind| match e.get(kind) {
+        Some(ContextValue::Strings(v)) => v.join(", "),
+        Some(value) => value.to_string(),
+        None => String::new(),
+    };
+    let arg = text(ContextKind::InvalidArg);
+    let value = text(ContextKind::InvalidValue);
+    let suggestion = [
+        ContextKind::SuggestedArg,
+        ContextKind::SuggestedSubcommand,
+        ContextKind::SuggestedValue,
+    ]
+    .into_iter()
+    .map(text)
+    .find(|s| !s.is_empty())
+    .map(|s| format!("; did you mean `{s}`?"))
+    .unwrap_or_default();
+    let message = match e.kind() {
+        ErrorKind::InvalidValue if value.is_empty() => format!("{arg} needs a value"),
+        ErrorKind::InvalidValue => {
+            let valid = match e.get(ContextKind::ValidValue) {
+                Some(ContextValue::Strings(v)) => alternatives(v),
+                _ => "something else".to_owned(),
+            };
+            format!("invalid value `{value}` for {arg}: must be {valid}")
+        }
+        ErrorKind::ValueValidation => {
+            let reason = match e.get(ContextKind::Custom) {
+                Some(reason) => reason.to_string(),
+                None => std::error::Error::source(e)
+                    .map_or_else(|| "not accepted".to_owned(), ToString::to_string),
+            };
+            format!("invalid value `{value}` for {arg}: {reason}")
+        }
+        ErrorKind::UnknownArgument => format!("unexpected argument `{arg}`"),
+        ErrorKind::InvalidSubcommand => format!(
+            "unrecognized subcommand `{}`",
+            text(ContextKind::InvalidSubcommand)
+        ),
+        ErrorKind::MissingRequiredArgument => format!("missing {arg}"),
+        ErrorKind::MissingSubcommand => "a subcommand is needed".to_owned(),
+        ErrorKind::ArgumentConflict => {
+            format!("{arg} cannot be used with {}", text(ContextKind::PriorArg))
+        }
+        ErrorKind::NoEquals => format!("{arg} needs `=` before its value"),
+        ErrorKind::TooManyValues => format!("unexpected value `{value}` for {arg}"),
+        ErrorKind::TooFewValues | ErrorKind::WrongNumberOfValues => format!(
+            "{arg} takes {} values, not {}",
+            text(ContextKind::ExpectedNumValues),
+            text(ContextKind::ActualNumValues)
+        ),
+        ErrorKind::InvalidUtf8 => "an argument is not valid UTF-8".to_owned(),
+        kind => kind.as_str().unwrap_or("invalid command line").to_owned(),
+    };
+    message + &suggestion
+}
+
+/// `a`, `a or b`, `one of a, b, c`.
+fn alternatives(values: &[String]) -> String {
+    match values {
+        [] => "something else".to_owned(),
+        [one] => one.clone(),
+        [a, b] => format!("{a} or {b}"),
+        many => format!("one of {}", many.join(", ")),
+    }
 }
 
 /// Ray-casts shaded spheres: scene files in, PNG and PFM out.
@@ -121,8 +197,8 @@ struct RenderArgs {
 #[derive(Args, Default)]
 struct PixelArgs {
     /// PNG sample depth in bits (PFM is always 32-bit float).
-    #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
-    depth: Depth,
+    #[arg(long, value_name = "BITS", value_enum, default_value_t)]
+    depth: DepthArg,
     /// How brightness becomes pixel levels (PNG only; PFM stores it as is).
     #[arg(long, value_enum, default_value_t)]
     tone: ToneArg,
@@ -137,9 +213,8 @@ struct FiguresArgs {
     pixels: PixelArgs,
     #[command(flatten)]
     look: LookArgs,
-    /// Multiply width, height and focal length by K (a positive number).
-    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
-    scale: Option<f64>,
+    #[command(flatten)]
+    scale: ScaleArgs,
 }
 
 /// Where `figures` (and a bare `spherecast`) writes.
@@ -152,7 +227,7 @@ impl Default for FiguresArgs {
             out_dir: FIGURES_DIR.into(),
             pixels: PixelArgs::default(),
             look: LookArgs::default(),
-            scale: None,
+            scale: ScaleArgs::default(),
         }
     }
 }
@@ -162,11 +237,20 @@ struct BenchArgs {
     /// A scene file path, or a preset name (fig1 .. fig10).
     scene: String,
     /// Frames to time (after one untimed warm-up frame).
-    #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true, value_parser = parse_repeat)]
+    #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
+          value_parser = Whole::new(1, MAX_REPEAT))]
     repeat: usize,
     #[command(flatten)]
     look: LookArgs,
-    /// Multiply width, height and focal length by K (a positive number).
+    #[command(flatten)]
+    scale: ScaleArgs,
+}
+
+/// `--scale`, shared by `render`, `figures` and `bench`.
+#[derive(Args, Default)]
+struct ScaleArgs {
+    /// Multiply width, height and focal length by K (a positive number):
+    /// same framing, more pixels.
     #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
     scale: Option<f64>,
 }
@@ -182,7 +266,8 @@ struct LookArgs {
     #[arg(long, value_enum, default_value_t)]
     hit: HitArg,
     /// Worker threads for the rows, 1 ..= 1024 [default: all cores].
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_threads)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = Whole::new(1, Threads::MAX))]
     threads: Option<usize>,
 }
 
@@ -190,10 +275,8 @@ struct LookArgs {
 /// listed (scale, pan, tilt, track).
 #[derive(Args)]
 struct ViewArgs {
-    /// Multiply width, height and focal length by K (a positive number):
-    /// same framing, more pixels.
-    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
-    scale: Option<f64>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     /// Turn the camera by D degrees (positive: right).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]
     pan: Option<f32>,
@@ -210,7 +293,7 @@ struct ViewArgs {
 impl ViewArgs {
     fn view(&self) -> View {
         View {
-            scale: self.scale,
+            scale: self.scale.scale,
             pan: self.pan.unwrap_or(0.0),
             tilt: self.tilt.unwrap_or(0.0),
             track: self.track.unwrap_or(Vec3::ZERO),
@@ -225,6 +308,24 @@ enum KernelArg {
     Simd,
     /// one ray at a time: the reference.
     Scalar,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum DepthArg {
+    #[default]
+    #[value(name = "8")]
+    Eight,
+    #[value(name = "16")]
+    Sixteen,
+}
+
+impl DepthArg {
+    fn depth(self) -> Depth {
+        match self {
+            DepthArg::Eight => Depth::Eight,
+            DepthArg::Sixteen => Depth::Sixteen,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Default, ValueEnum)]
@@ -294,7 +395,7 @@ fn run(command: Command) -> Result<(), Error> {
 
 fn render_command(args: &RenderArgs) -> Result<(), Error> {
     let mut scene = scene_file::load(&args.scene)?;
-    let format = Format::for_path(&args.output, args.pixels.depth)?;
+    let format = Format::for_path(&args.output, args.pixels.depth.depth())?;
     output::check_target(&args.output)?;
     args.view.view().apply(&mut scene)?;
     let renderer = Renderer::new(&args.look, args.pixels.tone)?;
@@ -309,7 +410,7 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         reason: format!("cannot create the directory: {e}"),
     })?;
     let view = View {
-        scale: args.scale,
+        scale: args.scale.scale,
         ..View::default()
     };
     let renderer = Renderer::new(&args.look, args.pixels.tone)?;
@@ -317,7 +418,8 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         let mut scene = preset::preset(&name)?;
         view.apply(&mut scene)?;
         let path = args.out_dir.join(format!("{name}.png"));
-        let written = renderer.to_file(&scene, &name, Format::Png(args.pixels.depth), &path)?;
+        let written =
+            renderer.to_file(&scene, &name, Format::Png(args.pixels.depth.depth()), &path)?;
         say(format_args!("wrote {written}\n"))?;
     }
     Ok(())
@@ -367,7 +469,7 @@ impl Renderer {
 fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     let (mut scene, origin) = bench_scene(&args.scene)?;
     View {
-        scale: args.scale,
+        scale: args.scale.scale,
         ..View::default()
     }
     .apply(&mut scene)?;
@@ -441,28 +543,49 @@ fn parse_scale(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_threads(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if (1..=Threads::MAX).contains(&n) => Ok(n),
-        _ => Err(format!("must be a whole number in 1..={}", Threads::MAX)),
-    }
-}
-
 /// The most frames `bench --repeat` times.
 const MAX_REPEAT: usize = 100_000;
 
-fn parse_repeat(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if (1..=MAX_REPEAT).contains(&n) => Ok(n),
-        _ => Err(format!("must be a whole number in 1..={MAX_REPEAT}")),
+/// An integer option in `low..=high`: clap's ranged parser does the check;
+/// every rejection, of a number out of range or of no number at all, gets
+/// the one reason `must be an integer in low..=high`.
+#[derive(Clone, Copy)]
+struct Whole {
+    low: usize,
+    high: usize,
+}
+
+impl Whole {
+    const fn new(low: usize, high: usize) -> Self {
+        Self { low, high }
     }
 }
 
-fn parse_depth(s: &str) -> Result<Depth, String> {
-    match s.trim() {
-        "8" => Ok(Depth::Eight),
-        "16" => Ok(Depth::Sixteen),
-        _ => Err("must be 8 or 16".into()),
+impl TypedValueParser for Whole {
+    type Value = usize;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<usize, clap::Error> {
+        use clap::error::{ContextKind, ContextValue};
+        let range = self.low as u64..=self.high as u64;
+        RangedU64ValueParser::<usize>::new()
+            .range(range)
+            .parse_ref(cmd, arg, value)
+            .map_err(|e| {
+                let mut error = clap::Error::new(e.kind()).with_cmd(cmd);
+                for kind in [ContextKind::InvalidArg, ContextKind::InvalidValue] {
+                    if let Some(v) = e.get(kind) {
+                        error.insert(kind, v.clone());
+                    }
+                }
+                let reason = format!("must be an integer in {}..={}", self.low, self.high);
+                error.insert(ContextKind::Custom, ContextValue::String(reason));
+                error
+            })
     }
 }
 

@@ -765,7 +765,10 @@ fn threads_out_of_range() {
         fails(
             dir.path(),
             &["render", "scene.toml", "-o", "out.png", "--threads", n],
-            &["--threads", "1..=1024"],
+            &[
+                &format!("invalid value `{n}` for --threads"),
+                "must be an integer in 1..=1024",
+            ],
         );
     }
 }
@@ -777,7 +780,10 @@ fn repeat_out_of_range() {
         fails(
             dir.path(),
             &["bench", "fig1", "--repeat", r],
-            &["--repeat", "1..=100000"],
+            &[
+                &format!("invalid value `{r}` for --repeat"),
+                "must be an integer in 1..=100000",
+            ],
         );
     }
 }
@@ -812,31 +818,74 @@ fn over_the_memory_cap() {
 #[test]
 fn other_usage_errors_are_one_line_too() {
     let dir = dir_with_scene(&good_scene());
+    // Outside any subcommand: the top-level help.
     fails(
         dir.path(),
         &["paint"],
-        &["unrecognized subcommand", "--help"],
+        &[
+            "unrecognized subcommand `paint`",
+            "(see `spherecast --help`)",
+        ],
     );
-    fails(dir.path(), &["render", "scene.toml"], &["--output"]);
+    fails(
+        dir.path(),
+        &["rendr"],
+        &["did you mean `render`?", "(see `spherecast --help`)"],
+    );
+    // Inside one: that subcommand's help.
+    let render_help = "(see `spherecast render --help`)";
+    fails(
+        dir.path(),
+        &["render", "scene.toml"],
+        &["missing --output", render_help],
+    );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--kernel", "gpu"],
-        &["--kernel", "gpu"],
+        &[
+            "invalid value `gpu` for --kernel",
+            "must be simd or scalar",
+            render_help,
+        ],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--depth", "12"],
-        &["--depth", "8 or 16"],
+        &[
+            "invalid value `12` for --depth",
+            "must be 8 or 16",
+            render_help,
+        ],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--track", "1,2"],
-        &["--track", "X,Y,Z"],
+        &["--track", "X,Y,Z", render_help],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--pan", "nan"],
-        &["--pan", "finite"],
+        &["--pan", "finite", render_help],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--tones", "bound"],
+        &["unexpected argument `--tones`", "did you mean `--tone`?"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--tone"],
+        &["--tone", "needs a value", render_help],
+    );
+    fails(
+        dir.path(),
+        &["figures", "--out-dir"],
+        &["--out-dir", "(see `spherecast figures --help`)"],
+    );
+    fails(
+        dir.path(),
+        &["bench", "fig1", "--frames", "3"],
+        &["`--frames`", "(see `spherecast bench --help`)"],
     );
 }
 
