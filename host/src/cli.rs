@@ -4,17 +4,18 @@
 //! error, each reported as one line on stderr.
 
 use std::fmt;
-use std::io::{self, Write};
+use std::io::{self, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::builder::{RangedU64ValueParser, TypedValueParser};
-use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use clap::parser::ValueSource;
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use spherecast::output::{self, Depth, Format};
 use spherecast::render::{self, Threads};
 use spherecast::view::View;
 use spherecast::{Error, HostFrame, HostScene, bench, preset, scene_file};
-use spherecast_core::{HitMode, Kernel, Tone, Vec3};
+use spherecast_core::{HitMode, Kernel, Tone, ToneMap, Vec3};
 
 /// The status of every failure: bad usage, bad input, or output that
 /// cannot be written.
@@ -22,14 +23,18 @@ const FAILURE: u8 = 2;
 
 /// Parses the command line, runs it, and reports a failure in one line.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|matches| Ok((Cli::from_arg_matches(&matches)?, matches)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => return usage_error(&e),
     };
+    let given = Given(matches.subcommand().map(|(_, m)| m.clone()));
     let command = cli
         .command
         .unwrap_or_else(|| Command::Figures(FiguresArgs::default()));
-    match run(command) {
+    match run(command, &given) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             complain(format_args!("{}", e.report()));
@@ -136,6 +141,17 @@ fn alternatives(values: &[String]) -> String {
     }
 }
 
+/// The options a subcommand's command line gave, as opposed to those
+/// left at their defaults.
+struct Given(Option<clap::ArgMatches>);
+
+impl Given {
+    /// Whether option `id` (its field name) was on the command line.
+    fn has(&self, id: &str) -> bool {
+        self.0.as_ref().and_then(|m| m.value_source(id)) == Some(ValueSource::CommandLine)
+    }
+}
+
 /// Ray-casts shaded spheres: scene files in, PNG and PFM out.
 ///
 /// With no subcommand, renders the report's figures fig1 .. fig10 into
@@ -180,11 +196,15 @@ enum Command {
 #[derive(Args)]
 struct RenderArgs {
     /// The scene file: TOML in MODEL.md's format (`spherecast scene fig1`
-    /// prints a complete one).
+    /// prints a complete one); `-` reads it from standard input.
     scene: PathBuf,
-    /// The image to write; `.png` or `.pfm` picks the format.
+    /// The image to write; `.png` or `.pfm` picks the format. `-` writes
+    /// it to standard output (then --format says which).
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
+    /// The output format, whatever the extension; needed with `-o -`.
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
     #[command(flatten)]
     pixels: PixelArgs,
     #[command(flatten)]
@@ -234,7 +254,8 @@ impl Default for FiguresArgs {
 
 #[derive(Args)]
 struct BenchArgs {
-    /// A scene file path, or a preset name (fig1 .. fig10).
+    /// A scene file path, a preset name (fig1 .. fig10), or `-` to read
+    /// the scene from standard input.
     scene: String,
     /// Frames to time (after one untimed warm-up frame).
     #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
@@ -310,6 +331,14 @@ enum KernelArg {
     Scalar,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    /// grayscale PNG of toned levels (--depth, --tone).
+    Png,
+    /// grayscale PFM of the linear brightness, 32-bit float.
+    Pfm,
+}
+
 #[derive(Clone, Copy, Default, ValueEnum)]
 enum DepthArg {
     #[default]
@@ -378,9 +407,9 @@ impl ToneArg {
     }
 }
 
-fn run(command: Command) -> Result<(), Error> {
+fn run(command: Command, given: &Given) -> Result<(), Error> {
     match command {
-        Command::Render(args) => render_command(&args),
+        Command::Render(args) => render_command(&args, given),
         Command::Figures(args) => figures_command(&args),
         Command::Scene { name } => {
             let scene = preset::preset(&name)?;
@@ -393,16 +422,83 @@ fn run(command: Command) -> Result<(), Error> {
     }
 }
 
-fn render_command(args: &RenderArgs) -> Result<(), Error> {
-    let mut scene = scene_file::load(&args.scene)?;
-    let format = Format::for_path(&args.output, args.pixels.depth.depth())?;
-    output::check_target(&args.output)?;
+fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
+    let (mut scene, origin) = load_scene(&args.scene)?;
+    let to_stdout = args.output.as_os_str() == "-";
+    if to_stdout {
+        if io::stdout().is_terminal() {
+            return Err(Error::OutputPath {
+                path: args.output.clone(),
+                reason: "standard output is a terminal: redirect it to a file or a pipe".into(),
+            });
+        }
+    } else {
+        // First, so that `-o adir` says it is a directory.
+        output::check_target(&args.output)?;
+    }
+    let depth = args.pixels.depth.depth();
+    let format = match args.format {
+        Some(FormatArg::Png) => Format::Png(depth),
+        Some(FormatArg::Pfm) => Format::Pfm,
+        None if to_stdout => return Err(Error::FormatNeeded),
+        None => Format::for_path(&args.output, depth)?,
+    };
+    if format == Format::Pfm {
+        let pfm = |option: String, why| Error::Inapplicable {
+            option,
+            output: "PFM output",
+            why,
+        };
+        if given.has("depth") {
+            let bits = match depth {
+                Depth::Eight => 8,
+                Depth::Sixteen => 16,
+            };
+            return Err(pfm(
+                format!("--depth {bits}"),
+                "PFM is always 32-bit float; --depth is for PNG",
+            ));
+        }
+        if given.has("tone") {
+            return Err(pfm(
+                "--tone".into(),
+                "PFM holds the linear brightness, untoned; --tone is for PNG",
+            ));
+        }
+    }
     args.view.view().apply(&mut scene)?;
     let renderer = Renderer::new(&args.look, args.pixels.tone)?;
-    let origin = args.scene.display().to_string();
-    let written = renderer.to_file(&scene, &origin, format, &args.output)?;
-    say(format_args!("wrote {written}\n"))
+    if to_stdout {
+        let image = renderer.render(&scene, &origin, format)?;
+        let mut out = io::BufWriter::new(io::stdout().lock());
+        let written = image.encode(&mut out, format).and_then(|()| out.flush());
+        match written {
+            Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
+            _ => Ok(()),
+        }
+    } else {
+        let written = renderer.to_file(&scene, &origin, format, &args.output)?;
+        say(format_args!("wrote {written}\n"))
+    }
 }
+
+/// The scene at `path` with the name its errors start with: a file, or
+/// standard input for `-`.
+fn load_scene(path: &Path) -> Result<(HostScene, String), Error> {
+    if path.as_os_str() == "-" {
+        let mut text = String::new();
+        io::stdin()
+            .lock()
+            .read_to_string(&mut text)
+            .map_err(Error::Stdin)?;
+        Ok((scene_file::parse(&text, STDIN)?, STDIN.to_owned()))
+    } else {
+        Ok((scene_file::load(path)?, path.display().to_string()))
+    }
+}
+
+/// How errors in a scene read from standard input name it.
+const STDIN: &str = "<stdin>";
 
 fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
@@ -443,6 +539,20 @@ impl Renderer {
         })
     }
 
+    /// Renders `scene` for `format` (checking the memory cap first).
+    fn render(&self, scene: &HostScene, origin: &str, format: Format) -> Result<Image, Error> {
+        let frame = prepare(scene, origin, self.hit)?;
+        let (width, height) = (frame.width(), frame.height());
+        render::check_memory(width, height, format.bytes_per_pixel())?;
+        let brightness = render::render(&frame, self.kernel, &self.threads)?;
+        let map = render::tone_map(&frame, self.tone, &brightness);
+        Ok(Image {
+            size: (width, height),
+            map,
+            brightness,
+        })
+    }
+
     /// Renders `scene` and writes it to `path`; says what was written.
     fn to_file(
         &self,
@@ -451,18 +561,28 @@ impl Renderer {
         format: Format,
         path: &Path,
     ) -> Result<String, Error> {
-        let frame = prepare(scene, origin, self.hit)?;
-        let (width, height) = (frame.width(), frame.height());
-        render::check_memory(width, height, format.bytes_per_pixel())?;
-        let brightness = render::render(&frame, self.kernel, &self.threads)?;
-        let map = render::tone_map(&frame, self.tone, &brightness);
-        output::write_image(path, format, (width, height), &map, &brightness)?;
+        let image = self.render(scene, origin, format)?;
+        let (width, height) = image.size;
+        output::write_image(path, format, image.size, &image.map, &image.brightness)?;
         let kind = match format {
             Format::Png(Depth::Eight) => "8-bit PNG",
             Format::Png(Depth::Sixteen) => "16-bit PNG",
             Format::Pfm => "PFM",
         };
         Ok(format!("{} ({width}x{height} {kind})", path.display()))
+    }
+}
+
+/// A rendered frame and its tone map.
+struct Image {
+    size: (u32, u32),
+    map: ToneMap,
+    brightness: Vec<f32>,
+}
+
+impl Image {
+    fn encode(&self, out: impl Write, format: Format) -> io::Result<()> {
+        output::encode(out, format, self.size, &self.map, &self.brightness)
     }
 }
 
@@ -498,6 +618,9 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
 /// neither a preset nor an existing file and does not look like a path is
 /// reported as an unknown preset.
 fn bench_scene(target: &str) -> Result<(HostScene, String), Error> {
+    if target == "-" {
+        return load_scene(Path::new(target));
+    }
     if let Ok(scene) = preset::preset(target) {
         return Ok((scene, target.to_owned()));
     }

@@ -27,6 +27,9 @@ pub enum Error {
         /// Why.
         source: io::Error,
     },
+    /// The scene could not be read from standard input (`-` as the path).
+    #[error("cannot read the scene from standard input")]
+    Stdin(#[source] io::Error),
     /// The scene text is not valid TOML, or does not have the shape of a
     /// scene (unknown key, missing field, wrong type).
     #[error("{origin}: {}{}", at(*position), one_line(message))]
@@ -63,12 +66,28 @@ pub enum Error {
     },
     /// An output file name whose extension names no supported format.
     #[error(
-        "unsupported output extension in `{}`: use .png or .pfm",
+        "unsupported output extension in `{}`: use .png or .pfm, or give --format",
         .0.display()
     )]
     Extension(PathBuf),
+    /// Standard output (`-o -`) has no extension to pick the format from.
+    #[error(
+        "-o - (standard output) has no extension to pick the format: add --format png or --format pfm"
+    )]
+    FormatNeeded,
+    /// An option that has no effect on the chosen output, given anyway.
+    #[error("{option} does not apply to {output}: {why}")]
+    Inapplicable {
+        /// The option as given (`--depth 16`, `--tone`).
+        option: String,
+        /// The output it does not apply to (`PFM output`).
+        output: &'static str,
+        /// Why, and what to do instead.
+        why: &'static str,
+    },
     /// The output's directory does not exist, is not a directory, or the
-    /// output path itself is a directory.
+    /// output path itself is a directory or a read-only file (or, for
+    /// `-o -`, standard output is a terminal).
     #[error("cannot write `{}`: {reason}", path.display())]
     OutputPath {
         /// The output path.

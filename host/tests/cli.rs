@@ -95,6 +95,26 @@ fn snapshot(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
         .collect()
 }
 
+/// Runs the binary with `input` on its stdin; returns the status, the raw
+/// stdout and stderr.
+fn with_stdin(dir: &Path, args: &[&str], input: &[u8]) -> (Option<i32>, Vec<u8>, String) {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The binary may refuse before it reads everything: a closed pipe then.
+    let _ = child.stdin.take().unwrap().write_all(input);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.code(), out.stdout, stderr)
+}
+
 fn succeeds(dir: &Path, args: &[&str]) -> Run {
     let run = spherecast(dir, args);
     assert_eq!(run.code, Some(0), "{args:?} failed: {}", run.stderr);
@@ -733,6 +753,146 @@ fn a_read_only_output_is_not_replaced() {
     fs::set_permissions(&out, fs::Permissions::from_mode(0o644)).unwrap();
 }
 
+#[test]
+fn the_output_path_is_a_directory() {
+    let dir = dir_with_scene(&good_scene());
+    fs::create_dir(dir.path().join("adir")).unwrap();
+    // Said before the missing extension is.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "adir"],
+        &["cannot write `adir`: it is a directory"],
+    );
+}
+
+#[test]
+fn a_dash_reads_the_scene_from_stdin_and_writes_the_image_to_stdout() {
+    let dir = dir_with_scene(&good_scene());
+    let scene = good_scene();
+    for (format, file) in [("png", "ref.png"), ("pfm", "ref.pfm")] {
+        succeeds(dir.path(), &["render", "scene.toml", "-o", file]);
+        let reference = fs::read(dir.path().join(file)).unwrap();
+        let (code, stdout, stderr) = with_stdin(
+            dir.path(),
+            &["render", "-", "-o", "-", "--format", format],
+            scene.as_bytes(),
+        );
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(stdout, reference, "{format} on stdout");
+        assert_eq!(stderr, "");
+    }
+    // A scene from stdin to a file; its errors name <stdin>.
+    let (code, _, stderr) = with_stdin(
+        dir.path(),
+        &["render", "-", "-o", "in.png"],
+        scene.as_bytes(),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(decode_png(&dir.path().join("in.png")).0, 40);
+    let bad = scene.replace("radius = 8.0", "radius = -8.0");
+    let (code, stdout, stderr) = with_stdin(
+        dir.path(),
+        &["render", "-", "-o", "bad.png"],
+        bad.as_bytes(),
+    );
+    assert_eq!(code, Some(2));
+    assert_eq!(stdout, b"");
+    assert_eq!(
+        stderr,
+        "spherecast: <stdin>: sphere[2].radius = -8: must be > 0\n"
+    );
+    assert!(!dir.path().join("bad.png").exists());
+    let (code, _, stderr) =
+        with_stdin(dir.path(), &["render", "-", "-o", "bad.png"], &[0xff, 0xfe]);
+    assert_eq!(code, Some(2));
+    assert!(
+        stderr.starts_with("spherecast: cannot read the scene from standard input: "),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // bench takes `-` too.
+    let (code, stdout, stderr) = with_stdin(
+        dir.path(),
+        &["bench", "-", "--repeat", "1"],
+        scene.as_bytes(),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(String::from_utf8_lossy(&stdout).contains("spheres=3"));
+}
+
+#[test]
+fn stdout_needs_a_format_and_format_overrides_the_extension() {
+    let dir = dir_with_scene(&good_scene());
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "-"],
+        &["-o - (standard output)", "--format png or --format pfm"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "-", "--format", "jpg"],
+        &["invalid value `jpg` for --format", "must be png or pfm"],
+    );
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "image.bin", "--format", "png"],
+    );
+    assert_eq!(decode_png(&dir.path().join("image.bin")).0, 40);
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "image.png", "--format", "pfm"],
+    );
+    assert!(
+        fs::read(dir.path().join("image.png"))
+            .unwrap()
+            .starts_with(b"Pf\n40 30\n")
+    );
+}
+
+#[test]
+fn png_options_with_a_pfm_output_are_errors() {
+    let dir = dir_with_scene(&good_scene());
+    for (extra, needles) in [
+        (
+            &["--depth", "16"][..],
+            &["--depth 16 does not apply to PFM output", "32-bit float"][..],
+        ),
+        (
+            &["--depth", "8"][..],
+            &["--depth 8 does not apply to PFM output"][..],
+        ),
+        (
+            &["--tone", "normalize"][..],
+            &["--tone does not apply to PFM output", "untoned"][..],
+        ),
+        (
+            &["--tone=bound"][..],
+            &["--tone does not apply to PFM output"][..],
+        ),
+    ] {
+        let mut args = vec!["render", "scene.toml", "-o", "out.pfm"];
+        args.extend_from_slice(extra);
+        fails(dir.path(), &args, needles);
+        let mut args = vec!["render", "scene.toml", "-o", "out.png", "--format", "pfm"];
+        args.extend_from_slice(extra);
+        fails(dir.path(), &args, needles);
+    }
+    // The same options with a PNG are fine.
+    succeeds(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out.png",
+            "--depth",
+            "16",
+            "--tone",
+            "normalize",
+        ],
+    );
+}
+
 // ---------------------------------------------------------------- options
 
 #[test]
@@ -1056,17 +1216,7 @@ fn pfm_holds_the_linear_brightness_bottom_row_first() {
         succeeds(dir.path(), &["scene", "fig7"]).stdout,
     )
     .unwrap();
-    succeeds(
-        dir.path(),
-        &[
-            "render",
-            "fig7.toml",
-            "-o",
-            "fig7.pfm",
-            "--tone",
-            "normalize",
-        ],
-    );
+    succeeds(dir.path(), &["render", "fig7.toml", "-o", "fig7.pfm"]);
     let (w, h, b) = decode_pfm(&dir.path().join("fig7.pfm"));
     assert_eq!((w, h), (200, 200));
     assert!(
