@@ -36,9 +36,11 @@ pub fn load(path: &Path) -> Result<HostScene, Error> {
 pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
     let syntax = |error: toml::de::Error, path: Option<String>| {
         let position = error.span().map(|span| line_column(text, span.start));
+        let key = error.span().and_then(|span| text.get(span));
+        let message = reword(error.message(), key);
         let message = match path {
-            Some(path) if path != "." => format!("{path}: {}", error.message()),
-            _ => error.message().to_owned(),
+            Some(path) if path != "." => format!("{path}: {message}"),
+            _ => message,
         };
         Error::Syntax {
             origin: origin.to_owned(),
@@ -113,6 +115,62 @@ fn number(x: f32) -> String {
 
 fn vector(v: Vec3) -> String {
     format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
+}
+
+/// toml's and serde's wording in the scene format's terms: serde's
+/// `invalid type: X, expected f64` becomes `must be a number, not X`
+/// (`must be an integer` for `i64`, `must be a table` for a struct), and
+/// a duplicate key is named (`key` is the text the error points at).
+fn reword(message: &str, key: Option<&str>) -> String {
+    if message == "duplicate key" {
+        return match key {
+            Some(key) => format!("duplicate key `{key}`: a key or table may be given only once"),
+            None => message.to_owned(),
+        };
+    }
+    // serde's invalid_type, invalid_value and invalid_length messages.
+    let parts = ["invalid type: ", "invalid value: ", "invalid length "]
+        .into_iter()
+        .find_map(|head| message.strip_prefix(head))
+        .and_then(|rest| rest.rsplit_once(", expected "));
+    let Some((found, expected)) = parts else {
+        return message.to_owned();
+    };
+    let wanted = match expected {
+        "f32" | "f64" => "a number".to_owned(),
+        "i8" | "i16" | "i32" | "i64" | "i128" | "isize" | "u8" | "u16" | "u32" | "u64" | "u128"
+        | "usize" => "an integer".to_owned(),
+        "a sequence" => "an array of tables ([[...]])".to_owned(),
+        _ if expected.starts_with("struct ") => "a table".to_owned(),
+        _ => match expected.strip_prefix("an array of length ") {
+            Some(n) => format!("an array of {n} numbers"),
+            None => expected.to_owned(),
+        },
+    };
+    // What was found, without serde's Rust words.
+    let found = if let Some(big) = found
+        .strip_prefix("integer `")
+        .and_then(|f| f.strip_suffix("` as i128"))
+    {
+        return format!("must be {wanted}: {big} is too large");
+    } else if let Ok(length) = found.parse::<usize>() {
+        format!("{length} values")
+    } else if let Some(v) = found.strip_prefix("floating point ") {
+        v.trim_matches('`').to_owned()
+    } else if let Some(v) = found.strip_prefix("integer ") {
+        v.trim_matches('`').to_owned()
+    } else if let Some(v) = found.strip_prefix("boolean ") {
+        v.trim_matches('`').to_owned()
+    } else if let Some(v) = found.strip_prefix("string ") {
+        format!("the string {v}")
+    } else {
+        match found {
+            "sequence" => "an array".to_owned(),
+            "map" => "a table".to_owned(),
+            other => other.to_owned(),
+        }
+    };
+    format!("must be {wanted}, not {found}")
 }
 
 /// 1-based line and column (in characters) of byte `offset` in `text`.
@@ -243,6 +301,69 @@ fn vec3(v: [f64; 3]) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn messages_say_what_a_value_must_be() {
+        let cases = [
+            (
+                "invalid type: string \"big\", expected f64",
+                "must be a number, not the string \"big\"",
+            ),
+            (
+                "invalid type: floating point `40.5`, expected i64",
+                "must be an integer, not 40.5",
+            ),
+            (
+                "invalid type: integer `99999999999999999999` as i128, expected i64",
+                "must be an integer: 99999999999999999999 is too large",
+            ),
+            (
+                "invalid type: boolean `true`, expected f64",
+                "must be a number, not true",
+            ),
+            (
+                "invalid type: sequence, expected f64",
+                "must be a number, not an array",
+            ),
+            (
+                "invalid type: integer `5`, expected an array of length 3",
+                "must be an array of 3 numbers, not 5",
+            ),
+            (
+                "invalid length 2, expected an array of length 3",
+                "must be an array of 3 numbers, not 2 values",
+            ),
+            (
+                "invalid type: integer `3`, expected struct ImageTable",
+                "must be a table, not 3",
+            ),
+            (
+                "invalid value: integer `-3`, expected u32",
+                "must be an integer, not -3",
+            ),
+            (
+                "unknown field `x`, expected one of `a`, `b`",
+                "unknown field `x`, expected one of `a`, `b`",
+            ),
+        ];
+        for (toml, ours) in cases {
+            assert_eq!(reword(toml, None), ours, "{toml}");
+        }
+        assert_eq!(
+            reword("duplicate key", Some("width")),
+            "duplicate key `width`: a key or table may be given only once"
+        );
+    }
+
+    #[test]
+    fn a_duplicate_key_is_named_where_it_is() {
+        let text = "[image]\nwidth = 4\nheight = 4\nwidth = 5\n";
+        let message = parse(text, "t.toml").unwrap_err().to_string();
+        assert!(
+            message.starts_with("t.toml: line 4, column 1: duplicate key `width`"),
+            "{message}"
+        );
+    }
 
     #[test]
     fn line_column_counts_from_one() {

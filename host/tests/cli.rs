@@ -335,7 +335,10 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres("center = [0.0, 5.0, 60.0]\nradius = \"big\"\nalbedo = 2.0"),
         ),
-        &["sphere[2].radius", "invalid type", "line 25"],
+        &[
+            "sphere[2].radius: must be a number, not the string \"big\"",
+            "line 25",
+        ],
     );
     bad_scene(
         &scene_text(
@@ -344,7 +347,10 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres(GOOD_SPHERE),
         ),
-        &["image.width", "invalid type", "line 2, column 9"],
+        &[
+            "image.width: must be an integer, not 40.5",
+            "line 2, column 9",
+        ],
     );
     bad_scene(
         &scene_text(
@@ -353,18 +359,68 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres(GOOD_SPHERE),
         ),
-        &["camera.eye", "length 3"],
+        &["camera.eye: must be an array of 3 numbers, not 2 values"],
     );
     bad_scene(
         &scene_text(IMAGE, CAMERA, "direction = 5.0", &spheres(GOOD_SPHERE)),
-        &["light.direction", "invalid type"],
+        &["light.direction: must be an array of 3 numbers, not 5"],
     );
     bad_scene(
         &format!(
             "image = 3\n[camera]\n{CAMERA}\n[light]\n{LIGHT}\n{}",
             spheres(GOOD_SPHERE)
         ),
-        &["image", "invalid type"],
+        &["image: must be a table, not 3"],
+    );
+}
+
+#[test]
+fn type_errors_use_no_rust_words_and_duplicate_keys_are_named() {
+    for message in [
+        bad_scene(
+            &scene_text(
+                "width = 99999999999999999999\nheight = 30",
+                CAMERA,
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["image.width: must be an integer: 99999999999999999999 is too large"],
+        ),
+        bad_scene(
+            &scene_text(
+                &format!("{IMAGE}\nambient = true"),
+                CAMERA,
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["image.ambient: must be a number, not true"],
+        ),
+        bad_scene(
+            &scene_text(
+                IMAGE,
+                "eye = [0.0, \"a\", 1.0]\nfocal_length = 30.0",
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["camera.eye[1]: must be a number, not the string \"a\""],
+        ),
+    ] {
+        for rust in ["expected", "f64", "i64", "i128", "struct", "invalid type"] {
+            assert!(!message.contains(rust), "{rust} in {message}");
+        }
+    }
+    bad_scene(
+        &scene_text(
+            &format!("{IMAGE}\nwidth = 41"),
+            CAMERA,
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["line 4, column 1: duplicate key `width`"],
+    );
+    bad_scene(
+        &format!("{}\n[light]\n{LIGHT}\n", good_scene()),
+        &["duplicate key `light`"],
     );
 }
 
