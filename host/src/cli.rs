@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::builder::{RangedU64ValueParser, TypedValueParser};
 use clap::parser::ValueSource;
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
+use spherecast::image::{self, ContactSheet};
 use spherecast::output::{self, Depth, Format};
 use spherecast::render::{self, Threads};
 use spherecast::view::View;
@@ -501,24 +502,127 @@ fn load_scene(path: &Path) -> Result<(HostScene, String), Error> {
 const STDIN: &str = "<stdin>";
 
 fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
-    std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
-        path: args.out_dir.clone(),
-        reason: format!("cannot create the directory: {e}"),
-    })?;
     let view = View {
         scale: args.scale.scale,
         ..View::default()
     };
+    let scenes = preset::names()
+        .map(|name| {
+            let mut scene = preset::preset(&name)?;
+            view.apply(&mut scene)?;
+            Ok((name, scene))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let format = Format::Png(args.pixels.depth.depth());
+    // Every figure and the sheet are checked before anything is written.
+    let cell = scenes.iter().fold((0, 0), |(w, h), (_, scene)| {
+        (w.max(scene.camera.width), h.max(scene.camera.height))
+    });
+    let tiles = scenes.len() as u32;
+    let sheet_size = ContactSheet::<u8>::size(tiles, cell, SHEET_COLUMNS, SHEET_GAP)
+        .unwrap_or((u32::MAX, u32::MAX));
+    // The sheet holds output samples only: no f32 brightness.
+    let sample_bytes = format.bytes_per_pixel() - 4;
+    render::check_memory(sheet_size.0, sheet_size.1, sample_bytes)?;
     let renderer = Renderer::new(&args.look, args.pixels.tone)?;
-    for name in preset::names() {
-        let mut scene = preset::preset(&name)?;
-        view.apply(&mut scene)?;
-        let path = args.out_dir.join(format!("{name}.png"));
-        let written =
-            renderer.to_file(&scene, &name, Format::Png(args.pixels.depth.depth()), &path)?;
-        say(format_args!("wrote {written}\n"))?;
+    std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
+        path: args.out_dir.clone(),
+        reason: format!("cannot create the directory: {e}"),
+    })?;
+    let dir = args.out_dir.display().to_string();
+    let dir = dir.trim_end_matches(std::path::MAIN_SEPARATOR);
+    say(format_args!(
+        "spherecast: rendering the report's ten figures into {dir}/ \
+         (fig1.png .. fig10.png, {SHEET})\n"
+    ))?;
+    let job = Figures {
+        renderer: &renderer,
+        scenes: &scenes,
+        out_dir: &args.out_dir,
+        format,
+        cell,
+    };
+    match format {
+        Format::Png(Depth::Sixteen) => job.run(render::to_u16, |out, w, h, p| {
+            image::write_png_u16(out, w, h, p)
+        }),
+        _ => job.run(render::to_u8, |out, w, h, p| {
+            image::write_png_u8(out, w, h, p)
+        }),
     }
-    Ok(())
+}
+
+/// The contact sheet of the figures, written beside them.
+const SHEET: &str = "figures.png";
+/// Figures to a row of the sheet: five, so ten make two rows.
+const SHEET_COLUMNS: u32 = 5;
+/// Background pixels between and around the sheet's figures.
+const SHEET_GAP: u32 = 4;
+
+/// The figures' job: each figure to its file and onto the sheet.
+struct Figures<'a> {
+    renderer: &'a Renderer,
+    scenes: &'a [(String, HostScene)],
+    out_dir: &'a Path,
+    format: Format,
+    cell: (u32, u32),
+}
+
+impl Figures<'_> {
+    /// Renders every figure to `NAME.png` with samples of type `T`
+    /// (`levels` tones them, `png` encodes them), then the sheet, on a
+    /// white background.
+    fn run<T: Copy + Bounded>(
+        &self,
+        levels: fn(&ToneMap, &[f32]) -> Vec<T>,
+        png: fn(&mut dyn Write, u32, u32, &[T]) -> io::Result<()>,
+    ) -> Result<(), Error> {
+        let tiles = self.scenes.len() as u32;
+        let mut sheet = ContactSheet::new(tiles, self.cell, SHEET_COLUMNS, SHEET_GAP, T::MAX);
+        for (index, (name, scene)) in (0..).zip(self.scenes) {
+            let image = self.renderer.render(scene, name, self.format)?;
+            let pixels = levels(&image.map, &image.brightness);
+            let (width, height) = image.size;
+            let path = self.out_dir.join(format!("{name}.png"));
+            output::write_atomically(&path, |out| png(out, width, height, &pixels))?;
+            say(format_args!(
+                "wrote {}\n",
+                describe_output(&path, image.size, self.format)
+            ))?;
+            sheet.place(index, image.size, &pixels);
+        }
+        let path = self.out_dir.join(SHEET);
+        let (width, height) = sheet.dimensions();
+        output::write_atomically(&path, |out| png(out, width, height, sheet.pixels()))?;
+        say(format_args!(
+            "wrote {}: all ten on one sheet, to open first\n",
+            describe_output(&path, (width, height), self.format)
+        ))
+    }
+}
+
+/// The white level of a sample type.
+trait Bounded {
+    /// The largest sample.
+    const MAX: Self;
+}
+
+impl Bounded for u8 {
+    const MAX: Self = u8::MAX;
+}
+
+impl Bounded for u16 {
+    const MAX: Self = u16::MAX;
+}
+
+/// `PATH (WxH KIND)`, as `render` and `figures` report what they wrote.
+fn describe_output(path: &Path, (width, height): (u32, u32), format: Format) -> String {
+    let kind = match format {
+        Format::Png(Depth::Eight) => "8-bit PNG",
+        Format::Png(Depth::Sixteen) => "16-bit PNG",
+        Format::Pfm => "PFM",
+    };
+    format!("{} ({width}x{height} {kind})", path.display())
 }
 
 /// How `render` and `figures` turn a scene into an image file.
@@ -562,14 +666,8 @@ impl Renderer {
         path: &Path,
     ) -> Result<String, Error> {
         let image = self.render(scene, origin, format)?;
-        let (width, height) = image.size;
         output::write_image(path, format, image.size, &image.map, &image.brightness)?;
-        let kind = match format {
-            Format::Png(Depth::Eight) => "8-bit PNG",
-            Format::Png(Depth::Sixteen) => "16-bit PNG",
-            Format::Pfm => "PFM",
-        };
-        Ok(format!("{} ({width}x{height} {kind})", path.display()))
+        Ok(describe_output(path, image.size, format))
     }
 }
 

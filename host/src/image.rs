@@ -1,5 +1,6 @@
 //! Encoding rendered frames as image files: PNG (8- and 16-bit gray) and
-//! PFM (linear float brightness).
+//! PFM (linear float brightness); and laying images out on a
+//! [`ContactSheet`].
 
 use std::io::{self, Write};
 
@@ -67,9 +68,108 @@ pub fn write_pfm(
     out.flush()
 }
 
+/// Images laid out in a grid of equal cells, in reading order, with a
+/// gap of background around and between them: the figures' overview.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactSheet<T> {
+    cell: (u32, u32),
+    columns: u32,
+    gap: u32,
+    width: u32,
+    height: u32,
+    pixels: Vec<T>,
+}
+
+impl<T: Copy> ContactSheet<T> {
+    /// The size of a sheet of `tiles` cells of `cell` pixels, `columns`
+    /// to a row (at least one), with `gap` pixels between and around
+    /// them; `None` when it does not fit in `u32`.
+    pub fn size(tiles: u32, cell: (u32, u32), columns: u32, gap: u32) -> Option<(u32, u32)> {
+        let columns = columns.clamp(1, tiles.max(1));
+        let rows = tiles.div_ceil(columns);
+        let side =
+            |count: u32, cell: u32| count.checked_mul(cell.checked_add(gap)?)?.checked_add(gap);
+        Some((side(columns, cell.0)?, side(rows, cell.1)?))
+    }
+
+    /// A sheet of `background` for `tiles` cells (see [`ContactSheet::size`]).
+    ///
+    /// # Panics
+    /// When the size does not fit in `u32`; check it with
+    /// [`ContactSheet::size`] first.
+    pub fn new(tiles: u32, cell: (u32, u32), columns: u32, gap: u32, background: T) -> Self {
+        let (width, height) = Self::size(tiles, cell, columns, gap).expect("sheet size fits");
+        Self {
+            cell,
+            columns: columns.clamp(1, tiles.max(1)),
+            gap,
+            width,
+            height,
+            pixels: vec![background; width as usize * height as usize],
+        }
+    }
+
+    /// Copies a `width x height` image (row-major) into cell `index`, at
+    /// the cell's top left; whatever falls outside the cell is cut off.
+    pub fn place(&mut self, index: u32, (width, height): (u32, u32), image: &[T]) {
+        let (cell_w, cell_h) = self.cell;
+        let x0 = self.gap + index % self.columns * (cell_w + self.gap);
+        let y0 = self.gap + index / self.columns * (cell_h + self.gap);
+        if y0 >= self.height {
+            return;
+        }
+        let (w, h) = (width.min(cell_w) as usize, height.min(cell_h) as usize);
+        for (j, row) in image
+            .chunks_exact(width.max(1) as usize)
+            .take(h)
+            .enumerate()
+        {
+            let start = (y0 as usize + j) * self.width as usize + x0 as usize;
+            self.pixels[start..start + w].copy_from_slice(&row[..w]);
+        }
+    }
+
+    /// The sheet's width and height in pixels.
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The sheet's pixels, row-major.
+    pub fn pixels(&self) -> &[T] {
+        &self.pixels
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_contact_sheet_puts_cells_in_reading_order_between_gaps() {
+        assert_eq!(
+            ContactSheet::<u8>::size(10, (200, 200), 5, 4),
+            Some((1024, 412))
+        );
+        // Fewer tiles than columns: one row of just those.
+        assert_eq!(ContactSheet::<u8>::size(3, (2, 1), 5, 1), Some((10, 3)));
+        assert_eq!(ContactSheet::<u8>::size(2, (u32::MAX, 1), 2, 1), None);
+        let mut sheet = ContactSheet::new(3, (2, 2), 2, 1, 9u8);
+        assert_eq!(sheet.dimensions(), (7, 7));
+        sheet.place(0, (2, 2), &[1, 2, 3, 4]);
+        // A smaller image sits at its cell's top left.
+        sheet.place(2, (1, 1), &[5]);
+        #[rustfmt::skip]
+        let expected = [
+            9, 9, 9, 9, 9, 9, 9,
+            9, 1, 2, 9, 9, 9, 9,
+            9, 3, 4, 9, 9, 9, 9,
+            9, 9, 9, 9, 9, 9, 9,
+            9, 5, 9, 9, 9, 9, 9,
+            9, 9, 9, 9, 9, 9, 9,
+            9, 9, 9, 9, 9, 9, 9,
+        ];
+        assert_eq!(sheet.pixels(), expected);
+    }
 
     #[test]
     fn pfm_puts_the_bottom_row_first_little_endian() {

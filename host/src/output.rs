@@ -104,6 +104,18 @@ pub fn write_image(
     map: &ToneMap,
     brightness: &[f32],
 ) -> Result<(), Error> {
+    write_atomically(path, |out| encode(out, format, size, map, brightness))
+}
+
+/// Writes a file the way [`write_image`] does, atomically, with whatever
+/// `encode` writes into the temporary file.
+///
+/// # Errors
+/// As [`write_image`].
+pub fn write_atomically(
+    path: &Path,
+    encode: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), Error> {
     let target = check_target(path)?;
     let dir = directory_of(&target);
     let write_error = |source| Error::Write {
@@ -121,7 +133,7 @@ pub fn write_image(
         })?;
     // From here on, an error drops `temp`, which deletes the file.
     let mut writer = BufWriter::new(temp);
-    encode(&mut writer, format, size, map, brightness).map_err(write_error)?;
+    encode(&mut writer).map_err(write_error)?;
     let temp = writer
         .into_inner()
         .map_err(|e| write_error(e.into_error()))?;

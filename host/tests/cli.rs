@@ -1167,6 +1167,54 @@ fn figures_writes_ten_pngs_and_is_the_default_command() {
 }
 
 #[test]
+fn a_bare_run_says_what_it_does_and_writes_a_contact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = succeeds(dir.path(), &[] as &[&str]);
+    assert_eq!(
+        run.stdout.lines().next(),
+        Some(
+            "spherecast: rendering the report's ten figures into figures/ \
+             (fig1.png .. fig10.png, figures.png)"
+        ),
+        "{}",
+        run.stdout
+    );
+    assert!(
+        run.stdout
+            .contains("wrote figures/figures.png (1024x412 8-bit PNG)")
+    );
+    // Five 200 x 200 figures to a row, two rows, 4 white pixels between
+    // and around them.
+    let (w, h, _, sheet) = decode_png(&dir.path().join("figures/figures.png"));
+    assert_eq!((w, h), (5 * 200 + 6 * 4, 2 * 200 + 3 * 4));
+    for n in 1..=10usize {
+        let (_, _, _, figure) = decode_png(&dir.path().join(format!("figures/fig{n}.png")));
+        let (x0, y0) = (4 + (n - 1) % 5 * 204, 4 + (n - 1) / 5 * 204);
+        for j in 0..200 {
+            let row = &sheet[(y0 + j) * w as usize + x0..][..200];
+            assert_eq!(row, &figure[j * 200..][..200], "fig{n} row {j}");
+        }
+    }
+    for (x, y) in [(0, 0), (204, 100), (207, 100), (100, 204), (1023, 411)] {
+        assert_eq!(sheet[y * w as usize + x], 255, "gap at ({x}, {y})");
+    }
+    // A figures run that cannot start says nothing on stdout and writes nothing.
+    fs::write(dir.path().join("afile"), b"").unwrap();
+    fails(
+        dir.path(),
+        &["figures", "--out-dir", "afile/figs"],
+        &["cannot create the directory"],
+    );
+    // Nor one whose sheet would be over the memory cap (each figure alone
+    // is not).
+    fails(
+        dir.path(),
+        &["figures", "--out-dir", "big", "--scale", "80"],
+        &["80024x32012", "memory cap"],
+    );
+}
+
+#[test]
 fn a_printed_preset_renders_back_to_the_same_image() {
     let dir = tempfile::tempdir().unwrap();
     succeeds(dir.path(), &["figures", "--out-dir", "figs"]);
