@@ -192,6 +192,17 @@ enum Command {
     ///
     /// Example: spherecast bench fig8 --scale 5 --threads 1
     Bench(BenchArgs),
+    /// Print a shell completion script to standard output.
+    ///
+    /// Example: spherecast completions bash > ~/.local/share/bash-completion/completions/spherecast
+    Completions {
+        /// The shell to complete for.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) to standard output.
+    ///
+    /// Example: spherecast man > spherecast.1 && man ./spherecast.1
+    Man,
 }
 
 #[derive(Args)]
@@ -420,6 +431,18 @@ fn run(command: Command, given: &Given) -> Result<(), Error> {
             ))
         }
         Command::Bench(args) => bench_command(&args),
+        Command::Completions { shell } => {
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "spherecast", &mut script);
+            say_bytes(&script)
+        }
+        Command::Man => {
+            let mut page = Vec::new();
+            clap_mangen::Man::new(Cli::command())
+                .render(&mut page)
+                .map_err(Error::Stdout)?;
+            say_bytes(&page)
+        }
     }
 }
 
@@ -746,6 +769,15 @@ fn prepare(scene: &HostScene, origin: &str, hit: HitMode) -> Result<HostFrame, E
 fn say(text: fmt::Arguments) -> Result<(), Error> {
     let mut out = io::stdout().lock();
     match out.write_fmt(text).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
+        _ => Ok(()),
+    }
+}
+
+/// Writes bytes to stdout, as [`say`] does text.
+fn say_bytes(bytes: &[u8]) -> Result<(), Error> {
+    let mut out = io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
         Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
         _ => Ok(()),
     }

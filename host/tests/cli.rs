@@ -1109,7 +1109,15 @@ fn other_usage_errors_are_one_line_too() {
 fn help_teaches_and_exits_zero() {
     let dir = tempfile::tempdir().unwrap();
     let run = succeeds(dir.path(), &["--help"]);
-    for word in ["render", "figures", "scene", "bench", "Exit status"] {
+    for word in [
+        "render",
+        "figures",
+        "scene",
+        "bench",
+        "completions",
+        "man",
+        "Exit status",
+    ] {
         assert!(run.stdout.contains(word), "--help lacks {word}");
     }
     let run = succeeds(dir.path(), &["render", "--help"]);
@@ -1126,6 +1134,39 @@ fn help_teaches_and_exits_zero() {
     ] {
         assert!(run.stdout.contains(word), "render --help lacks {word}");
     }
+}
+
+#[test]
+fn completions_and_the_man_page_name_every_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    let subcommands = ["render", "figures", "scene", "bench", "completions", "man"];
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let run = succeeds(dir.path(), &["completions", shell]);
+        for name in subcommands {
+            assert!(run.stdout.contains(name), "{shell} completions lack {name}");
+        }
+        assert_eq!(run.stderr, "");
+    }
+    assert!(
+        succeeds(dir.path(), &["completions", "bash"])
+            .stdout
+            .contains("--depth")
+    );
+    let man = succeeds(dir.path(), &["man"]).stdout;
+    assert!(man.starts_with(".ie") || man.starts_with(".TH"), "{man}");
+    assert!(man.contains(".TH spherecast"), "{man}");
+    for name in subcommands {
+        assert!(man.contains(name), "man page lacks {name}");
+    }
+    fails(
+        dir.path(),
+        &["completions", "tcsh"],
+        &[
+            "invalid value `tcsh` for <SHELL>",
+            "(see `spherecast completions --help`)",
+        ],
+    );
+    assert!(listing(dir.path()).is_empty(), "wrote files");
 }
 
 // ------------------------------------------------------------ happy paths
