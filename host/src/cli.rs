@@ -156,7 +156,8 @@ impl Given {
 /// Ray-casts shaded spheres: scene files in, PNG and PFM out.
 ///
 /// With no subcommand, renders the report's figures fig1 .. fig10 into
-/// `figures/` (the same as `spherecast figures`).
+/// `figures/`, with a contact sheet of all ten, `figures/figures.png`
+/// (the same as `spherecast figures`).
 #[derive(Parser)]
 #[command(name = "spherecast", version, after_help = EXIT_STATUS)]
 struct Cli {
@@ -173,7 +174,8 @@ enum Command {
     ///
     /// Example: spherecast render host/scenes/gallery.toml -o gallery.png --scale 2
     Render(RenderArgs),
-    /// Render the report's figures fig1 .. fig10 as PNG files.
+    /// Render the report's figures fig1 .. fig10 as PNG files, and
+    /// figures.png, a contact sheet of all ten.
     ///
     /// Example: spherecast figures --out-dir figures --scale 2
     Figures(FiguresArgs),
@@ -238,7 +240,8 @@ struct PixelArgs {
 
 #[derive(Args)]
 struct FiguresArgs {
-    /// Directory for fig1.png .. fig10.png (created if missing).
+    /// Directory for fig1.png .. fig10.png and figures.png (created if
+    /// missing).
     #[arg(long, value_name = "DIR", default_value = FIGURES_DIR)]
     out_dir: PathBuf,
     #[command(flatten)]

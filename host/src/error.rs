@@ -44,7 +44,7 @@ pub enum Error {
     /// The scene is well formed but a value breaks MODEL.md's rules.
     ///
     /// The message is the kernel's, with the rejected number written as a
-    /// person writes it (see [`describe`]); so `error` is not also given
+    /// person writes it (`-0.1`, `1e31`); so `error` is not also given
     /// as the `source()`.
     #[error("{origin}: {}", describe(error))]
     Scene {
@@ -57,7 +57,7 @@ pub enum Error {
     #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),
     /// `--scale` would give an image size outside MODEL.md's range.
-    #[error("--scale {scale}: {}", describe(error))]
+    #[error("--scale {}: {}", shortest(*scale), describe(error))]
     Scale {
         /// The factor given.
         scale: f64,
@@ -170,12 +170,22 @@ pub(crate) fn number(x: f32) -> String {
     }
 }
 
-/// An image size: a whole number as written, else as [`number`].
+/// An image size: a whole number in digits while that is short
+/// (`99999999999`), else in the shortest `f64` form (`4e301`).
 fn integer(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 9.0e18 {
+    if x.fract() == 0.0 && x.abs() < 1e16 {
         format!("{}", x as i64)
     } else {
-        number(x as f32)
+        shortest(x)
+    }
+}
+
+/// An `f64` as [`number`] writes an `f32`.
+fn shortest(x: f64) -> String {
+    let text = format!("{x:?}");
+    match text.strip_suffix(".0") {
+        Some(whole) => whole.to_owned(),
+        None => text,
     }
 }
 
@@ -220,6 +230,7 @@ mod tests {
         assert!(out_of_range(Field::Albedo, f64::from(1e31f32)).contains("albedo = 1e31:"));
         assert!(out_of_range(Field::Radius, -4.0).contains("radius = -4:"));
         assert!(out_of_range(Field::Width, 99_999_999_999.0).contains("= 99999999999:"));
+        assert!(out_of_range(Field::Width, 4e301).contains("= 4e301:"));
         assert_eq!(number(0.25), "0.25");
         assert_eq!(number(16385.0), "16385");
     }

@@ -10,7 +10,8 @@
 //! changes the view from the command line ([`view`]), renders whole frames
 //! with rows shared among threads ([`render`]) and writes them without
 //! ever leaving a partial file ([`output`]). Every failure is one
-//! [`Error`] whose message is one line naming what to fix.
+//! [`Error`] whose message is one line naming what to fix;
+//! [`Error::report`] adds its causes on the same line.
 //!
 //! ```
 //! use spherecast::{HostFrame, preset, render};

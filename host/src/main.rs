@@ -1,5 +1,6 @@
 //! The `spherecast` command-line tool. With no subcommand it renders the
-//! report's figures into `figures/`, so `cargo run --release` shows them.
+//! report's figures into `figures/`, with a contact sheet of all ten
+//! (`figures/figures.png`), so `cargo run --release` shows them.
 
 mod cli;
 

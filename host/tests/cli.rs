@@ -972,6 +972,12 @@ fn scale_out_of_range() {
         &["render", "scene.toml", "-o", "out.png", "--scale", "1000"],
         &["--scale 1000", "image.width = 40000", "1..=16384"],
     );
+    // Not three hundred digits.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--scale", "1e300"],
+        &["--scale 1e300: image.width = 4e301: must be in 1..=16384"],
+    );
 }
 
 #[test]
