@@ -860,3 +860,73 @@ fn parse_track(s: &str) -> Result<Vec3, String> {
 fn finite_f32(s: &str) -> Option<f32> {
     s.trim().parse::<f32>().ok().filter(|v| v.is_finite())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_error(args: &[&str]) -> clap::Error {
+        match Cli::try_parse_from(args) {
+            Err(e) => e,
+            Ok(_) => panic!("{args:?} parsed"),
+        }
+    }
+
+    #[test]
+    fn the_subcommand_is_the_first_argument_when_it_names_one() {
+        let of = |args: &[&str]| subcommand_in(args.iter().map(std::ffi::OsString::from));
+        assert_eq!(
+            of(&["spherecast", "render", "x"]).as_deref(),
+            Some("render")
+        );
+        assert_eq!(of(&["spherecast", "man"]).as_deref(), Some("man"));
+        assert_eq!(of(&["spherecast", "paint"]), None);
+        assert_eq!(of(&["spherecast", "--help"]), None);
+        assert_eq!(of(&["spherecast"]), None);
+    }
+
+    #[test]
+    fn messages_come_from_the_errors_context() {
+        let message = |args: &[&str]| usage_message(&parse_error(args));
+        assert_eq!(
+            message(&["spherecast", "bench", "fig1", "--threads", "0"]),
+            "invalid value `0` for --threads <N>: must be an integer in 1..=1024"
+        );
+        assert_eq!(
+            message(&[
+                "spherecast",
+                "render",
+                "a.toml",
+                "-o",
+                "a.png",
+                "--hit",
+                "mid"
+            ]),
+            "invalid value `mid` for --hit <HIT>: must be near or far"
+        );
+        assert_eq!(
+            message(&["spherecast", "figures", "--scale", "-2"]),
+            "invalid value `-2` for --scale <K>: must be a positive finite number"
+        );
+        assert_eq!(message(&["spherecast", "completions"]), "missing <SHELL>");
+        for args in [
+            &["spherecast", "render"][..],
+            &["spherecast", "scene", "fig1", "fig2"],
+            &["spherecast", "bench", "fig1", "--kernel"],
+        ] {
+            let m = message(args);
+            assert!(
+                !m.contains('\n') && !m.contains("error:") && !m.contains("Usage"),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn alternatives_read_as_words() {
+        let words = |v: &[&str]| alternatives(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(words(&["8", "16"]), "8 or 16");
+        assert_eq!(words(&["a", "b", "c"]), "one of a, b, c");
+        assert_eq!(words(&["a"]), "a");
+    }
+}

@@ -247,6 +247,23 @@ mod tests {
             "disk full"
         );
         assert_eq!(e.report(), "cannot write `out.png`: disk full");
+        // No variant with a source repeats it.
+        let io = || io::Error::other("the cause");
+        for e in [
+            Error::Read {
+                path: "a.toml".into(),
+                source: io(),
+            },
+            Error::Stdin(io()),
+            Error::Write {
+                path: "a.png".into(),
+                source: io(),
+            },
+            Error::Stdout(io()),
+        ] {
+            assert!(!e.to_string().contains("the cause"), "{e}");
+            assert!(e.report().ends_with(": the cause"), "{}", e.report());
+        }
         // Nothing of the cause in the message itself.
         let r = Error::Render(spherecast_core::Error::NoSpheres);
         assert!(!r.to_string().contains("sphere"), "{r}");
