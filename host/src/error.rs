@@ -86,8 +86,8 @@ pub enum Error {
         why: &'static str,
     },
     /// The output's directory does not exist, is not a directory, or the
-    /// output path itself is a directory or a read-only file (or, for
-    /// `-o -`, standard output is a terminal).
+    /// output path itself is a directory, a special file or a read-only
+    /// file (or, for `-o -`, standard output is a terminal).
     #[error("cannot write `{}`: {reason}", path.display())]
     OutputPath {
         /// The output path.

@@ -184,8 +184,8 @@ fn sync_directory(dir: &Path) -> io::Result<()> {
 /// Checks that `path` can be an output file and returns the file that
 /// will be replaced: `path` itself, or the file a symbolic link at `path`
 /// points to (through any chain of links; it need not exist yet). Its
-/// directory must exist, and it must not be a directory nor an existing
-/// read-only file. (Whether the directory is writable shows when the
+/// directory must exist, and it must not be a directory, a device, pipe
+/// or socket, nor an existing read-only file. (Whether the directory is writable shows when the
 /// temporary file is created.)
 ///
 /// # Errors
@@ -217,6 +217,12 @@ pub fn check_target(path: &Path) -> Result<PathBuf, Error> {
     }
     match fs::metadata(&target) {
         Ok(meta) if meta.is_dir() => Err(bad(format!("it is a directory{linked}"))),
+        // A rename would put a regular file in place of a device, pipe or
+        // socket (`-o /dev/null` as root would replace /dev/null).
+        Ok(meta) if !meta.is_file() => Err(bad(format!(
+            "it is not a regular file{linked} (a device, pipe or socket), so it is not \
+             replaced: to write to a pipe, use -o - with --format"
+        ))),
         Ok(meta) if meta.permissions().readonly() => Err(bad(format!(
             "it is read-only{linked}, so it is not replaced: make it writable or choose another name"
         ))),
@@ -360,6 +366,24 @@ mod tests {
         fs::write(&probe, b"").unwrap();
         assert_eq!(mode(&new), mode(&probe), "not as a new file's");
         assert_eq!(names(dir.path()), ["new.pfm", "out.pfm", "probe"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_special_file_is_not_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        // A socket stands for every special file (devices need root to
+        // make); were it replaced, only this directory would change.
+        let socket = dir.path().join("out.png");
+        let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        let err =
+            write_image(&socket, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &[2.0]).unwrap_err();
+        assert!(err.to_string().contains("not a regular file"), "{err}");
+        assert!(!fs::symlink_metadata(&socket).unwrap().is_file());
+        assert_eq!(names(dir.path()), ["out.png"]);
+        // Checked without writing anything.
+        #[cfg(target_os = "linux")]
+        assert!(check_target(Path::new("/dev/null")).is_err());
     }
 
     #[test]
