@@ -1579,6 +1579,29 @@ fn a_full_stdout_is_an_error_and_a_closed_one_is_not() {
         "{stderr}"
     );
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // So is an image that cannot be written there.
+    fs::write(
+        dir.path().join("fig1.toml"),
+        succeeds(dir.path(), &["scene", "fig1"]).stdout,
+    )
+    .unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(["render", "fig1.toml", "-o", "-", "--format", "png"])
+        .current_dir(dir.path())
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("spherecast: cannot write to standard output: "),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
     // A reader that stops early (`| head`) is normal use, not a panic.
     let mut child = Command::new(env!("CARGO_BIN_EXE_spherecast"))
         .args(["figures", "--out-dir", "figs"])
