@@ -4,16 +4,19 @@
 //! error, each reported as one line on stderr.
 
 use std::fmt;
-use std::io::{self, Write};
+use std::io::{self, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::{RangedU64ValueParser, TypedValueParser};
+use clap::parser::ValueSource;
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
+use spherecast::image::{self, ContactSheet};
 use spherecast::output::{self, Depth, Format};
 use spherecast::render::{self, Threads};
 use spherecast::view::View;
 use spherecast::{Error, HostFrame, HostScene, bench, preset, scene_file};
-use spherecast_core::{HitMode, Kernel, Tone, Vec3};
+use spherecast_core::{HitMode, Kernel, Tone, ToneMap, Vec3};
 
 /// The status of every failure: bad usage, bad input, or output that
 /// cannot be written.
@@ -21,25 +24,30 @@ const FAILURE: u8 = 2;
 
 /// Parses the command line, runs it, and reports a failure in one line.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|matches| Ok((Cli::from_arg_matches(&matches)?, matches)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => return usage_error(&e),
     };
+    let given = Given(matches.subcommand().map(|(_, m)| m.clone()));
     let command = cli
         .command
         .unwrap_or_else(|| Command::Figures(FiguresArgs::default()));
-    match run(command) {
+    match run(command, &given) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            complain(format_args!("{e}"));
+            complain(format_args!("{}", e.report()));
             ExitCode::from(FAILURE)
         }
     }
 }
 
 /// Help and version go to stdout with status 0; anything else clap
-/// rejects becomes one line on stderr (clap's own text, joined) and
-/// status 2.
+/// rejects becomes one line on stderr, made from the error's kind and
+/// context (not from clap's rendered text), pointing to the `--help` of
+/// the subcommand it happened in; status 2.
 fn usage_error(e: &clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
@@ -47,23 +55,109 @@ fn usage_error(e: &clap::Error) -> ExitCode {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
-    let text = e.render().to_string();
-    let message = text
-        .lines()
-        .map(str::trim)
-        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(" ");
-    let message = message.strip_prefix("error: ").unwrap_or(&message);
-    complain(format_args!("{message} (see `spherecast --help`)"));
+    let help = match subcommand_in(std::env::args_os()) {
+        Some(name) => format!("spherecast {name} --help"),
+        None => "spherecast --help".to_owned(),
+    };
+    complain(format_args!("{} (see `{help}`)", usage_message(e)));
     ExitCode::from(FAILURE)
+}
+
+/// The subcommand a command line runs, if its first argument names one
+/// (the top level has no options that take a value, so it comes first).
+fn subcommand_in(mut args: impl Iterator<Item = std::ffi::OsString>) -> Option<String> {
+    let first = args.nth(1)?;
+    let cmd = Cli::command();
+    let sub = cmd.find_subcommand(first.to_str()?)?;
+    Some(sub.get_name().to_owned())
+}
+
+/// One line saying what clap rejected, from the error's kind and context.
+fn usage_message(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = |kind| match e.get(kind) {
+        Some(ContextValue::Strings(v)) => v.join(", "),
+        Some(value) => value.to_string(),
+        None => String::new(),
+    };
+    let arg = text(ContextKind::InvalidArg);
+    let value = text(ContextKind::InvalidValue);
+    let suggestion = [
+        ContextKind::SuggestedArg,
+        ContextKind::SuggestedSubcommand,
+        ContextKind::SuggestedValue,
+    ]
+    .into_iter()
+    .map(text)
+    .find(|s| !s.is_empty())
+    .map(|s| format!("; did you mean `{s}`?"))
+    .unwrap_or_default();
+    let message = match e.kind() {
+        ErrorKind::InvalidValue if value.is_empty() => format!("{arg} needs a value"),
+        ErrorKind::InvalidValue => {
+            let valid = match e.get(ContextKind::ValidValue) {
+                Some(ContextValue::Strings(v)) => alternatives(v),
+                _ => "something else".to_owned(),
+            };
+            format!("invalid value `{value}` for {arg}: must be {valid}")
+        }
+        ErrorKind::ValueValidation => {
+            let reason = match e.get(ContextKind::Custom) {
+                Some(reason) => reason.to_string(),
+                None => std::error::Error::source(e)
+                    .map_or_else(|| "not accepted".to_owned(), ToString::to_string),
+            };
+            format!("invalid value `{value}` for {arg}: {reason}")
+        }
+        ErrorKind::UnknownArgument => format!("unexpected argument `{arg}`"),
+        ErrorKind::InvalidSubcommand => format!(
+            "unrecognized subcommand `{}`",
+            text(ContextKind::InvalidSubcommand)
+        ),
+        ErrorKind::MissingRequiredArgument => format!("missing {arg}"),
+        ErrorKind::MissingSubcommand => "a subcommand is needed".to_owned(),
+        ErrorKind::ArgumentConflict => {
+            format!("{arg} cannot be used with {}", text(ContextKind::PriorArg))
+        }
+        ErrorKind::NoEquals => format!("{arg} needs `=` before its value"),
+        ErrorKind::TooManyValues => format!("unexpected value `{value}` for {arg}"),
+        ErrorKind::TooFewValues | ErrorKind::WrongNumberOfValues => format!(
+            "{arg} takes {} values, not {}",
+            text(ContextKind::ExpectedNumValues),
+            text(ContextKind::ActualNumValues)
+        ),
+        ErrorKind::InvalidUtf8 => "an argument is not valid UTF-8".to_owned(),
+        kind => kind.as_str().unwrap_or("invalid command line").to_owned(),
+    };
+    message + &suggestion
+}
+
+/// `a`, `a or b`, `one of a, b, c`.
+fn alternatives(values: &[String]) -> String {
+    match values {
+        [] => "something else".to_owned(),
+        [one] => one.clone(),
+        [a, b] => format!("{a} or {b}"),
+        many => format!("one of {}", many.join(", ")),
+    }
+}
+
+/// The options a subcommand's command line gave, as opposed to those
+/// left at their defaults.
+struct Given(Option<clap::ArgMatches>);
+
+impl Given {
+    /// Whether option `id` (its field name) was on the command line.
+    fn has(&self, id: &str) -> bool {
+        self.0.as_ref().and_then(|m| m.value_source(id)) == Some(ValueSource::CommandLine)
+    }
 }
 
 /// Ray-casts shaded spheres: scene files in, PNG and PFM out.
 ///
 /// With no subcommand, renders the report's figures fig1 .. fig10 into
-/// `figures/` (the same as `spherecast figures`).
+/// `figures/`, with a contact sheet of all ten, `figures/figures.png`
+/// (the same as `spherecast figures`).
 #[derive(Parser)]
 #[command(name = "spherecast", version, after_help = EXIT_STATUS)]
 struct Cli {
@@ -80,7 +174,8 @@ enum Command {
     ///
     /// Example: spherecast render host/scenes/gallery.toml -o gallery.png --scale 2
     Render(RenderArgs),
-    /// Render the report's figures fig1 .. fig10 as PNG files.
+    /// Render the report's figures fig1 .. fig10 as PNG files, and
+    /// figures.png, a contact sheet of all ten.
     ///
     /// Example: spherecast figures --out-dir figures --scale 2
     Figures(FiguresArgs),
@@ -99,16 +194,31 @@ enum Command {
     ///
     /// Example: spherecast bench fig8 --scale 5 --threads 1
     Bench(BenchArgs),
+    /// Print a shell completion script to standard output.
+    ///
+    /// Example: spherecast completions bash > ~/.local/share/bash-completion/completions/spherecast
+    Completions {
+        /// The shell to complete for.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) to standard output.
+    ///
+    /// Example: spherecast man > spherecast.1 && man ./spherecast.1
+    Man,
 }
 
 #[derive(Args)]
 struct RenderArgs {
     /// The scene file: TOML in MODEL.md's format (`spherecast scene fig1`
-    /// prints a complete one).
+    /// prints a complete one); `-` reads it from standard input.
     scene: PathBuf,
-    /// The image to write; `.png` or `.pfm` picks the format.
+    /// The image to write; `.png` or `.pfm` picks the format. `-` writes
+    /// it to standard output (then --format says which).
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
+    /// The output format, whatever the extension; needed with `-o -`.
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
     #[command(flatten)]
     pixels: PixelArgs,
     #[command(flatten)]
@@ -121,8 +231,8 @@ struct RenderArgs {
 #[derive(Args, Default)]
 struct PixelArgs {
     /// PNG sample depth in bits (PFM is always 32-bit float).
-    #[arg(long, value_name = "BITS", default_value = "8", value_parser = parse_depth)]
-    depth: Depth,
+    #[arg(long, value_name = "BITS", value_enum, default_value_t)]
+    depth: DepthArg,
     /// How brightness becomes pixel levels (PNG only; PFM stores it as is).
     #[arg(long, value_enum, default_value_t)]
     tone: ToneArg,
@@ -130,16 +240,16 @@ struct PixelArgs {
 
 #[derive(Args)]
 struct FiguresArgs {
-    /// Directory for fig1.png .. fig10.png (created if missing).
+    /// Directory for fig1.png .. fig10.png and figures.png (created if
+    /// missing).
     #[arg(long, value_name = "DIR", default_value = FIGURES_DIR)]
     out_dir: PathBuf,
     #[command(flatten)]
     pixels: PixelArgs,
     #[command(flatten)]
     look: LookArgs,
-    /// Multiply width, height and focal length by K (a positive number).
-    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
-    scale: Option<f64>,
+    #[command(flatten)]
+    scale: ScaleArgs,
 }
 
 /// Where `figures` (and a bare `spherecast`) writes.
@@ -152,21 +262,31 @@ impl Default for FiguresArgs {
             out_dir: FIGURES_DIR.into(),
             pixels: PixelArgs::default(),
             look: LookArgs::default(),
-            scale: None,
+            scale: ScaleArgs::default(),
         }
     }
 }
 
 #[derive(Args)]
 struct BenchArgs {
-    /// A scene file path, or a preset name (fig1 .. fig10).
+    /// A scene file path, a preset name (fig1 .. fig10), or `-` to read
+    /// the scene from standard input.
     scene: String,
     /// Frames to time (after one untimed warm-up frame).
-    #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true, value_parser = parse_repeat)]
+    #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
+          value_parser = Whole::new(1, MAX_REPEAT))]
     repeat: usize,
     #[command(flatten)]
     look: LookArgs,
-    /// Multiply width, height and focal length by K (a positive number).
+    #[command(flatten)]
+    scale: ScaleArgs,
+}
+
+/// `--scale`, shared by `render`, `figures` and `bench`.
+#[derive(Args, Default)]
+struct ScaleArgs {
+    /// Multiply width, height and focal length by K (a positive number):
+    /// same framing, more pixels.
     #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
     scale: Option<f64>,
 }
@@ -182,7 +302,8 @@ struct LookArgs {
     #[arg(long, value_enum, default_value_t)]
     hit: HitArg,
     /// Worker threads for the rows, 1 ..= 1024 [default: all cores].
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_threads)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = Whole::new(1, Threads::MAX))]
     threads: Option<usize>,
 }
 
@@ -190,10 +311,8 @@ struct LookArgs {
 /// listed (scale, pan, tilt, track).
 #[derive(Args)]
 struct ViewArgs {
-    /// Multiply width, height and focal length by K (a positive number):
-    /// same framing, more pixels.
-    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = parse_scale)]
-    scale: Option<f64>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     /// Turn the camera by D degrees (positive: right).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_degrees)]
     pan: Option<f32>,
@@ -210,7 +329,7 @@ struct ViewArgs {
 impl ViewArgs {
     fn view(&self) -> View {
         View {
-            scale: self.scale,
+            scale: self.scale.scale,
             pan: self.pan.unwrap_or(0.0),
             tilt: self.tilt.unwrap_or(0.0),
             track: self.track.unwrap_or(Vec3::ZERO),
@@ -225,6 +344,32 @@ enum KernelArg {
     Simd,
     /// one ray at a time: the reference.
     Scalar,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    /// grayscale PNG of toned levels (--depth, --tone).
+    Png,
+    /// grayscale PFM of the linear brightness, 32-bit float.
+    Pfm,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum DepthArg {
+    #[default]
+    #[value(name = "8")]
+    Eight,
+    #[value(name = "16")]
+    Sixteen,
+}
+
+impl DepthArg {
+    fn depth(self) -> Depth {
+        match self {
+            DepthArg::Eight => Depth::Eight,
+            DepthArg::Sixteen => Depth::Sixteen,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Default, ValueEnum)]
@@ -277,9 +422,9 @@ impl ToneArg {
     }
 }
 
-fn run(command: Command) -> Result<(), Error> {
+fn run(command: Command, given: &Given) -> Result<(), Error> {
     match command {
-        Command::Render(args) => render_command(&args),
+        Command::Render(args) => render_command(&args, given),
         Command::Figures(args) => figures_command(&args),
         Command::Scene { name } => {
             let scene = preset::preset(&name)?;
@@ -289,38 +434,221 @@ fn run(command: Command) -> Result<(), Error> {
             ))
         }
         Command::Bench(args) => bench_command(&args),
+        Command::Completions { shell } => {
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "spherecast", &mut script);
+            say_bytes(&script)
+        }
+        Command::Man => {
+            let mut page = Vec::new();
+            clap_mangen::Man::new(Cli::command())
+                .render(&mut page)
+                .map_err(Error::Stdout)?;
+            say_bytes(&page)
+        }
     }
 }
 
-fn render_command(args: &RenderArgs) -> Result<(), Error> {
-    let mut scene = scene_file::load(&args.scene)?;
-    let format = Format::for_path(&args.output, args.pixels.depth)?;
-    output::check_target(&args.output)?;
+fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
+    let (mut scene, origin) = load_scene(&args.scene)?;
+    let to_stdout = args.output.as_os_str() == "-";
+    if to_stdout {
+        if io::stdout().is_terminal() {
+            return Err(Error::OutputPath {
+                path: args.output.clone(),
+                reason: "standard output is a terminal: redirect it to a file or a pipe".into(),
+            });
+        }
+    } else {
+        // First, so that `-o adir` says it is a directory.
+        output::check_target(&args.output)?;
+    }
+    let depth = args.pixels.depth.depth();
+    let format = match args.format {
+        Some(FormatArg::Png) => Format::Png(depth),
+        Some(FormatArg::Pfm) => Format::Pfm,
+        None if to_stdout => return Err(Error::FormatNeeded),
+        None => Format::for_path(&args.output, depth)?,
+    };
+    if format == Format::Pfm {
+        let pfm = |option: String, why| Error::Inapplicable {
+            option,
+            output: "PFM output",
+            why,
+        };
+        if given.has("depth") {
+            let bits = match depth {
+                Depth::Eight => 8,
+                Depth::Sixteen => 16,
+            };
+            return Err(pfm(
+                format!("--depth {bits}"),
+                "PFM is always 32-bit float; --depth is for PNG",
+            ));
+        }
+        if given.has("tone") {
+            return Err(pfm(
+                "--tone".into(),
+                "PFM holds the linear brightness, untoned; --tone is for PNG",
+            ));
+        }
+    }
     args.view.view().apply(&mut scene)?;
     let renderer = Renderer::new(&args.look, args.pixels.tone)?;
-    let origin = args.scene.display().to_string();
-    let written = renderer.to_file(&scene, &origin, format, &args.output)?;
-    say(format_args!("wrote {written}\n"))
+    if to_stdout {
+        let image = renderer.render(&scene, &origin, format)?;
+        let mut out = io::BufWriter::new(io::stdout().lock());
+        let written = image.encode(&mut out, format).and_then(|()| out.flush());
+        match written {
+            Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
+            _ => Ok(()),
+        }
+    } else {
+        let written = renderer.to_file(&scene, &origin, format, &args.output)?;
+        say(format_args!("wrote {written}\n"))
+    }
 }
 
+/// The scene at `path` with the name its errors start with: a file, or
+/// standard input for `-`.
+fn load_scene(path: &Path) -> Result<(HostScene, String), Error> {
+    if path.as_os_str() == "-" {
+        let mut text = String::new();
+        io::stdin()
+            .lock()
+            .read_to_string(&mut text)
+            .map_err(Error::Stdin)?;
+        Ok((scene_file::parse(&text, STDIN)?, STDIN.to_owned()))
+    } else {
+        Ok((scene_file::load(path)?, path.display().to_string()))
+    }
+}
+
+/// How errors in a scene read from standard input name it.
+const STDIN: &str = "<stdin>";
+
 fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
+    let view = View {
+        scale: args.scale.scale,
+        ..View::default()
+    };
+    let scenes = preset::names()
+        .map(|name| {
+            let mut scene = preset::preset(&name)?;
+            view.apply(&mut scene)?;
+            Ok((name, scene))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let format = Format::Png(args.pixels.depth.depth());
+    // Every figure and the sheet are checked before anything is written.
+    let cell = scenes.iter().fold((0, 0), |(w, h), (_, scene)| {
+        (w.max(scene.camera.width), h.max(scene.camera.height))
+    });
+    let tiles = scenes.len() as u32;
+    let sheet_size = ContactSheet::<u8>::size(tiles, cell, SHEET_COLUMNS, SHEET_GAP)
+        .unwrap_or((u32::MAX, u32::MAX));
+    // The sheet holds output samples only: no f32 brightness.
+    let sample_bytes = format.bytes_per_pixel() - 4;
+    render::check_memory(sheet_size.0, sheet_size.1, sample_bytes)?;
+    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
         path: args.out_dir.clone(),
         reason: format!("cannot create the directory: {e}"),
     })?;
-    let view = View {
-        scale: args.scale,
-        ..View::default()
+    let dir = args.out_dir.display().to_string();
+    let dir = dir.trim_end_matches(std::path::MAIN_SEPARATOR);
+    say(format_args!(
+        "spherecast: rendering the report's ten figures into {dir}/ \
+         (fig1.png .. fig10.png, {SHEET})\n"
+    ))?;
+    let job = Figures {
+        renderer: &renderer,
+        scenes: &scenes,
+        out_dir: &args.out_dir,
+        format,
+        cell,
     };
-    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
-    for name in preset::names() {
-        let mut scene = preset::preset(&name)?;
-        view.apply(&mut scene)?;
-        let path = args.out_dir.join(format!("{name}.png"));
-        let written = renderer.to_file(&scene, &name, Format::Png(args.pixels.depth), &path)?;
-        say(format_args!("wrote {written}\n"))?;
+    match format {
+        Format::Png(Depth::Sixteen) => job.run(render::to_u16, |out, w, h, p| {
+            image::write_png_u16(out, w, h, p)
+        }),
+        _ => job.run(render::to_u8, |out, w, h, p| {
+            image::write_png_u8(out, w, h, p)
+        }),
     }
-    Ok(())
+}
+
+/// The contact sheet of the figures, written beside them.
+const SHEET: &str = "figures.png";
+/// Figures to a row of the sheet: five, so ten make two rows.
+const SHEET_COLUMNS: u32 = 5;
+/// Background pixels between and around the sheet's figures.
+const SHEET_GAP: u32 = 4;
+
+/// The figures' job: each figure to its file and onto the sheet.
+struct Figures<'a> {
+    renderer: &'a Renderer,
+    scenes: &'a [(String, HostScene)],
+    out_dir: &'a Path,
+    format: Format,
+    cell: (u32, u32),
+}
+
+impl Figures<'_> {
+    /// Renders every figure to `NAME.png` with samples of type `T`
+    /// (`levels` tones them, `png` encodes them), then the sheet, on a
+    /// white background.
+    fn run<T: Copy + Bounded>(
+        &self,
+        levels: fn(&ToneMap, &[f32]) -> Vec<T>,
+        png: fn(&mut dyn Write, u32, u32, &[T]) -> io::Result<()>,
+    ) -> Result<(), Error> {
+        let tiles = self.scenes.len() as u32;
+        let mut sheet = ContactSheet::new(tiles, self.cell, SHEET_COLUMNS, SHEET_GAP, T::MAX);
+        for (index, (name, scene)) in (0..).zip(self.scenes) {
+            let image = self.renderer.render(scene, name, self.format)?;
+            let pixels = levels(&image.map, &image.brightness);
+            let (width, height) = image.size;
+            let path = self.out_dir.join(format!("{name}.png"));
+            output::write_atomically(&path, |out| png(out, width, height, &pixels))?;
+            say(format_args!(
+                "wrote {}\n",
+                describe_output(&path, image.size, self.format)
+            ))?;
+            sheet.place(index, image.size, &pixels);
+        }
+        let path = self.out_dir.join(SHEET);
+        let (width, height) = sheet.dimensions();
+        output::write_atomically(&path, |out| png(out, width, height, sheet.pixels()))?;
+        say(format_args!(
+            "wrote {}: all ten on one sheet, to open first\n",
+            describe_output(&path, (width, height), self.format)
+        ))
+    }
+}
+
+/// The white level of a sample type.
+trait Bounded {
+    /// The largest sample.
+    const MAX: Self;
+}
+
+impl Bounded for u8 {
+    const MAX: Self = u8::MAX;
+}
+
+impl Bounded for u16 {
+    const MAX: Self = u16::MAX;
+}
+
+/// `PATH (WxH KIND)`, as `render` and `figures` report what they wrote.
+fn describe_output(path: &Path, (width, height): (u32, u32), format: Format) -> String {
+    let kind = match format {
+        Format::Png(Depth::Eight) => "8-bit PNG",
+        Format::Png(Depth::Sixteen) => "16-bit PNG",
+        Format::Pfm => "PFM",
+    };
+    format!("{} ({width}x{height} {kind})", path.display())
 }
 
 /// How `render` and `figures` turn a scene into an image file.
@@ -341,6 +669,20 @@ impl Renderer {
         })
     }
 
+    /// Renders `scene` for `format` (checking the memory cap first).
+    fn render(&self, scene: &HostScene, origin: &str, format: Format) -> Result<Image, Error> {
+        let frame = prepare(scene, origin, self.hit)?;
+        let (width, height) = (frame.width(), frame.height());
+        render::check_memory(width, height, format.bytes_per_pixel())?;
+        let brightness = render::render(&frame, self.kernel, &self.threads)?;
+        let map = render::tone_map(&frame, self.tone, &brightness);
+        Ok(Image {
+            size: (width, height),
+            map,
+            brightness,
+        })
+    }
+
     /// Renders `scene` and writes it to `path`; says what was written.
     fn to_file(
         &self,
@@ -349,25 +691,29 @@ impl Renderer {
         format: Format,
         path: &Path,
     ) -> Result<String, Error> {
-        let frame = prepare(scene, origin, self.hit)?;
-        let (width, height) = (frame.width(), frame.height());
-        render::check_memory(width, height, format.bytes_per_pixel())?;
-        let brightness = render::render(&frame, self.kernel, &self.threads)?;
-        let map = render::tone_map(&frame, self.tone, &brightness);
-        output::write_image(path, format, (width, height), &map, &brightness)?;
-        let kind = match format {
-            Format::Png(Depth::Eight) => "8-bit PNG",
-            Format::Png(Depth::Sixteen) => "16-bit PNG",
-            Format::Pfm => "PFM",
-        };
-        Ok(format!("{} ({width}x{height} {kind})", path.display()))
+        let image = self.render(scene, origin, format)?;
+        output::write_image(path, format, image.size, &image.map, &image.brightness)?;
+        Ok(describe_output(path, image.size, format))
+    }
+}
+
+/// A rendered frame and its tone map.
+struct Image {
+    size: (u32, u32),
+    map: ToneMap,
+    brightness: Vec<f32>,
+}
+
+impl Image {
+    fn encode(&self, out: impl Write, format: Format) -> io::Result<()> {
+        output::encode(out, format, self.size, &self.map, &self.brightness)
     }
 }
 
 fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     let (mut scene, origin) = bench_scene(&args.scene)?;
     View {
-        scale: args.scale,
+        scale: args.scale.scale,
         ..View::default()
     }
     .apply(&mut scene)?;
@@ -396,6 +742,9 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
 /// neither a preset nor an existing file and does not look like a path is
 /// reported as an unknown preset.
 fn bench_scene(target: &str) -> Result<(HostScene, String), Error> {
+    if target == "-" {
+        return load_scene(Path::new(target));
+    }
     if let Ok(scene) = preset::preset(target) {
         return Ok((scene, target.to_owned()));
     }
@@ -428,6 +777,15 @@ fn say(text: fmt::Arguments) -> Result<(), Error> {
     }
 }
 
+/// Writes bytes to stdout, as [`say`] does text.
+fn say_bytes(bytes: &[u8]) -> Result<(), Error> {
+    let mut out = io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(Error::Stdout(e)),
+        _ => Ok(()),
+    }
+}
+
 /// Reports a failure on stderr, in one line. If stderr itself is gone
 /// there is nowhere left to say it; the exit status still tells.
 fn complain(message: fmt::Arguments) {
@@ -441,28 +799,49 @@ fn parse_scale(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_threads(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if (1..=Threads::MAX).contains(&n) => Ok(n),
-        _ => Err(format!("must be a whole number in 1..={}", Threads::MAX)),
-    }
-}
-
 /// The most frames `bench --repeat` times.
 const MAX_REPEAT: usize = 100_000;
 
-fn parse_repeat(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if (1..=MAX_REPEAT).contains(&n) => Ok(n),
-        _ => Err(format!("must be a whole number in 1..={MAX_REPEAT}")),
+/// An integer option in `low..=high`: clap's ranged parser does the check;
+/// every rejection, of a number out of range or of no number at all, gets
+/// the one reason `must be an integer in low..=high`.
+#[derive(Clone, Copy)]
+struct Whole {
+    low: usize,
+    high: usize,
+}
+
+impl Whole {
+    const fn new(low: usize, high: usize) -> Self {
+        Self { low, high }
     }
 }
 
-fn parse_depth(s: &str) -> Result<Depth, String> {
-    match s.trim() {
-        "8" => Ok(Depth::Eight),
-        "16" => Ok(Depth::Sixteen),
-        _ => Err("must be 8 or 16".into()),
+impl TypedValueParser for Whole {
+    type Value = usize;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<usize, clap::Error> {
+        use clap::error::{ContextKind, ContextValue};
+        let range = self.low as u64..=self.high as u64;
+        RangedU64ValueParser::<usize>::new()
+            .range(range)
+            .parse_ref(cmd, arg, value)
+            .map_err(|e| {
+                let mut error = clap::Error::new(e.kind()).with_cmd(cmd);
+                for kind in [ContextKind::InvalidArg, ContextKind::InvalidValue] {
+                    if let Some(v) = e.get(kind) {
+                        error.insert(kind, v.clone());
+                    }
+                }
+                let reason = format!("must be an integer in {}..={}", self.low, self.high);
+                error.insert(ContextKind::Custom, ContextValue::String(reason));
+                error
+            })
     }
 }
 
@@ -480,4 +859,74 @@ fn parse_track(s: &str) -> Result<Vec3, String> {
 
 fn finite_f32(s: &str) -> Option<f32> {
     s.trim().parse::<f32>().ok().filter(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_error(args: &[&str]) -> clap::Error {
+        match Cli::try_parse_from(args) {
+            Err(e) => e,
+            Ok(_) => panic!("{args:?} parsed"),
+        }
+    }
+
+    #[test]
+    fn the_subcommand_is_the_first_argument_when_it_names_one() {
+        let of = |args: &[&str]| subcommand_in(args.iter().map(std::ffi::OsString::from));
+        assert_eq!(
+            of(&["spherecast", "render", "x"]).as_deref(),
+            Some("render")
+        );
+        assert_eq!(of(&["spherecast", "man"]).as_deref(), Some("man"));
+        assert_eq!(of(&["spherecast", "paint"]), None);
+        assert_eq!(of(&["spherecast", "--help"]), None);
+        assert_eq!(of(&["spherecast"]), None);
+    }
+
+    #[test]
+    fn messages_come_from_the_errors_context() {
+        let message = |args: &[&str]| usage_message(&parse_error(args));
+        assert_eq!(
+            message(&["spherecast", "bench", "fig1", "--threads", "0"]),
+            "invalid value `0` for --threads <N>: must be an integer in 1..=1024"
+        );
+        assert_eq!(
+            message(&[
+                "spherecast",
+                "render",
+                "a.toml",
+                "-o",
+                "a.png",
+                "--hit",
+                "mid"
+            ]),
+            "invalid value `mid` for --hit <HIT>: must be near or far"
+        );
+        assert_eq!(
+            message(&["spherecast", "figures", "--scale", "-2"]),
+            "invalid value `-2` for --scale <K>: must be a positive finite number"
+        );
+        assert_eq!(message(&["spherecast", "completions"]), "missing <SHELL>");
+        for args in [
+            &["spherecast", "render"][..],
+            &["spherecast", "scene", "fig1", "fig2"],
+            &["spherecast", "bench", "fig1", "--kernel"],
+        ] {
+            let m = message(args);
+            assert!(
+                !m.contains('\n') && !m.contains("error:") && !m.contains("Usage"),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn alternatives_read_as_words() {
+        let words = |v: &[&str]| alternatives(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(words(&["8", "16"]), "8 or 16");
+        assert_eq!(words(&["a", "b", "c"]), "one of a, b, c");
+        assert_eq!(words(&["a"]), "a");
+    }
 }
