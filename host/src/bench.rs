@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use spherecast_core::Kernel;
 
-use crate::render::{Threads, render_brightness};
+use crate::render::{Threads, render_brightness, render_picture};
 use crate::{Error, HostFrame};
 
 /// Times of the frames of one benchmark run.
@@ -30,15 +30,33 @@ pub fn time_frames(
     threads: &Threads,
     repeat: usize,
 ) -> Result<Timing, Error> {
-    let mut buffer = vec![0.0f32; frame.pixel_count()];
-    render_brightness(frame, kernel, threads, &mut buffer)?;
+    // A grey scene renders into one reused buffer of f32, a colour scene
+    // in its own three channels (a new buffer each frame, as `render`
+    // makes one).
+    let mut buffer = vec![
+        0.0f32;
+        if frame.is_grey() {
+            frame.pixel_count()
+        } else {
+            0
+        }
+    ];
+    let mut once = || -> Result<(), Error> {
+        if frame.is_grey() {
+            render_brightness(frame, kernel, threads, &mut buffer)?;
+            // Keep the optimiser from dropping a frame nobody reads.
+            std::hint::black_box(&buffer);
+        } else {
+            std::hint::black_box(render_picture(frame, kernel, threads)?);
+        }
+        Ok(())
+    };
+    once()?;
     let mut times = Vec::with_capacity(repeat.max(1));
     for _ in 0..repeat.max(1) {
         let start = Instant::now();
-        render_brightness(frame, kernel, threads, &mut buffer)?;
+        once()?;
         times.push(start.elapsed());
-        // Keep the optimiser from dropping a frame nobody reads.
-        std::hint::black_box(&buffer);
     }
     times.sort_unstable();
     let n = times.len();
@@ -78,9 +96,9 @@ pub fn isa() -> &'static str {
 }
 
 /// The one-line summary `bench` ends with, e.g.
-/// `spherecast simd 1024x1024 spheres=16 threads=1: median 3.210 ms,
-/// 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s) [x86-64-v3]`
-/// (one ray per pixel).
+/// `spherecast simd 1024x1024 spheres=16 samples=1 grey threads=1: median
+/// 3.210 ms, 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s) [x86-64-v3]`
+/// (`samples^2` rays per pixel; `grey` or `rgb`).
 pub fn summary(
     frame: &HostFrame,
     spheres: usize,
@@ -88,11 +106,13 @@ pub fn summary(
     threads: usize,
     t: &Timing,
 ) -> String {
-    let rays = frame.pixel_count() as f64;
+    let n = frame.samples();
+    let rays = frame.pixel_count() as f64 * f64::from(n * n);
+    let kind = if frame.is_grey() { "grey" } else { "rgb" };
     let mrays = |d: Duration| rays / d.as_secs_f64().max(1e-12) / 1e6;
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     format!(
-        "spherecast {} {}x{} spheres={spheres} threads={threads}: \
+        "spherecast {} {}x{} spheres={spheres} samples={n} {kind} threads={threads}: \
          median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s) [{}]",
         kernel.name(),
         frame.width(),

@@ -16,7 +16,7 @@ use spherecast::output::{self, Depth, Format};
 use spherecast::render::{self, Threads};
 use spherecast::view::View;
 use spherecast::{Error, HostFrame, HostScene, bench, preset, scene_file};
-use spherecast_core::{HitMode, Kernel, Tone, ToneMap, Vec3};
+use spherecast_core::{Encoding, HitMode, Kernel, Tone, ToneMap, Vec3};
 
 /// The status of every failure: bad usage, bad input, or output that
 /// cannot be written.
@@ -236,6 +236,28 @@ struct PixelArgs {
     /// How brightness becomes pixel levels (PNG only; PFM stores it as is).
     #[arg(long, value_enum, default_value_t)]
     tone: ToneArg,
+    /// How toned values are stored: as they are, or sRGB-encoded for
+    /// displays (PNG only; tagged gAMA 1.0 or sRGB in the file).
+    #[arg(long, value_enum, default_value_t)]
+    encoding: EncodingArg,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum EncodingArg {
+    /// the toned value itself (the report's look).
+    #[default]
+    Linear,
+    /// the sRGB transfer function (IEC 61966-2-1).
+    Srgb,
+}
+
+impl EncodingArg {
+    fn encoding(self) -> Encoding {
+        match self {
+            EncodingArg::Linear => Encoding::Linear,
+            EncodingArg::Srgb => Encoding::Srgb,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -305,6 +327,11 @@ struct LookArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true,
           value_parser = Whole::new(1, Threads::MAX))]
     threads: Option<usize>,
+    /// Anti-aliasing: N x N rays per pixel, 1 ..= 16, averaged
+    /// [default: the scene's `samples`, else 1].
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = Whole::new(1, HostScene::MAX_SAMPLES as usize))]
+    samples: Option<usize>,
 }
 
 /// Camera changes on top of the scene file's camera, applied in the order
@@ -405,6 +432,10 @@ impl LookArgs {
         }
     }
 
+    fn samples(&self) -> Option<u32> {
+        self.samples.map(|n| n as u32)
+    }
+
     fn threads(&self) -> Result<Threads, Error> {
         match self.threads {
             Some(n) => Threads::new(n),
@@ -492,9 +523,15 @@ fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
                 "PFM holds the linear brightness, untoned; --tone is for PNG",
             ));
         }
+        if given.has("encoding") {
+            return Err(pfm(
+                "--encoding".into(),
+                "PFM holds the linear brightness, unencoded; --encoding is for PNG",
+            ));
+        }
     }
     args.view.view().apply(&mut scene)?;
-    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
+    let renderer = Renderer::new(&args.look, &args.pixels)?;
     if to_stdout {
         let image = renderer.render(&scene, &origin, format)?;
         let mut out = io::BufWriter::new(io::stdout().lock());
@@ -550,7 +587,7 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
     // The sheet holds output samples only: no f32 brightness.
     let sample_bytes = format.bytes_per_pixel() - 4;
     render::check_memory(sheet_size.0, sheet_size.1, sample_bytes)?;
-    let renderer = Renderer::new(&args.look, args.pixels.tone)?;
+    let renderer = Renderer::new(&args.look, &args.pixels)?;
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::OutputPath {
         path: args.out_dir.clone(),
         reason: format!("cannot create the directory: {e}"),
@@ -568,12 +605,16 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         format,
         cell,
     };
+    let kind = image::PngKind {
+        rgb: false,
+        encoding: renderer.encoding,
+    };
     match format {
-        Format::Png(Depth::Sixteen) => job.run(render::to_u16, |out, w, h, p| {
-            image::write_png_u16(out, w, h, p)
+        Format::Png(Depth::Sixteen) => job.run(ToneMap::to_u16, |out, w, h, p| {
+            image::write_png16(out, w, h, kind, p)
         }),
-        _ => job.run(render::to_u8, |out, w, h, p| {
-            image::write_png_u8(out, w, h, p)
+        _ => job.run(ToneMap::to_u8, |out, w, h, p| {
+            image::write_png8(out, w, h, kind, p)
         }),
     }
 }
@@ -600,14 +641,15 @@ impl Figures<'_> {
     /// white background.
     fn run<T: Copy + Bounded>(
         &self,
-        levels: fn(&ToneMap, &[f32]) -> Vec<T>,
-        png: fn(&mut dyn Write, u32, u32, &[T]) -> io::Result<()>,
+        level: fn(&ToneMap, f32) -> T,
+        png: impl Fn(&mut dyn Write, u32, u32, &[T]) -> io::Result<()>,
     ) -> Result<(), Error> {
         let tiles = self.scenes.len() as u32;
         let mut sheet = ContactSheet::new(tiles, self.cell, SHEET_COLUMNS, SHEET_GAP, T::MAX);
         for (index, (name, scene)) in (0..).zip(self.scenes) {
             let image = self.renderer.render(scene, name, self.format)?;
-            let pixels = levels(&image.map, &image.brightness);
+            // The figures are grey scenes: one sample per pixel.
+            let pixels = render::samples(&image.map, &image.picture, level);
             let (width, height) = image.size;
             let path = self.out_dir.join(format!("{name}.png"));
             output::write_atomically(&path, |out| png(out, width, height, &pixels))?;
@@ -656,30 +698,40 @@ struct Renderer {
     kernel: Kernel,
     hit: HitMode,
     tone: Tone,
+    encoding: Encoding,
+    samples: Option<u32>,
     threads: Threads,
 }
 
 impl Renderer {
-    fn new(look: &LookArgs, tone: ToneArg) -> Result<Self, Error> {
+    fn new(look: &LookArgs, pixels: &PixelArgs) -> Result<Self, Error> {
         Ok(Self {
             kernel: look.kernel(),
             hit: look.hit(),
-            tone: tone.tone(),
+            tone: pixels.tone.tone(),
+            encoding: pixels.encoding.encoding(),
+            samples: look.samples(),
             threads: look.threads()?,
         })
     }
 
     /// Renders `scene` for `format` (checking the memory cap first).
     fn render(&self, scene: &HostScene, origin: &str, format: Format) -> Result<Image, Error> {
-        let frame = prepare(scene, origin, self.hit)?;
+        let mut scene = scene.clone();
+        if let Some(n) = self.samples {
+            scene.samples = n;
+        }
+        let frame = prepare(&scene, origin, self.hit)?;
         let (width, height) = (frame.width(), frame.height());
-        render::check_memory(width, height, format.bytes_per_pixel())?;
-        let brightness = render::render(&frame, self.kernel, &self.threads)?;
-        let map = render::tone_map(&frame, self.tone, &brightness);
+        let channels = if frame.is_grey() { 1 } else { 3 };
+        render::check_memory(width, height, format.bytes_per_pixel_in(channels))?;
+        let picture = render::render_picture(&frame, self.kernel, &self.threads)?;
+        let map =
+            render::picture_tone_map(&frame, self.tone, &picture).with_encoding(self.encoding);
         Ok(Image {
             size: (width, height),
             map,
-            brightness,
+            picture,
         })
     }
 
@@ -692,7 +744,7 @@ impl Renderer {
         path: &Path,
     ) -> Result<String, Error> {
         let image = self.render(scene, origin, format)?;
-        output::write_image(path, format, image.size, &image.map, &image.brightness)?;
+        output::write_image(path, format, image.size, &image.map, &image.picture)?;
         Ok(describe_output(path, image.size, format))
     }
 }
@@ -701,12 +753,12 @@ impl Renderer {
 struct Image {
     size: (u32, u32),
     map: ToneMap,
-    brightness: Vec<f32>,
+    picture: render::Picture,
 }
 
 impl Image {
     fn encode(&self, out: impl Write, format: Format) -> io::Result<()> {
-        output::encode(out, format, self.size, &self.map, &self.brightness)
+        output::encode(out, format, self.size, &self.map, &self.picture)
     }
 }
 
@@ -717,8 +769,12 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
         ..View::default()
     }
     .apply(&mut scene)?;
+    if let Some(n) = args.look.samples() {
+        scene.samples = n;
+    }
     let frame = prepare(&scene, &origin, args.look.hit())?;
-    render::check_memory(frame.width(), frame.height(), 4)?;
+    let channels = if frame.is_grey() { 1 } else { 3 };
+    render::check_memory(frame.width(), frame.height(), 4 * channels)?;
     let threads = args.look.threads()?;
     let kernel = args.look.kernel();
     say(format_args!(

@@ -1,8 +1,59 @@
-//! Encoding rendered frames as image files: PNG (8- and 16-bit gray) and
-//! PFM (linear float brightness); and laying images out on a
-//! [`ContactSheet`].
+//! Encoding rendered frames as image files: PNG (8- and 16-bit, grey or
+//! RGB, tagged with their encoding) and PFM (linear float brightness, one
+//! channel or three); and laying images out on a [`ContactSheet`].
 
 use std::io::{self, Write};
+
+use spherecast_core::{Encoding, Rgb};
+
+/// The layout of a PNG's samples and how they are encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PngKind {
+    /// One sample per pixel (grey) or three (RGB).
+    pub rgb: bool,
+    /// Linear values (tagged `gAMA` 1.0) or sRGB-encoded (tagged `sRGB`).
+    pub encoding: Encoding,
+}
+
+impl PngKind {
+    /// One linear grey sample per pixel.
+    pub const GREY: PngKind = PngKind {
+        rgb: false,
+        encoding: Encoding::Linear,
+    };
+}
+
+/// Encodes 8-bit samples (`width * height` of them, times three for RGB)
+/// as a PNG of `kind` into `out`.
+///
+/// # Errors
+/// Any I/O or encoder error (a sample count that does not match is an
+/// encoder error).
+pub fn write_png8(
+    out: impl Write,
+    width: u32,
+    height: u32,
+    kind: PngKind,
+    samples: &[u8],
+) -> io::Result<()> {
+    write_png(out, width, height, png::BitDepth::Eight, kind, samples)
+}
+
+/// Encodes 16-bit samples as a PNG of `kind` (see [`write_png8`]).
+///
+/// # Errors
+/// As [`write_png8`].
+pub fn write_png16(
+    out: impl Write,
+    width: u32,
+    height: u32,
+    kind: PngKind,
+    samples: &[u16],
+) -> io::Result<()> {
+    // PNG stores 16-bit samples big-endian.
+    let bytes: Vec<u8> = samples.iter().flat_map(|p| p.to_be_bytes()).collect();
+    write_png(out, width, height, png::BitDepth::Sixteen, kind, &bytes)
+}
 
 /// Encodes an 8-bit grayscale image as PNG into `out`.
 ///
@@ -10,7 +61,7 @@ use std::io::{self, Write};
 /// Any I/O or encoder error (a pixel count that is not `width * height`
 /// is an encoder error).
 pub fn write_png_u8(out: impl Write, width: u32, height: u32, pixels: &[u8]) -> io::Result<()> {
-    write_png(out, width, height, png::BitDepth::Eight, pixels)
+    write_png8(out, width, height, PngKind::GREY, pixels)
 }
 
 /// Encodes a 16-bit grayscale image as PNG into `out`.
@@ -18,9 +69,7 @@ pub fn write_png_u8(out: impl Write, width: u32, height: u32, pixels: &[u8]) -> 
 /// # Errors
 /// As [`write_png_u8`].
 pub fn write_png_u16(out: impl Write, width: u32, height: u32, pixels: &[u16]) -> io::Result<()> {
-    // PNG stores 16-bit samples big-endian.
-    let bytes: Vec<u8> = pixels.iter().flat_map(|p| p.to_be_bytes()).collect();
-    write_png(out, width, height, png::BitDepth::Sixteen, &bytes)
+    write_png16(out, width, height, PngKind::GREY, pixels)
 }
 
 fn write_png(
@@ -28,11 +77,22 @@ fn write_png(
     width: u32,
     height: u32,
     depth: png::BitDepth,
+    kind: PngKind,
     data: &[u8],
 ) -> io::Result<()> {
     let mut encoder = png::Encoder::new(out, width, height);
-    encoder.set_color(png::ColorType::Grayscale);
+    encoder.set_color(if kind.rgb {
+        png::ColorType::Rgb
+    } else {
+        png::ColorType::Grayscale
+    });
     encoder.set_depth(depth);
+    // Say what the samples hold, so that colour-managed viewers show them
+    // right: linear light (gamma 1), or sRGB.
+    match kind.encoding {
+        Encoding::Srgb => encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual),
+        _ => encoder.set_source_gamma(png::ScaledFloat::new(1.0)),
+    }
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
     writer.write_image_data(data).map_err(io::Error::other)?;
     writer.finish().map_err(io::Error::other)
@@ -63,6 +123,38 @@ pub fn write_pfm(
     for row in brightness.chunks_exact(width_px.max(1)).rev() {
         line.clear();
         line.extend(row.iter().flat_map(|b| b.to_le_bytes()));
+        out.write_all(&line)?;
+    }
+    out.flush()
+}
+
+/// Writes linear colour (row-major, top row first) as a three-channel PFM
+/// (`PF`), laid out as [`write_pfm`] lays out its one channel.
+///
+/// # Errors
+/// As [`write_pfm`].
+pub fn write_pfm_rgb(
+    mut out: impl Write,
+    width: u32,
+    height: u32,
+    colour: &[Rgb],
+) -> io::Result<()> {
+    let width_px = width as usize;
+    if colour.len() != width_px * height as usize {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "colour buffer does not match the image size",
+        ));
+    }
+    write!(out, "PF\n{width} {height}\n-1.0\n")?;
+    let mut line = Vec::with_capacity(width_px * 12);
+    for row in colour.chunks_exact(width_px.max(1)).rev() {
+        line.clear();
+        line.extend(
+            row.iter()
+                .flat_map(|c| c.to_array())
+                .flat_map(f32::to_le_bytes),
+        );
         out.write_all(&line)?;
     }
     out.flush()

@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 
 use spherecast_core::ToneMap;
 
+use crate::render::Picture;
+
 use crate::{Error, image, render};
 
 /// Sample depth of PNG output.
@@ -29,9 +31,11 @@ pub enum Depth {
 /// An output file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// Grayscale PNG of toned pixel levels.
+    /// PNG of toned, encoded pixel levels: grey for a grey scene, RGB for
+    /// a colour scene.
     Png(Depth),
-    /// Grayscale PFM of linear brightness `B`, untouched by tone.
+    /// PFM of linear brightness `B`, untouched by tone and encoding: `Pf`
+    /// for a grey scene, `PF` for a colour scene.
     Pfm,
 }
 
@@ -52,10 +56,10 @@ impl Format {
         }
     }
 
-    /// Buffer bytes per pixel: the `f32` brightness plus the output
-    /// samples (see [`render::MEMORY_CAP`]). A 16-bit PNG holds its `u16`
-    /// levels and also their big-endian bytes for the encoder
-    /// ([`image::write_png_u16`]): 4 + 2 + 2.
+    /// Buffer bytes per pixel of a grey image: the `f32` brightness plus
+    /// the output samples (see [`render::MEMORY_CAP`]). A 16-bit PNG holds
+    /// its `u16` levels and also their big-endian bytes for the encoder
+    /// ([`image::write_png16`]): 4 + 2 + 2.
     pub fn bytes_per_pixel(self) -> usize {
         4 + match self {
             Format::Png(Depth::Eight) => 1,
@@ -63,11 +67,18 @@ impl Format {
             Format::Pfm => 0,
         }
     }
+
+    /// Buffer bytes per pixel with `channels` channels (1 or 3): each
+    /// channel takes what a grey pixel does.
+    pub fn bytes_per_pixel_in(self, channels: usize) -> usize {
+        self.bytes_per_pixel() * channels
+    }
 }
 
-/// Encodes a rendered frame in `format` into `out`: `map` tones PNG
-/// pixels, PFM gets the brightness itself. This is what [`write_image`]
-/// writes into its temporary file, and what `-o -` writes to stdout.
+/// Encodes a rendered frame in `format` into `out`: `map` tones and
+/// encodes PNG pixels, PFM gets the brightness itself. This is what
+/// [`write_image`] writes into its temporary file, and what `-o -` writes
+/// to stdout.
 ///
 /// # Errors
 /// Any I/O or encoder error.
@@ -76,16 +87,23 @@ pub fn encode(
     format: Format,
     (width, height): (u32, u32),
     map: &ToneMap,
-    brightness: &[f32],
+    picture: &Picture,
 ) -> io::Result<()> {
-    match format {
-        Format::Png(Depth::Eight) => {
-            image::write_png_u8(out, width, height, &render::to_u8(map, brightness))
+    let kind = image::PngKind {
+        rgb: picture.is_rgb(),
+        encoding: map.encoding(),
+    };
+    match (format, picture) {
+        (Format::Png(Depth::Eight), _) => {
+            let samples = render::samples(map, picture, ToneMap::to_u8);
+            image::write_png8(out, width, height, kind, &samples)
         }
-        Format::Png(Depth::Sixteen) => {
-            image::write_png_u16(out, width, height, &render::to_u16(map, brightness))
+        (Format::Png(Depth::Sixteen), _) => {
+            let samples = render::samples(map, picture, ToneMap::to_u16);
+            image::write_png16(out, width, height, kind, &samples)
         }
-        Format::Pfm => image::write_pfm(out, width, height, brightness),
+        (Format::Pfm, Picture::Grey(b)) => image::write_pfm(out, width, height, b),
+        (Format::Pfm, Picture::Rgb(c)) => image::write_pfm_rgb(out, width, height, c),
     }
 }
 
@@ -102,9 +120,9 @@ pub fn write_image(
     format: Format,
     size: (u32, u32),
     map: &ToneMap,
-    brightness: &[f32],
+    picture: &Picture,
 ) -> Result<(), Error> {
-    write_atomically(path, |out| encode(out, format, size, map, brightness))
+    write_atomically(path, |out| encode(out, format, size, map, picture))
 }
 
 /// Writes a file the way [`write_image`] does, atomically, with whatever

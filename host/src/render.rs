@@ -7,7 +7,7 @@
 //! the same frame whatever the split.
 
 use rayon::prelude::*;
-use spherecast_core::{Kernel, Tone, ToneMap};
+use spherecast_core::{Kernel, Rgb, Tone, ToneMap};
 
 use crate::{Error, HostFrame};
 
@@ -119,6 +119,61 @@ pub fn render_brightness(
     .map_err(Error::Render)
 }
 
+/// A rendered frame's linear brightness: one channel for a grey scene,
+/// three for a colour scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Picture {
+    /// One value per pixel, row-major.
+    Grey(Vec<f32>),
+    /// One colour per pixel, row-major.
+    Rgb(Vec<Rgb>),
+}
+
+impl Picture {
+    /// Whether the picture has three channels.
+    pub fn is_rgb(&self) -> bool {
+        matches!(self, Picture::Rgb(_))
+    }
+}
+
+/// Renders `frame` in its own channels (see [`Picture`]), rows spread over
+/// `threads`.
+///
+/// # Errors
+/// As [`render_brightness`] (never, for a buffer made here).
+pub fn render_picture(
+    frame: &HostFrame,
+    kernel: Kernel,
+    threads: &Threads,
+) -> Result<Picture, Error> {
+    if frame.is_grey() {
+        return render(frame, kernel, threads).map(Picture::Grey);
+    }
+    let width = frame.width() as usize;
+    let mut out = vec![Rgb::default(); frame.pixel_count()];
+    let row = |(j, row): (usize, &mut [Rgb])| frame.render_row_rgb(kernel, j as u32, row);
+    match &threads.pool {
+        None => out.chunks_exact_mut(width).enumerate().try_for_each(row),
+        Some(pool) => pool.install(|| {
+            out.par_chunks_exact_mut(width)
+                .enumerate()
+                .try_for_each(row)
+        }),
+    }
+    .map_err(Error::Render)?;
+    Ok(Picture::Rgb(out))
+}
+
+/// The tone map of a rendered picture: `bound` from the scene, `normalize`
+/// from the range of the picture's values (over every channel).
+pub fn picture_tone_map(frame: &HostFrame, tone: Tone, picture: &Picture) -> ToneMap {
+    match (tone, picture) {
+        (Tone::Normalize, Picture::Grey(b)) => ToneMap::normalize_frame(b),
+        (Tone::Normalize, Picture::Rgb(c)) => ToneMap::normalize_rgb_frame(c),
+        _ => frame.bound_tone(),
+    }
+}
+
 /// Renders `frame` into a new brightness buffer (see [`render_brightness`]).
 ///
 /// # Errors
@@ -137,6 +192,18 @@ pub fn tone_map(frame: &HostFrame, tone: Tone, brightness: &[f32]) -> ToneMap {
         Tone::Normalize => ToneMap::normalize_frame(brightness),
         // A tone added to the core later: its bound map until the host learns it.
         _ => frame.bound_tone(),
+    }
+}
+
+/// A picture's PNG samples: one per pixel for grey, three for colour.
+pub fn samples<T>(map: &ToneMap, picture: &Picture, level: impl Fn(&ToneMap, f32) -> T) -> Vec<T> {
+    match picture {
+        Picture::Grey(b) => b.iter().map(|&b| level(map, b)).collect(),
+        Picture::Rgb(c) => c
+            .iter()
+            .flat_map(|c| c.to_array())
+            .map(|v| level(map, v))
+            .collect(),
     }
 }
 

@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::Deserialize;
-use spherecast_core::{Ambient, Camera, Field, Location, Material, Sphere, Vec3};
+use spherecast_core::{Ambient, Camera, Field, Location, Material, Rgb, Sphere, Vec3};
 
 use crate::{Error, HostScene, MAX_SPHERES};
 
@@ -80,6 +80,18 @@ pub fn to_toml(scene: &HostScene) -> String {
         number(cam.tilt),
         vector(scene.light),
     );
+    // Colour and samples only where set: a grey scene's text is as before.
+    let mut extra = String::new();
+    if let Some(bg) = scene.background {
+        let _ = writeln!(extra, "background = {}", rgb(bg));
+    }
+    if scene.samples != 1 {
+        let _ = writeln!(extra, "samples = {}", scene.samples);
+    }
+    if !extra.is_empty() {
+        let at = out.find("\n\n[camera]").unwrap_or(out.len());
+        out.insert_str(at + 1, &extra);
+    }
     for s in &scene.spheres {
         let _ = write!(
             out,
@@ -90,8 +102,15 @@ pub fn to_toml(scene: &HostScene) -> String {
             number(s.material.specular),
             number(s.material.shininess),
         );
+        if s.material.color != Rgb::WHITE {
+            let _ = writeln!(out, "color = {}", rgb(s.material.color));
+        }
     }
     out
+}
+
+fn rgb(c: Rgb) -> String {
+    format!("[{}, {}, {}]", number(c.r), number(c.g), number(c.b))
 }
 
 /// An `f32` as a TOML float that reads back to the same bits.
@@ -207,6 +226,11 @@ struct ImageTable {
     ambient: f64,
     #[serde(default = "default_surface_ambient")]
     surface_ambient: f64,
+    /// Missing means the ambient grey.
+    background: Option<[f64; 3]>,
+    /// Signed, as `width` is.
+    #[serde(default = "default_samples")]
+    samples: i64,
 }
 
 #[derive(Deserialize)]
@@ -236,6 +260,16 @@ struct SphereTable {
     specular: f64,
     #[serde(default = "default_shininess")]
     shininess: f64,
+    #[serde(default = "default_color")]
+    color: [f64; 3],
+}
+
+fn default_samples() -> i64 {
+    1
+}
+
+fn default_color() -> [f64; 3] {
+    Rgb::WHITE.to_array().map(f64::from)
 }
 
 fn default_ambient() -> f64 {
@@ -278,13 +312,16 @@ impl SceneFile {
             ambient: self.image.ambient as f32,
             surface_ambient: self.image.surface_ambient as f32,
         };
+        scene.background = self.image.background.map(color);
+        scene.samples = size(self.image.samples, Field::Samples)?;
         if self.sphere.len() > MAX_SPHERES {
             return Err(spherecast_core::Error::TooManySpheres {
                 capacity: MAX_SPHERES,
             });
         }
         for s in self.sphere {
-            let material = Material::glossy(s.albedo as f32, s.specular as f32, s.shininess as f32);
+            let material = Material::glossy(s.albedo as f32, s.specular as f32, s.shininess as f32)
+                .with_color(color(s.color));
             let sphere = Sphere::new(vec3(s.center), s.radius as f32, material);
             // Checked against the capacity above.
             let _ = scene.spheres.push(sphere);
@@ -292,6 +329,10 @@ impl SceneFile {
         scene.validate()?;
         Ok(scene)
     }
+}
+
+fn color(c: [f64; 3]) -> Rgb {
+    Rgb::new(c[0] as f32, c[1] as f32, c[2] as f32)
 }
 
 fn vec3(v: [f64; 3]) -> Vec3 {
