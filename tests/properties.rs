@@ -5,7 +5,7 @@
 //! of the picture must come out the same, within rounding, however the
 //! scene is written down; a pixel whose ray grazes a silhouette, a shadow
 //! edge, the terminator, the gloss cut-off or a depth tie may flip to the
-//! other side. `spherecast_tests::reference` says which pixels are which,
+//! other side. `spherecast_testkit::reference` says which pixels are which,
 //! from error bounds in units of `f32` rounding (see its docs), so every
 //! comparison below is one of:
 //!
@@ -27,9 +27,9 @@
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use spherecast_core::{Frame, HitMode, Kernel, Material, Tone, ToneMap, Vec3, figure};
-use spherecast_tests::reference::{EPS, Expect, Reference, Slack};
-use spherecast_tests::scenes::{
-    Case, GRID, TestScene, crowd_case, extreme_case, uniform, view_case,
+use spherecast_testkit::reference::{EPS, Expect, Reference, Slack};
+use spherecast_testkit::scenes::{
+    Case, GRID, TestScene, crowd_case, extreme_case, ordinary_case, uniform, view_case,
 };
 
 fn config() -> ProptestConfig {
@@ -41,11 +41,6 @@ fn config() -> ProptestConfig {
         cases,
         ..ProptestConfig::default()
     }
-}
-
-/// Ordinary scenes: mostly a few spheres, sometimes a crowd.
-fn ordinary() -> BoxedStrategy<Case> {
-    prop_oneof![3 => view_case(), 1 => crowd_case()].boxed()
 }
 
 fn render(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<f32> {
@@ -120,8 +115,8 @@ fn map_positions(
 fn rotation_slack(a: &TestScene, b: &TestScene) -> f64 {
     let angle = |s: &TestScene| (f64::from(s.camera.pan), f64::from(s.camera.tilt));
     let (ra, rb) = (
-        spherecast_tests::reference::rotation(angle(a).0, angle(a).1),
-        spherecast_tests::reference::rotation(angle(b).0, angle(b).1),
+        spherecast_testkit::reference::rotation(angle(a).0, angle(a).1),
+        spherecast_testkit::reference::rotation(angle(b).0, angle(b).1),
     );
     let mut worst = 0.0f64;
     for c in 0..3 {
@@ -152,7 +147,7 @@ proptest! {
     /// `[k*A, k*A + a]` of the sphere they show (and within rounding of the
     /// `f64` model where nothing is close to an edge).
     #[test]
-    fn pixels_match_the_reference(case in ordinary()) {
+    fn pixels_match_the_reference(case in ordinary_case()) {
         let reference = Reference::new(&case.scene, case.hit, Slack::default());
         for kernel in Kernel::ALL {
             check(&reference, &render(&case.scene, case.hit, kernel), &format!("{kernel:?}"))?;
@@ -163,7 +158,7 @@ proptest! {
     /// lies on is exact in `f32`, so the image is identical.
     #[test]
     fn exact_translation_leaves_the_image_identical(
-        case in ordinary(),
+        case in ordinary_case(),
         v in (-(1i32 << 23)..(1 << 23), -(1i32 << 23)..(1 << 23), -(1i32 << 23)..(1 << 23)),
     ) {
         let v = [v.0, v.1, v.2].map(|k| f64::from(k) * f64::from(GRID));
@@ -180,7 +175,7 @@ proptest! {
     /// stays within the reference widened by that rounding.
     #[test]
     fn translation_leaves_the_image_unchanged(
-        case in ordinary(),
+        case in ordinary_case(),
         v in (uniform(-1.0e4, 1.0e4), uniform(-1.0e4, 1.0e4), uniform(-1.0e4, 1.0e4)),
     ) {
         let v = [v.0, v.1, v.2];
@@ -198,7 +193,7 @@ proptest! {
     /// Multiplying every position, radius and the eye by a power of two is
     /// exact, so the image is identical.
     #[test]
-    fn power_of_two_scale_leaves_the_image_identical(case in ordinary(), e in -60i32..=60) {
+    fn power_of_two_scale_leaves_the_image_identical(case in ordinary_case(), e in -60i32..=60) {
         let k = 2.0f64.powi(e);
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         prop_assert_eq!(error, 0.0);
@@ -209,7 +204,7 @@ proptest! {
     /// within the reference widened by that rounding.
     #[test]
     fn scale_leaves_the_image_unchanged(
-        case in ordinary(),
+        case in ordinary_case(),
         k in uniform(-3.0, 3.0).prop_map(|e| 10f64.powf(e)),
     ) {
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
@@ -221,7 +216,7 @@ proptest! {
     /// at the same depth within rounding: there the first listed wins.
     #[test]
     fn sphere_order_does_not_matter(
-        (case, order) in ordinary().prop_flat_map(|c| {
+        (case, order) in ordinary_case().prop_flat_map(|c| {
             let n = c.scene.spheres.len();
             (Just(c), Just((0..n).collect::<Vec<_>>()).prop_shuffle())
         })
@@ -255,7 +250,7 @@ proptest! {
     /// same image.
     #[test]
     fn pan_round_trips_leave_the_image_unchanged(
-        case in ordinary(),
+        case in ordinary_case(),
         pan in prop_oneof![Just(None), uniform(-1.0e4, 1.0e4).prop_map(|p| Some(p as f32))],
         d in prop_oneof![Just(360.0f32), Just(-360.0), uniform(-720.0, 720.0).prop_map(|d| d as f32)],
     ) {

@@ -1,21 +1,29 @@
-//! Random valid scenes for the property tests, shown as scene files.
+//! Random valid scenes for the property tests, shown as scene files: the
+//! one scene generator of the workspace's tests.
 //!
-//! Two generators: [`view_case`] makes ordinary scenes whose spheres are
-//! placed in the field of view (so most pixels say something), with every
-//! position, radius and angle on a coarse dyadic grid so that the tests can
-//! translate, scale and pan them *exactly* in `f32`; [`extreme_case`] takes
-//! such a scene and applies a few [`Tweak`]s that push it to the edges of
-//! what is valid (tiny and huge magnitudes, the eye on or inside a sphere,
-//! the light along the view, extreme shininess and brightness).
+//! [`view_case`] makes ordinary scenes whose spheres are placed in the
+//! field of view (so most pixels say something), with every position,
+//! radius and angle on a coarse dyadic grid so that the tests can
+//! translate, scale and pan them *exactly* in `f32`; [`crowd_case`] the
+//! same with many small spheres; [`ordinary_case`] mixes the two.
+//! [`off_grid_case`] moves and turns an ordinary scene by arbitrary
+//! amounts, so its numbers are no longer on any grid (for comparisons that
+//! need no exact transformation, such as scalar against SIMD).
+//! [`extreme_case`] takes such a scene and applies a few [`Tweak`]s that
+//! push it to the edges of what is valid (tiny and huge magnitudes, the
+//! eye on or inside a sphere, the light along the view, extreme shininess
+//! and brightness). [`seeded_runner`] runs any of them from a fixed seed.
 //!
-//! A failing case prints as the TOML scene file of MODEL.md, so it can be
-//! read, and rendered with the CLI, as it is. The generators are boxed:
-//! unboxed, the nested value trees of their unions (each holding scenes
-//! inline) overflow a test thread's stack in debug builds.
+//! A failing case prints as the TOML scene file of MODEL.md ([`to_toml`],
+//! the tests' one scene writer), so it can be read, and rendered with the
+//! CLI, as it is. The generators are boxed: unboxed, the nested value trees
+//! of their unions (each holding scenes inline) overflow a test thread's
+//! stack in debug builds.
 
 use std::fmt;
 
 use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use spherecast_core::{Ambient, Camera, HitMode, MAX_BRIGHTNESS, Material, Scene, Sphere, Vec3};
 
 use crate::reference::rotation;
@@ -265,6 +273,46 @@ fn case_of(count: std::ops::RangeInclusive<usize>, largest: f32) -> impl Strateg
         )
 }
 
+/// Ordinary scenes: three [`view_case`]s to one [`crowd_case`].
+pub fn ordinary_case() -> BoxedStrategy<Case> {
+    prop_oneof![3 => view_case(), 1 => crowd_case()].boxed()
+}
+
+/// An [`ordinary_case`] moved by an arbitrary vector (each coordinate in
+/// `-100..100`) and turned by arbitrary pan and tilt (each in `-40..40`
+/// degrees): the same kind of picture, with numbers on no grid.
+pub fn off_grid_case() -> BoxedStrategy<Case> {
+    let shift = (
+        uniform32(-100.0, 100.0),
+        uniform32(-100.0, 100.0),
+        uniform32(-100.0, 100.0),
+    );
+    let turn = (uniform32(-40.0, 40.0), uniform32(-40.0, 40.0));
+    (ordinary_case(), shift, turn)
+        .prop_map(|(mut case, (x, y, z), (pan, tilt))| {
+            Tweak::Translate(Vec3::new(x, y, z)).apply(&mut case.scene);
+            case.scene.camera.pan(pan);
+            case.scene.camera.tilt(tilt);
+            case
+        })
+        .prop_filter("scene must stay valid", |case| {
+            case.scene.validate().is_ok()
+        })
+        .boxed()
+}
+
+/// A runner of `cases` cases drawn from a fixed `seed`: the same cases on
+/// every run and machine, and no failure persistence files. A failure
+/// still shrinks and prints the case.
+pub fn seeded_runner(cases: u32, seed: u8) -> TestRunner {
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]))
+}
+
 /// One push of a scene toward the edge of the valid.
 #[derive(Clone, Copy, Debug)]
 pub enum Tweak {
@@ -444,10 +492,10 @@ impl Tweak {
     }
 }
 
-/// Extreme but valid scenes: a [`view_case`] or [`crowd_case`] with one to
+/// Extreme but valid scenes: an [`ordinary_case`] with one to
 /// four [`Tweak`]s applied, kept only when it still passes validation.
 pub fn extreme_case() -> BoxedStrategy<Case> {
-    let base = prop_oneof![3 => view_case(), 1 => crowd_case()];
+    let base = ordinary_case();
     (base, prop::collection::vec(tweak(), 1..=4))
         .prop_map(|(mut case, tweaks)| {
             for t in tweaks {

@@ -28,7 +28,7 @@
 //! the set of outcomes it may show (each one within `[k*A, k*A + a]` of a
 //! candidate sphere, or `A`).
 
-use spherecast_core::{HitMode, Scene};
+use spherecast_core::{HitMode, Scene, ToneMap};
 
 /// Unit roundoff of `f32`.
 pub const EPS: f64 = f32::EPSILON as f64 / 2.0;
@@ -148,6 +148,21 @@ pub struct Reference {
     albedo: Vec<f32>,
     rel: f64,
     abs: f64,
+}
+
+/// What [`Reference::check_levels`] found on an image that passed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LevelReport {
+    /// Pixels checked.
+    pub pixels: usize,
+    /// Edge pixels: near a discontinuity, checked against ranges only.
+    pub edges: usize,
+    /// The widest brightness interval of a decided hit, in levels: how
+    /// much the reference itself leaves open.
+    pub widest: f64,
+    /// The farthest a decided hit's level lay outside its interval, in
+    /// levels (0 when every one was inside).
+    pub worst: f64,
 }
 
 /// A candidate sphere along one ray.
@@ -466,6 +481,91 @@ impl Reference {
                 self.background, self.floor
             ))
         }
+    }
+
+    /// The 8-bit level of brightness `b` under the `bound` tone of white
+    /// `white`, before rounding: `255 * clamp(b / white, 0, 1)`.
+    pub fn level(b: f64, white: f32) -> f64 {
+        255.0 * (b / f64::from(white)).clamp(0.0, 1.0)
+    }
+
+    /// Checks an 8-bit image of the `bound` tone with white `white` (row
+    /// major, such as a golden PNG) against the reference:
+    ///
+    /// - a background pixel must be exactly the level of `A`;
+    /// - a decided hit must lie within `tolerance` levels of the
+    ///   reference's brightness interval (as levels before rounding);
+    /// - an edge pixel must be the background's level or within
+    ///   `tolerance` of the levels `[k*A, k*A + a]` of a sphere it may show.
+    ///
+    /// # Errors
+    /// The first pixel that breaks a rule: its level, the expected levels,
+    /// by how much it missed and the tolerance.
+    pub fn check_levels(
+        &self,
+        white: f32,
+        levels: &[u8],
+        tolerance: f64,
+    ) -> Result<LevelReport, String> {
+        let n = self.width as usize * self.height as usize;
+        if levels.len() != n {
+            return Err(format!("{} levels for {n} pixels", levels.len()));
+        }
+        let background = ToneMap::bound(white).to_u8(self.background);
+        let floor = Self::level(f64::from(self.floor), white);
+        let range = |s: usize| {
+            let top = f64::from(self.floor) + f64::from(self.albedo[s]);
+            (floor - tolerance, Self::level(top, white) + tolerance)
+        };
+        let mut report = LevelReport {
+            pixels: n,
+            ..LevelReport::default()
+        };
+        for j in 0..self.height {
+            for i in 0..self.width {
+                let g = levels[(j * self.width + i) as usize];
+                let x = f64::from(g);
+                let e = self.expect(i, j);
+                let ok = match &e {
+                    Expect::Background => g == background,
+                    Expect::Hit { sphere, lo, hi } => {
+                        let (lo, hi) = (Self::level(*lo, white), Self::level(*hi, white));
+                        report.widest = report.widest.max(hi - lo);
+                        let outside = (lo - x).max(x - hi).max(0.0);
+                        report.worst = report.worst.max(outside);
+                        let (min, max) = range(*sphere);
+                        outside <= tolerance && (min..=max).contains(&x)
+                    }
+                    Expect::Edge {
+                        background: miss,
+                        spheres,
+                    } => {
+                        report.edges += 1;
+                        (*miss && g == background)
+                            || spheres.iter().any(|&s| {
+                                let (min, max) = range(s);
+                                (min..=max).contains(&x)
+                            })
+                    }
+                };
+                if !ok {
+                    let want = match &e {
+                        Expect::Hit { lo, hi, .. } => format!(
+                            "levels {:.3}..={:.3}",
+                            Self::level(*lo, white),
+                            Self::level(*hi, white)
+                        ),
+                        Expect::Background => format!("the background's level {background}"),
+                        Expect::Edge { .. } => format!("{e:?}"),
+                    };
+                    return Err(format!(
+                        "pixel ({i}, {j}) = level {g}, expected {want} \
+                         within a tolerance of {tolerance} (white {white:?})"
+                    ));
+                }
+            }
+        }
+        Ok(report)
     }
 
     /// Checks a whole frame (row-major brightness); returns the number of
