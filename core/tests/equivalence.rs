@@ -1,6 +1,7 @@
 //! The SIMD kernel against the scalar reference, pixel by pixel: on the
-//! ten figures and on 1,000 random valid scenes (seeded, so every run sees
-//! the same scenes; widths are mostly not multiples of 8).
+//! ten figures and on 1,000 random valid scenes (`spherecast-testkit`'s
+//! off-grid scenes from a fixed seed, so every run sees the same scenes;
+//! widths are mostly not multiples of 8).
 //!
 //! What must agree, and why some pixels are exempt:
 //!
@@ -18,19 +19,16 @@
 //!   the difference is the size of a real jump next to it.
 //! - **8-bit output** within 1 level on every pixel that is not exempt.
 //!
-//! Exemptions must stay rare: at most 1% of the pixels of any image, and
-//! the worst cases are printed (`cargo test -p spherecast --test
+//! Exemptions must stay rare: at most 1% of the pixels of any image (or
+//! four, in an image of fewer than 400 pixels), 0.5% over all images, and
+//! the worst cases are printed (`cargo test -p spherecast-core --test
 //! equivalence -- --nocapture`).
 
-use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use spherecast_core::{
-    Ambient, Camera, FIGURES, Frame, HitMode, Kernel, Material, Scene, Sphere, ToneMap, Vec3,
-    figure,
-};
+use proptest::test_runner::TestCaseError;
+use spherecast_core::{FIGURES, Frame, HitMode, Kernel, Scene, ToneMap, figure};
+use spherecast_testkit::compare::close;
+use spherecast_testkit::scenes::{CAPACITY as N, off_grid_case, seeded_runner};
 use std::cell::RefCell;
-
-const N: usize = 16;
 
 /// What one scene's comparison found.
 #[derive(Debug, Default, Clone, Copy)]
@@ -98,28 +96,34 @@ fn compare(frame: &Frame<N>, scalar: &[f32], simd: &[f32]) -> Result<Comparison,
             continue;
         }
         let diff = (bs - bv).abs();
-        if diff <= 1e-4 * white {
+        let Err(apart) = close(bv, bs, 1e-4 * white) else {
             c.worst_relative = c.worst_relative.max(diff / white);
-            let levels = tone.to_u8(bs).abs_diff(tone.to_u8(bv));
-            if levels > 1 {
-                return Err(format!("pixel {k}: {levels} levels apart"));
+            let (ls, lv) = (tone.to_u8(bs), tone.to_u8(bv));
+            if let Err(e) = close(lv, ls, 1) {
+                return Err(format!(
+                    "pixel ({}, {}): simd level vs scalar level {e}",
+                    k % w,
+                    k / w
+                ));
             }
-            c.worst_level = c.worst_level.max(levels);
+            c.worst_level = c.worst_level.max(ls.abs_diff(lv));
             continue;
-        }
+        };
         let on_edge = neighbours(k, w, h).any(|n| (scalar[n] - bs).abs() >= diff / 2.0);
         if !on_edge {
             return Err(format!(
-                "pixel ({}, {}): scalar {bs}, simd {bv} (difference {:e} of white) on no edge",
+                "pixel ({}, {}): simd vs scalar {apart} (white {white}), on no edge",
                 k % w,
                 k / w,
-                diff / white
             ));
         }
         c.edge_exemptions += 1;
     }
+    // One percent of the pixels; in an image of a few dozen pixels one
+    // sphere's silhouette crossing a row or column twice is already more,
+    // so small images may have up to four.
     let exempt = c.flips + c.edge_exemptions;
-    if exempt * 100 > c.pixels.max(100) {
+    if exempt > (c.pixels / 100).max(4) {
         return Err(format!("{exempt} of {} pixels exempt: {c:?}", c.pixels));
     }
     Ok(c)
@@ -153,82 +157,14 @@ fn figures_agree_at_odd_sizes() {
     }
 }
 
-fn vec3(range: std::ops::Range<f32>) -> impl Strategy<Value = Vec3> {
-    (range.clone(), range.clone(), range).prop_map(|(x, y, z)| Vec3::new(x, y, z))
-}
-
-fn material() -> impl Strategy<Value = Material> {
-    let shininess = prop_oneof![
-        Just(0.0),
-        Just(1.0),
-        (1u32..=8).prop_map(|n| n as f32),
-        0.0f32..200.0
-    ];
-    (
-        0.0f32..5.0,
-        prop_oneof![Just(0.0), Just(1.0), 0.0f32..1.0],
-        shininess,
-    )
-        .prop_map(|(a, s, n)| Material::glossy(a, s, n))
-}
-
-fn sphere() -> impl Strategy<Value = Sphere> {
-    (vec3(-60.0..60.0), 1.0f32..40.0, material())
-        .prop_map(|(c, r, m)| Sphere::new(c + Vec3::new(0.0, 0.0, 80.0), r, m))
-}
-
-/// Random valid scenes: up to 12 spheres in front of (and sometimes around)
-/// the eye, any light, a panned and tilted camera, small odd sizes. One
-/// sphere in ten repeats the previous one's centre and radius with its own
-/// material: an exact depth tie, which the first listed must win.
-fn scene() -> impl Strategy<Value = (Scene<N>, HitMode)> {
-    let light = vec3(-1.0..1.0).prop_filter("non-zero light", |l| l.length() > 1e-3);
-    let camera = (
-        vec3(-20.0..20.0),
-        2.0f32..80.0,
-        1u32..48,
-        1u32..24,
-        -40.0f32..40.0,
-        -40.0f32..40.0,
-    );
-    let ambient = (0.05f32..2.0, 0.0f32..=1.0);
-    let hit = prop_oneof![3 => Just(HitMode::Near), 1 => Just(HitMode::Far)];
-    let spheres = prop::collection::vec((sphere(), prop::bool::weighted(0.1)), 1..12);
-    (camera, light, ambient, spheres, hit).prop_map(
-        |((eye, f, w, h, pan, tilt), light, (a, k), spheres, hit)| {
-            let mut camera = Camera::new(eye, f, w, h);
-            camera.pan(pan);
-            camera.tilt(tilt);
-            let mut scene = Scene::new(camera, light);
-            scene.ambient = Ambient {
-                ambient: a,
-                surface_ambient: k,
-            };
-            for (mut s, coincide) in spheres {
-                if let (true, Some(previous)) = (coincide, scene.spheres.last()) {
-                    s.center = previous.center;
-                    s.radius = previous.radius;
-                }
-                scene.push(s).expect("generated spheres are valid");
-            }
-            (scene, hit)
-        },
-    )
-}
-
 #[test]
 fn thousand_random_scenes_agree() {
-    let config = Config {
-        cases: 1000,
-        failure_persistence: None,
-        ..Config::default()
-    };
     // A fixed seed: the same thousand scenes on every run and machine.
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = seeded_runner(1000, 7);
     let totals = RefCell::new((Comparison::default(), 0usize, 0usize));
     runner
-        .run(&scene(), |(scene, hit)| {
+        .run(&off_grid_case(), |case| {
+            let (scene, hit) = (case.scene, case.hit);
             let (frame, scalar, simd) = render_both(&scene, hit);
             let c = compare(&frame, &scalar, &simd).map_err(TestCaseError::fail)?;
             let mut t = totals.borrow_mut();
@@ -246,7 +182,10 @@ fn thousand_random_scenes_agree() {
     println!("{scenes} random scenes ({odd} with width not a multiple of 8): {c:?}");
     // Every case ran through the comparison (a vacuous run must fail).
     assert_eq!(scenes, 1000);
-    assert!(odd > 800, "{odd}");
+    // The generator's widths are 1, 7, 8, 9 or 1..=40 with equal weight:
+    // a multiple of 8 with probability 0.225, so about 775 odd widths
+    // (784 with this seed).
+    assert!(odd > 700, "{odd}");
     // Over all scenes, exemptions stay below 0.5% of the pixels.
     assert!((c.flips + c.edge_exemptions) * 200 < c.pixels, "{c:?}");
 }
