@@ -163,7 +163,17 @@ pub struct LevelReport {
     /// The farthest a decided hit's level lay outside its interval, in
     /// levels (0 when every one was inside).
     pub worst: f64,
+    /// Decided hits whose interval is wider than [`LOOSE_LEVELS`]: pixels
+    /// where the reference itself says little (a highlight of a high
+    /// shininess on a sphere small next to its distance, where the
+    /// reference's bound on the normal's error, raised to the power `n`,
+    /// spans several levels).
+    pub loose: usize,
 }
+
+/// An interval wider than this many levels makes a pixel
+/// [`LevelReport::loose`].
+pub const LOOSE_LEVELS: f64 = 1.0;
 
 /// A candidate sphere along one ray.
 #[derive(Clone, Copy, Debug)]
@@ -531,6 +541,7 @@ impl Reference {
                     Expect::Hit { sphere, lo, hi } => {
                         let (lo, hi) = (Self::level(*lo, white), Self::level(*hi, white));
                         report.widest = report.widest.max(hi - lo);
+                        report.loose += usize::from(hi - lo > LOOSE_LEVELS);
                         let outside = (lo - x).max(x - hi).max(0.0);
                         report.worst = report.worst.max(outside);
                         let (min, max) = range(*sphere);
