@@ -22,7 +22,18 @@
 //!   the spheres they may show). Failures print the pixel and the expected
 //!   outcome; the case prints as a scene file.
 //!
+//! Edge pixels. The reference is only as strong as it is decisive: one
+//! that called every pixel an edge would pass any image. So every property
+//! that checks images against it also bounds the edge pixels it declared
+//! ([`EdgeBudget`]): per image, at most a base plus a fraction of the
+//! pixels, and over the whole run (once it has seen [`WARM_UP`] pixels) at
+//! most a share of all pixels checked, plus [`ALLOWANCE`]. The bounds are what was measured
+//! over 1,000 cases per property (`PROPTEST_CASES=1000`), with headroom;
+//! each budget says its measured values.
+//!
 //! `PROPTEST_CASES` sets the number of cases (default 256 per property).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -50,11 +61,112 @@ fn render(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<f32> {
     out
 }
 
-/// Checks `image` against `reference`; returns the number of edge pixels.
-fn check(reference: &Reference, image: &[f32], what: &str) -> Result<usize, TestCaseError> {
-    reference
+/// Pixels a property must have checked before its run-wide share of edge
+/// pixels is held to the budget (a few cases of tiny images prove
+/// nothing either way).
+const WARM_UP: usize = 20_000;
+
+/// Edge pixels the run-wide bound forgives on top of its share: about two
+/// 48 x 48 images that are all edge (an extreme scene with the eye on a
+/// sphere), so that one unlucky draw early in a run does not fail it. With
+/// this allowance, 2,000 simulated runs of 256 cases (drawn from the
+/// measured images) stayed below every share set here at the 99.9th
+/// percentile; a reference that called every pixel an edge fails every
+/// budget within the first 20,000 pixels.
+const ALLOWANCE: usize = 5_000;
+
+/// How many edge pixels the reference may declare in one property's
+/// images (see the module docs).
+struct EdgeBudget {
+    /// Per image: at most `base + fraction * pixels` edge pixels.
+    base: usize,
+    /// See `base`.
+    fraction: f64,
+    /// Over the run: at most this share of all pixels checked.
+    overall: f64,
+    edges: AtomicUsize,
+    pixels: AtomicUsize,
+}
+
+impl EdgeBudget {
+    const fn new(base: usize, fraction: f64, overall: f64) -> Self {
+        Self {
+            base,
+            fraction,
+            overall,
+            edges: AtomicUsize::new(0),
+            pixels: AtomicUsize::new(0),
+        }
+    }
+
+    /// Counts `edges` of `pixels` toward the budget.
+    fn charge(&self, edges: usize, pixels: usize, what: &str) -> Result<(), TestCaseError> {
+        let per_image = self.base as f64 + self.fraction * pixels as f64;
+        prop_assert!(
+            edges as f64 <= per_image,
+            "{}: {} of {} pixels are edge pixels, budget {}",
+            what,
+            edges,
+            pixels,
+            per_image
+        );
+        let total_edges = self.edges.fetch_add(edges, Ordering::Relaxed) + edges;
+        let total = self.pixels.fetch_add(pixels, Ordering::Relaxed) + pixels;
+        prop_assert!(
+            total < WARM_UP || total_edges as f64 <= self.overall * total as f64 + ALLOWANCE as f64,
+            "{}: {} of the {} pixels checked so far are edge pixels, more than {}% + {}",
+            what,
+            total_edges,
+            total,
+            100.0 * self.overall,
+            ALLOWANCE
+        );
+        Ok(())
+    }
+}
+
+/// Ordinary scenes, no perturbation (`pixels_match_the_reference`).
+/// Measured: 2.0% of all pixels; the worst image 16 + 0.53 of its pixels
+/// (thin images of small, overlapping spheres: most pixels near a
+/// silhouette); single-pixel images are sometimes one edge pixel.
+static EXACT_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.05);
+
+/// Ordinary scenes scaled by an arbitrary factor (the rounding widens the
+/// reference a little). Measured: 3.4%; worst image 16 + 0.42 of it.
+static SCALE_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.08);
+
+/// Pans that do not give the same matrix back (an angle's worth of
+/// rounding). Measured: 4.1%; worst image 16 + 0.08 of it.
+static PAN_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.10);
+
+/// Sphere order: the reference's edges (depth ties among them) of the
+/// unpermuted scene, the same scenes as `EXACT_EDGES`. Measured: 0.8%
+/// of the first 20,000 pixels.
+static ORDER_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.05);
+
+/// Translations by up to 10^4 round every coordinate by up to 5e-4, as
+/// large as a small sphere's features (radii go down to 1/64): whole
+/// images may be edge pixels, so only the run is bounded. Measured: 31.5%
+/// (simulated runs: 38% at the 99.9th percentile).
+static TRANSLATION_EDGES: EdgeBudget = EdgeBudget::new(0, 1.0, 0.45);
+
+/// Extreme scenes: the eye on a sphere makes every pixel of it an edge
+/// (its hit is within rounding of t = 0), so only the run is bounded.
+/// Measured: 11.8% (simulated runs: 28% at the 99.9th percentile).
+static EXTREME_EDGES: EdgeBudget = EdgeBudget::new(0, 1.0, 0.35);
+
+/// Checks `image` against `reference` and charges its edge pixels to
+/// `budget`.
+fn check(
+    reference: &Reference,
+    image: &[f32],
+    budget: &EdgeBudget,
+    what: &str,
+) -> Result<(), TestCaseError> {
+    let edges = reference
         .check_frame(image)
-        .map_err(|e| TestCaseError::fail(format!("{what}: {e}")))
+        .map_err(|e| TestCaseError::fail(format!("{what}: {e}")))?;
+    budget.charge(edges, image.len(), what)
 }
 
 fn bits(image: &[f32]) -> Vec<u32> {
@@ -62,12 +174,14 @@ fn bits(image: &[f32]) -> Vec<u32> {
 }
 
 /// The two scenes must give the same picture: identical when `exact`,
-/// else both within the reference of `original` widened by `slack`.
+/// else both within the reference of `original` widened by `slack`, its
+/// edge pixels charged to `budget` (an exact comparison charges nothing).
 fn same_picture(
     original: &Case,
     changed: &TestScene,
     exact: bool,
     slack: Slack,
+    budget: &EdgeBudget,
 ) -> Result<(), TestCaseError> {
     let reference = Reference::new(&original.scene, original.hit, slack);
     for kernel in Kernel::ALL {
@@ -76,8 +190,13 @@ fn same_picture(
         if exact {
             prop_assert_eq!(bits(&before), bits(&after), "{:?}: exact change", kernel);
         } else {
-            check(&reference, &before, &format!("{kernel:?} before"))?;
-            check(&reference, &after, &format!("{kernel:?} after {slack:?}"))?;
+            check(&reference, &before, budget, &format!("{kernel:?} before"))?;
+            check(
+                &reference,
+                &after,
+                budget,
+                &format!("{kernel:?} after {slack:?}"),
+            )?;
         }
     }
     Ok(())
@@ -139,7 +258,7 @@ proptest! {
         for kernel in Kernel::ALL {
             let image = render(&case.scene, case.hit, kernel);
             prop_assert!(image.iter().all(|b| b.is_finite()), "{:?}: non-finite pixel", kernel);
-            check(&reference, &image, &format!("{kernel:?}"))?;
+            check(&reference, &image, &EXTREME_EDGES, &format!("{kernel:?}"))?;
         }
     }
 
@@ -150,7 +269,8 @@ proptest! {
     fn pixels_match_the_reference(case in ordinary_case()) {
         let reference = Reference::new(&case.scene, case.hit, Slack::default());
         for kernel in Kernel::ALL {
-            check(&reference, &render(&case.scene, case.hit, kernel), &format!("{kernel:?}"))?;
+            let image = render(&case.scene, case.hit, kernel);
+            check(&reference, &image, &EXACT_EDGES, &format!("{kernel:?}"))?;
         }
     }
 
@@ -168,7 +288,7 @@ proptest! {
             |y, axis| if axis < 3 { y - v[axis] } else { y },
         );
         prop_assert_eq!(error, 0.0, "a translation by grid multiples must be exact");
-        same_picture(&case, &moved, true, Slack::default())?;
+        same_picture(&case, &moved, true, Slack::default(), &EXACT_EDGES)?;
     }
 
     /// A translation by any vector rounds the new coordinates; the image
@@ -187,7 +307,7 @@ proptest! {
         // Eye and centres both moved: their difference is off by twice
         // the worst rounding of one coordinate, in each of three axes.
         let slack = Slack { relative: 0.0, absolute: 2.0 * 3f64.sqrt() * error };
-        same_picture(&case, &moved, false, slack)?;
+        same_picture(&case, &moved, false, slack, &TRANSLATION_EDGES)?;
     }
 
     /// Multiplying every position, radius and the eye by a power of two is
@@ -197,7 +317,7 @@ proptest! {
         let k = 2.0f64.powi(e);
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         prop_assert_eq!(error, 0.0);
-        same_picture(&case, &scaled, true, Slack::default())?;
+        same_picture(&case, &scaled, true, Slack::default(), &EXACT_EDGES)?;
     }
 
     /// Any other factor rounds every coordinate once; the image stays
@@ -209,7 +329,7 @@ proptest! {
     ) {
         let (scaled, error) = map_positions(&case.scene, |x, _| x * k, |y, _| y / k);
         let slack = Slack { relative: 0.0, absolute: 2.0 * 3f64.sqrt() * error };
-        same_picture(&case, &scaled, false, slack)?;
+        same_picture(&case, &scaled, false, slack, &SCALE_EDGES)?;
     }
 
     /// Permuting the spheres changes nothing, except where two spheres are
@@ -230,6 +350,9 @@ proptest! {
         for kernel in Kernel::ALL {
             let before = render(&case.scene, case.hit, kernel);
             let after = render(&permuted, case.hit, kernel);
+            // The exemption below trusts the reference's depth ties: it
+            // must hold on the image and declare few edges.
+            check(&reference, &before, &ORDER_EDGES, &format!("{kernel:?}"))?;
             for (k, (b, a)) in before.iter().zip(&after).enumerate() {
                 if b.to_bits() == a.to_bits() {
                     continue;
@@ -271,7 +394,7 @@ proptest! {
         let step = (f64::from(case.scene.camera.pan.abs()) + f64::from(d.abs())) * EPS * 4.0;
         prop_assert!(slack.relative <= 3.0 * step.to_radians() + 1e-15,
             "pan drifted: {} vs {}", case.scene.camera.pan, turned.camera.pan);
-        same_picture(&case, &turned, same_matrix, slack)?;
+        same_picture(&case, &turned, same_matrix, slack, &PAN_EDGES)?;
     }
 
     /// Rendering row by row gives exactly the pixels of the whole frame, in
@@ -341,6 +464,7 @@ proptest! {
 /// of eight) render finite pixels that satisfy the reference.
 #[test]
 fn figures_at_awkward_sizes() {
+    let (mut edges, mut pixels) = (0, 0);
     for n in spherecast_core::FIGURES {
         for (w, h) in [(1, 1), (7, 3), (9, 1), (1, 9), (17, 5), (31, 33)] {
             let mut scene: TestScene = figure(n).unwrap();
@@ -352,13 +476,21 @@ fn figures_at_awkward_sizes() {
                 let reference = Reference::new(&scene, hit, Slack::default());
                 for kernel in Kernel::ALL {
                     let image = render(&scene, hit, kernel);
-                    if let Err(e) = reference.check_frame(&image) {
-                        panic!("fig{n} {w}x{h} {hit:?} {kernel:?}: {e}");
+                    match reference.check_frame(&image) {
+                        Ok(e) => edges += e,
+                        Err(e) => panic!("fig{n} {w}x{h} {hit:?} {kernel:?}: {e}"),
                     }
+                    pixels += image.len();
                 }
             }
         }
     }
+    println!("{edges} edge pixels of {pixels}");
+    // Measured: no edge pixel in 45,920 (one sphere per figure, and no
+    // ray of these sizes grazes it within rounding). A few may appear if
+    // a kernel change moves the figures' framing; many would mean the
+    // reference stopped deciding.
+    assert!(edges <= 16, "{edges} edge pixels of {pixels}");
 }
 
 /// The reference is not vacuous: on fig 1 almost every pixel is decided
@@ -392,7 +524,7 @@ fn reference_decides_most_pixels_and_rejects_a_wrong_image() {
     assert!(edges < 20, "{edges} edge pixels of 40000");
     for kernel in Kernel::ALL {
         let near = render(&scene, HitMode::Near, kernel);
-        assert_eq!(reference.check_frame(&near).map(|_| ()), Ok(()));
+        assert_eq!(reference.check_frame(&near), Ok(edges), "{kernel:?}");
         let far = render(&scene, HitMode::Far, kernel);
         assert!(
             reference.check_frame(&far).is_err(),
@@ -436,10 +568,7 @@ fn a_sphere_too_small_for_f32_is_not_hit() {
     ));
     for kernel in Kernel::ALL {
         let image = render(&scene, HitMode::Far, kernel);
-        assert_eq!(
-            reference.check_frame(&image).map(|_| ()),
-            Ok(()),
-            "{kernel:?}"
-        );
+        // One pixel, decided: no edge.
+        assert_eq!(reference.check_frame(&image), Ok(0), "{kernel:?}");
     }
 }
