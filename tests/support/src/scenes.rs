@@ -56,37 +56,61 @@ impl fmt::Debug for Case {
     }
 }
 
-/// The scene as MODEL.md's TOML, every number written so that it reads
-/// back to the same bits (`{:?}` of an `f32` is its shortest round trip).
+/// The scene as MODEL.md's TOML, every field written and every number
+/// written so that it reads back to the same bits: the same text as the
+/// host's `spherecast::scene_file::to_toml`, for any capacity `N`
+/// (`tests/scene_files.rs` holds the two to that, and checks that the
+/// host's parser reads this text back to the same scene).
 pub fn to_toml<const N: usize>(scene: &Scene<N>) -> String {
-    let v = |v: Vec3| format!("[{:?}, {:?}, {:?}]", v.x, v.y, v.z);
     let c = &scene.camera;
     let mut out = format!(
-        "[image]\nwidth = {}\nheight = {}\nambient = {:?}\nsurface_ambient = {:?}\n\n\
-         [camera]\neye = {}\nfocal_length = {:?}\npan = {:?}\ntilt = {:?}\n\n\
+        "[image]\nwidth = {}\nheight = {}\nambient = {}\nsurface_ambient = {}\n\n\
+         [camera]\neye = {}\nfocal_length = {}\npan = {}\ntilt = {}\n\n\
          [light]\ndirection = {}\n",
         c.width,
         c.height,
-        scene.ambient.ambient,
-        scene.ambient.surface_ambient,
-        v(c.eye),
-        c.focal_length,
-        c.pan,
-        c.tilt,
-        v(scene.light),
+        number(scene.ambient.ambient),
+        number(scene.ambient.surface_ambient),
+        vector(c.eye),
+        number(c.focal_length),
+        number(c.pan),
+        number(c.tilt),
+        vector(scene.light),
     );
     for s in &scene.spheres {
         let m = s.material;
         out += &format!(
-            "\n[[sphere]]\ncenter = {}\nradius = {:?}\nalbedo = {:?}\nspecular = {:?}\nshininess = {:?}\n",
-            v(s.center),
-            s.radius,
-            m.albedo,
-            m.specular,
-            m.shininess
+            "\n[[sphere]]\ncenter = {}\nradius = {}\nalbedo = {}\nspecular = {}\nshininess = {}\n",
+            vector(s.center),
+            number(s.radius),
+            number(m.albedo),
+            number(m.specular),
+            number(m.shininess)
         );
     }
     out
+}
+
+/// An `f32` as a TOML float that reads back to the same bits: the
+/// shortest form (`{:?}`) when the parser, which reads an `f64` and rounds
+/// it to `f32`, gets the same value from it, else the exact value.
+fn number(x: f32) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    let short = format!("{x:?}");
+    if short.parse::<f64>().map(|v| v as f32) == Ok(x) {
+        short
+    } else {
+        format!("{:?}", f64::from(x))
+    }
+}
+
+fn vector(v: Vec3) -> String {
+    format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
 }
 
 /// Uniform numbers in `lo..hi`, drawn as one of `2^40` evenly spaced
