@@ -32,6 +32,7 @@ use std::path::{Path, PathBuf};
 use spherecast::render::{self, Threads};
 use spherecast::{HostScene, preset, scene_file};
 use spherecast_core::{HitMode, Kernel, Tone};
+use spherecast_testkit::assert_close;
 use spherecast_testkit::reference::{Expect, Reference, Slack};
 
 /// A golden pixel may be this many levels outside the reference's
@@ -136,9 +137,11 @@ fn the_simd_kernel_is_within_one_level_of_the_goldens() {
         let (w, _, want) = golden(&name);
         let got = render(&scene, Kernel::Simd);
         for (k, (&a, &b)) in want.iter().zip(&got).enumerate() {
-            assert!(
-                a.abs_diff(b) <= 1,
-                "{name} pixel ({}, {}): golden {a}, simd {b}",
+            assert_close!(
+                b,
+                a,
+                1,
+                "{name} pixel ({}, {}): simd level vs golden",
                 k % w as usize,
                 k / w as usize
             );

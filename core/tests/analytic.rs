@@ -4,6 +4,7 @@
 use spherecast_core::{
     Camera, Frame, HitMode, Kernel, Material, Scene, Sphere, Tone, Vec3, figure,
 };
+use spherecast_testkit::assert_close;
 
 type Scene8 = Scene<8>;
 
@@ -41,10 +42,7 @@ fn lambert_brightness_at_sixty_degrees() {
     let light = Vec3::new(3f32.sqrt() / 2.0, 0.0, -0.5);
     for kernel in Kernel::ALL {
         let b = centre_pixel(light, Material::matte(2.0), kernel);
-        assert!(
-            (b - 1.45).abs() < 1e-5,
-            "{kernel:?}: B = {b}, expected 1.45"
-        );
+        assert_close!(b, 1.45, 1e-5, "{kernel:?}: B");
     }
 }
 
@@ -55,7 +53,7 @@ fn gloss_brightness_at_sixty_degrees() {
     let light = Vec3::new(3f32.sqrt() / 2.0, 0.0, -0.5);
     for kernel in Kernel::ALL {
         let b = centre_pixel(light, Material::glossy(2.0, 0.6, 3.0), kernel);
-        assert!((b - 1.0).abs() < 1e-5, "{kernel:?}: B = {b}, expected 1.0");
+        assert_close!(b, 1.0, 1e-5, "{kernel:?}: B");
     }
 }
 
@@ -136,10 +134,7 @@ fn sphere_between_the_light_and_another_casts_a_shadow() {
             kernel,
         )[4];
         let expected = 0.45 + std::f32::consts::FRAC_1_SQRT_2;
-        assert!(
-            (lit - expected).abs() < 1e-5,
-            "{kernel:?}: B = {lit}, expected {expected}"
-        );
+        assert_close!(lit, expected, 1e-5, "{kernel:?}: B");
     }
 }
 
@@ -186,10 +181,8 @@ fn pan_right_brings_an_object_on_the_right_toward_the_centre() {
         let mut centred = base.clone();
         centred.camera.pan(0.3f32.atan().to_degrees());
         let (x2, y2) = centroid(&render(&centred, HitMode::Near, kernel), size as usize, 0.9);
-        assert!(
-            (x2 - 50.0).abs() < 0.5 && (y2 - 50.0).abs() < 0.5,
-            "{kernel:?}: at ({x2}, {y2})"
-        );
+        assert_close!(x2, 50.0, 0.5, "{kernel:?}: centroid column");
+        assert_close!(y2, 50.0, 0.5, "{kernel:?}: centroid row");
     }
 }
 
@@ -222,10 +215,8 @@ fn tilt_up_brings_an_object_above_toward_the_centre() {
         let mut centred = base.clone();
         centred.camera.tilt(0.3f32.atan().to_degrees());
         let (x2, y2) = centroid(&render(&centred, HitMode::Near, kernel), size as usize, 0.9);
-        assert!(
-            (x2 - 50.0).abs() < 0.5 && (y2 - 50.0).abs() < 0.5,
-            "{kernel:?}: at ({x2}, {y2})"
-        );
+        assert_close!(x2, 50.0, 0.5, "{kernel:?}: centroid column");
+        assert_close!(y2, 50.0, 0.5, "{kernel:?}: centroid row");
     }
 }
 
@@ -368,10 +359,7 @@ fn a_sphere_resting_on_another_keeps_its_lit_side() {
         for (k, (&a, &r)) in alone.iter().zip(&resting).enumerate() {
             if a > 0.45 && a != 0.9 {
                 // Not bit-equal: the floor changes the frame's scale.
-                assert!(
-                    (a - r).abs() < 1e-5,
-                    "{kernel:?}: lit pixel {k}: {a} alone, {r} resting"
-                );
+                assert_close!(r, a, 1e-5, "{kernel:?}: lit pixel {k} resting vs alone");
                 compared += 1;
             }
         }

@@ -561,11 +561,11 @@ impl Reference {
                 };
                 if !ok {
                     let want = match &e {
-                        Expect::Hit { lo, hi, .. } => format!(
-                            "levels {:.3}..={:.3}",
-                            Self::level(*lo, white),
-                            Self::level(*hi, white)
-                        ),
+                        Expect::Hit { lo, hi, .. } => {
+                            let (lo, hi) = (Self::level(*lo, white), Self::level(*hi, white));
+                            let off = (lo - x).max(x - hi);
+                            format!("levels {lo:.3}..={hi:.3} (off by {off:.3})")
+                        }
                         Expect::Background => format!("the background's level {background}"),
                         Expect::Edge { .. } => format!("{e:?}"),
                     };
