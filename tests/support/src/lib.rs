@@ -1,7 +1,7 @@
 //! Shared support for the workspace's tests, spherecast-core's own
 //! included: random valid scenes for property tests and their TOML form
 //! ([`scenes`]), an independent `f64` reading of the model that knows where
-//! the picture is discontinuous ([`reference`]), and approximate
+//! the picture is discontinuous ([`reference`](mod@reference)), and approximate
 //! comparisons that say by how much they failed ([`compare`],
 //! [`assert_close!`]).
 //!
