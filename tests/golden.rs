@@ -55,11 +55,16 @@ struct Limits {
 /// pixel (figs 2, 4 and 10) and no interval wider than 0.34 levels.
 const FIGURE_LIMITS: Limits = Limits { edges: 4, loose: 0 };
 
-/// The gallery: six silhouettes, five cast shadows and the floor's horizon
-/// make 1,153 edge pixels of 36,000 (3.2%); the highlights of the two
-/// sharpest spheres (n = 60 and n = 200, small for their distance) leave
-/// 80 decided pixels more than one level open (at most 21.9 levels, on the
-/// n = 200 sphere). About 20% headroom on both.
+/// The gallery. Measured: 1,153 edge pixels of 36,000 (3.2%): 1,132 are
+/// floor pixels in rows 76 to 94, around where the five spheres rest on
+/// the floor and their shadows start, whose shadow test the reference
+/// leaves open (its bound on where a ray meets the floor, a sphere of
+/// radius 10^5, is wide next to spheres of radius 18 to 70); 21 are on
+/// silhouettes. 80 decided pixels are more than one level open: 13 near
+/// the matte sphere's rim and 42 on the n = 10 sphere's (the bound on the
+/// hit point grows as a ray grazes; at most 6.1 levels), 25 in the
+/// highlight of the n = 60 sphere (at most 21.9 levels: the bound on the
+/// normal raised to the 60th power). About 20% headroom on both.
 const GALLERY_LIMITS: Limits = Limits {
     edges: 1_400,
     loose: 100,

@@ -164,10 +164,10 @@ pub struct LevelReport {
     /// levels (0 when every one was inside).
     pub worst: f64,
     /// Decided hits whose interval is wider than [`LOOSE_LEVELS`]: pixels
-    /// where the reference itself says little (a highlight of a high
-    /// shininess on a sphere small next to its distance, where the
-    /// reference's bound on the normal's error, raised to the power `n`,
-    /// spans several levels).
+    /// where the reference itself says little (a ray that nearly grazes
+    /// its sphere, or the highlight of a high shininess, where the bound
+    /// on the normal's error, raised to the power `n`, spans several
+    /// levels).
     pub loose: usize,
 }
 
