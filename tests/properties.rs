@@ -127,8 +127,8 @@ impl EdgeBudget {
 
 /// Ordinary scenes, no perturbation (`pixels_match_the_reference`).
 /// Measured: 2.0% of all pixels; the worst image 16 + 0.53 of its pixels
-/// (thin images of small, overlapping spheres: most pixels near a
-/// silhouette); single-pixel images are sometimes one edge pixel.
+/// (a 9 x 27 image, 145 edge pixels); images of a few pixels are
+/// sometimes all edge, which the base of 16 allows.
 static EXACT_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.05);
 
 /// Ordinary scenes scaled by an arbitrary factor (the rounding widens the
