@@ -1521,7 +1521,9 @@ fn bench_ends_with_its_summary_line() {
         } else {
             (20, 15)
         };
-        let head = format!("spherecast {kernel} {w}x{h} spheres={spheres} threads=1: median ");
+        let head = format!(
+            "spherecast {kernel} {w}x{h} spheres={spheres} samples=1 grey threads=1: median "
+        );
         assert!(last.starts_with(&head), "{last}");
         // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s) [isa]"
         let rest = &last[head.len()..];
