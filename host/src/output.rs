@@ -300,7 +300,8 @@ mod tests {
             Format::Png(Depth::Eight),
             Format::Png(Depth::Sixteen),
         ] {
-            let err = write_image(&target, format, (4, 4), &map, &Picture::Grey(vec![0.5; 3])).unwrap_err();
+            let err = write_image(&target, format, (4, 4), &map, &Picture::Grey(vec![0.5; 3]))
+                .unwrap_err();
             assert!(matches!(err, Error::Write { .. }), "{err}");
             assert_eq!(fs::read(&target).unwrap(), b"old");
             assert_eq!(names(dir.path()), ["out.pfm"]);
@@ -312,7 +313,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("out.pfm");
         fs::write(&target, b"old").unwrap();
-        write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap();
+        write_image(
+            &target,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap();
         assert!(fs::read(&target).unwrap().starts_with(b"Pf\n1 1\n"));
         assert_eq!(names(dir.path()), ["out.pfm"]);
     }
@@ -333,7 +341,14 @@ mod tests {
             check_target(&link).unwrap(),
             dir.path().join("sub/real.pfm")
         );
-        write_image(&link, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap();
+        write_image(
+            &link,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap();
         assert!(
             fs::symlink_metadata(&link)
                 .unwrap()
@@ -346,7 +361,14 @@ mod tests {
         // A dangling link: the file it names is created.
         let dangling = dir.path().join("dangling.pfm");
         symlink(sub.join("new.pfm"), &dangling).unwrap();
-        write_image(&dangling, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap();
+        write_image(
+            &dangling,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap();
         assert!(sub.join("new.pfm").is_file());
         assert!(
             fs::symlink_metadata(&dangling)
@@ -369,17 +391,37 @@ mod tests {
         fs::write(&target, b"old").unwrap();
         fs::set_permissions(&target, fs::Permissions::from_mode(0o444)).unwrap();
         // Refused even for root, who could rename over it.
-        let err =
-            write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap_err();
+        let err = write_image(
+            &target,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap_err();
         assert!(err.to_string().contains("read-only"), "{err}");
         assert_eq!(fs::read(&target).unwrap(), b"old");
         // A writable file keeps its own mode; a new one is not 0o600.
         fs::set_permissions(&target, fs::Permissions::from_mode(0o640)).unwrap();
-        write_image(&target, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap();
+        write_image(
+            &target,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap();
         let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode(&target), 0o640);
         let new = dir.path().join("new.pfm");
-        write_image(&new, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap();
+        write_image(
+            &new,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap();
         let probe = dir.path().join("probe");
         fs::write(&probe, b"").unwrap();
         assert_eq!(mode(&new), mode(&probe), "not as a new file's");
@@ -394,8 +436,14 @@ mod tests {
         // make); were it replaced, only this directory would change.
         let socket = dir.path().join("out.png");
         let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
-        let err =
-            write_image(&socket, Format::Pfm, (1, 1), &ToneMap::bound(1.0), &Picture::Grey(vec![2.0])).unwrap_err();
+        let err = write_image(
+            &socket,
+            Format::Pfm,
+            (1, 1),
+            &ToneMap::bound(1.0),
+            &Picture::Grey(vec![2.0]),
+        )
+        .unwrap_err();
         assert!(err.to_string().contains("not a regular file"), "{err}");
         assert!(!fs::symlink_metadata(&socket).unwrap().is_file());
         assert_eq!(names(dir.path()), ["out.png"]);
