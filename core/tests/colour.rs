@@ -143,7 +143,7 @@ fn samples_average_the_sub_pixel_rays() {
         );
         s.samples = samples;
         s.push(Sphere::new(
-            Vec3::new(3.0, 0.4, 10.0),
+            Vec3::new(5.0, 0.4, 10.0),
             5.3,
             Material::glossy(1.0, 0.5, 3.0),
         ))
