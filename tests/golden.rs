@@ -83,11 +83,18 @@ fn goldens() -> Vec<(String, HostScene, Limits)> {
     all
 }
 
-/// `host/scenes/gallery.toml` at half its size (240 x 150): what
-/// `spherecast render host/scenes/gallery.toml --scale 0.5` renders.
+/// `host/scenes/gallery.toml` at half its size (240 x 150), in grey: with
+/// its colours, background and samples taken out, what
+/// `spherecast render host/scenes/gallery.toml --scale 0.5` rendered before
+/// the scene gained colour (its colour golden is `tests/golden_colour.rs`'s).
 fn gallery() -> HostScene {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut scene = scene_file::load(&root.join("host/scenes/gallery.toml")).unwrap();
+    for s in scene.spheres.iter_mut() {
+        s.material.color = spherecast_core::Rgb::WHITE;
+    }
+    scene.background = None;
+    scene.samples = 1;
     spherecast::view::View {
         scale: Some(0.5),
         ..spherecast::view::View::default()

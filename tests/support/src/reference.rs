@@ -131,6 +131,8 @@ struct RefSphere {
     albedo: f64,
     specular: f64,
     shininess: f64,
+    /// The channel's colour `c_x` (1 for a grey scene).
+    color: f64,
 }
 
 /// A scene prepared for the reference.
@@ -145,6 +147,8 @@ pub struct Reference {
     spheres: Vec<RefSphere>,
     background: f32,
     floor: f32,
+    /// `c_x * k * A` of each scene sphere, as the kernels round it.
+    floors: Vec<f32>,
     albedo: Vec<f32>,
     rel: f64,
     abs: f64,
@@ -190,8 +194,25 @@ struct Candidate {
 }
 
 impl Reference {
-    /// Prepares `scene` (which must be valid) for hit mode `hit`.
+    /// Prepares `scene` (which must be valid) for hit mode `hit`: the
+    /// grey model (every colour taken as white, the background as `A`).
     pub fn new<const N: usize>(scene: &Scene<N>, hit: HitMode, slack: Slack) -> Self {
+        Self::build(scene, hit, slack, None)
+    }
+
+    /// Prepares channel `x` (0 red, 1 green, 2 blue) of a colour scene: the
+    /// model's `B_x = c_x (k A + a (1 - s) m.l) + a s spec`, background `g_x`.
+    pub fn channel<const N: usize>(scene: &Scene<N>, hit: HitMode, slack: Slack, x: usize) -> Self {
+        Self::build(scene, hit, slack, Some(x))
+    }
+
+    fn build<const N: usize>(
+        scene: &Scene<N>,
+        hit: HitMode,
+        slack: Slack,
+        channel: Option<usize>,
+    ) -> Self {
+        let pick = |c: spherecast_core::Rgb| channel.map_or(1.0, |x| c.to_array()[x]);
         let cam = &scene.camera;
         let eye = v64(cam.eye);
         let extent = scene
@@ -212,8 +233,10 @@ impl Reference {
                 albedo: f64::from(s.material.albedo),
                 specular: f64::from(s.material.specular),
                 shininess: f64::from(s.material.shininess),
+                color: f64::from(pick(s.material.color)),
             })
             .collect();
+        let floor = scene.ambient.surface_ambient * scene.ambient.ambient;
         let half = f64::from(cam.width.max(cam.height)) / 2.0;
         let l = v64(scene.light);
         Self {
@@ -226,8 +249,16 @@ impl Reference {
             focal: f64::from(cam.focal_length).max(half * 1e-6),
             light: mul(l, 1.0 / len(l)),
             spheres,
-            background: scene.ambient.ambient,
-            floor: scene.ambient.surface_ambient * scene.ambient.ambient,
+            background: match channel {
+                Some(x) => scene.background().to_array()[x],
+                None => scene.ambient.ambient,
+            },
+            floor,
+            floors: scene
+                .spheres
+                .iter()
+                .map(|s| pick(s.material.color) * floor)
+                .collect(),
             albedo: scene.spheres.iter().map(|s| s.material.albedo).collect(),
             rel: EPS + slack.relative,
             abs: slack.absolute / scale,
@@ -246,9 +277,14 @@ impl Reference {
 
     /// The unit ray direction of pixel `(i, j)`.
     fn ray(&self, i: u32, j: u32) -> V {
+        self.ray_at(f64::from(i) + 0.5, f64::from(j) + 0.5)
+    }
+
+    /// The unit ray direction through retina point `(x - W/2, y - H/2, f)`.
+    fn ray_at(&self, x: f64, y: f64) -> V {
         let q = [
-            f64::from(i) + 0.5 - f64::from(self.width) / 2.0,
-            f64::from(j) + 0.5 - f64::from(self.height) / 2.0,
+            x - f64::from(self.width) / 2.0,
+            y - f64::from(self.height) / 2.0,
             self.focal,
         ];
         let [c0, c1, c2] = self.rot;
@@ -343,7 +379,73 @@ impl Reference {
 
     /// What pixel `(i, j)` may show.
     pub fn expect(&self, i: u32, j: u32) -> Expect {
-        let d = self.ray(i, j);
+        self.expect_ray(self.ray(i, j))
+    }
+
+    /// What the mean of pixel `(i, j)`'s `n x n` samples may be: an
+    /// interval, and whether some sample lies near a discontinuity (then
+    /// the interval spans every outcome that sample may show).
+    pub fn expect_mean(&self, i: u32, j: u32, n: u32) -> (f64, f64, bool) {
+        let (mut lo, mut hi, mut edge) = (0.0, 0.0, false);
+        for v in 0..n {
+            for u in 0..n {
+                let x = f64::from(i) + (f64::from(u) + 0.5) / f64::from(n);
+                let y = f64::from(j) + (f64::from(v) + 0.5) / f64::from(n);
+                let (l, h) = match self.expect_ray(self.ray_at(x, y)) {
+                    Expect::Background => (f64::from(self.background), f64::from(self.background)),
+                    Expect::Hit { lo, hi, .. } => (lo, hi),
+                    Expect::Edge {
+                        background,
+                        spheres,
+                    } => {
+                        edge = true;
+                        let bg = f64::from(self.background);
+                        let start = if background {
+                            (bg, bg)
+                        } else {
+                            (f64::INFINITY, f64::NEG_INFINITY)
+                        };
+                        spheres.iter().fold(start, |(l, h), &s| {
+                            let floor = f64::from(self.floors[s]);
+                            (l.min(floor), h.max(floor + f64::from(self.albedo[s])))
+                        })
+                    }
+                };
+                lo += l;
+                hi += h;
+            }
+        }
+        let k = f64::from(n * n);
+        // The kernels add n^2 samples in f32 and scale by 1 / n^2.
+        let rounding = K * EPS * k * hi.abs() / k;
+        (lo / k - rounding, hi / k + rounding, edge)
+    }
+
+    /// Checks a whole frame rendered with `n x n` samples per pixel
+    /// against [`Reference::expect_mean`]; returns the number of pixels
+    /// with a sample near a discontinuity.
+    ///
+    /// # Errors
+    /// The first pixel outside its interval.
+    pub fn check_mean_frame(&self, n: u32, frame: &[f32]) -> Result<usize, String> {
+        let mut edges = 0;
+        for j in 0..self.height {
+            for i in 0..self.width {
+                let b = f64::from(frame[(j * self.width + i) as usize]);
+                let (lo, hi, edge) = self.expect_mean(i, j, n);
+                edges += usize::from(edge);
+                if !(lo..=hi).contains(&b) {
+                    return Err(format!(
+                        "pixel ({i}, {j}) = {b}, expected the mean of its {n}x{n} samples \
+                         in {lo}..={hi}"
+                    ));
+                }
+            }
+        }
+        Ok(edges)
+    }
+
+    fn expect_ray(&self, d: V) -> Expect {
         let cands: Vec<Candidate> = (0..self.spheres.len())
             .filter_map(|k| self.candidate(k, d))
             .collect();
@@ -384,7 +486,8 @@ impl Reference {
     fn shade(&self, hit: Candidate, d: V) -> Option<Expect> {
         let s = &self.spheres[hit.k];
         let sphere = s.index;
-        let floor = f64::from(self.floor);
+        let floor = f64::from(self.floors[sphere]);
+        let tint = s.color;
         let unlit = Some(Expect::Hit {
             sphere,
             lo: floor,
@@ -448,8 +551,8 @@ impl Reference {
         let (sp, a) = (s.specular, s.albedo);
         let spec_lo = (spec(cgl - sigma_cgl) - POW_ERROR).max(0.0);
         let spec_hi = spec(cgl + sigma_cgl) + POW_ERROR;
-        let refl_lo = (sp * spec_lo + (1.0 - sp) * (ml - sigma_m)).min(1.0);
-        let refl_hi = (sp * spec_hi + (1.0 - sp) * (ml + sigma_m)).min(1.0);
+        let refl_lo = (sp * spec_lo + tint * (1.0 - sp) * (ml - sigma_m)).min(1.0);
+        let refl_hi = (sp * spec_hi + tint * (1.0 - sp) * (ml + sigma_m)).min(1.0);
         let rounding = K * EPS * (floor + a);
         Some(Expect::Hit {
             sphere,
@@ -461,7 +564,7 @@ impl Reference {
     /// Whether `b` lies in `[k*A, k*A + a]` of sphere `sphere` (in `f32`,
     /// as the kernels add).
     pub fn in_sphere_range(&self, sphere: usize, b: f32) -> bool {
-        b >= self.floor && b <= self.floor + self.albedo[sphere]
+        b >= self.floors[sphere] && b <= self.floors[sphere] + self.albedo[sphere]
     }
 
     /// Checks a kernel's brightness `b` of pixel `(i, j)`.
@@ -523,10 +626,13 @@ impl Reference {
             return Err(format!("{} levels for {n} pixels", levels.len()));
         }
         let background = ToneMap::bound(white).to_u8(self.background);
-        let floor = Self::level(f64::from(self.floor), white);
         let range = |s: usize| {
-            let top = f64::from(self.floor) + f64::from(self.albedo[s]);
-            (floor - tolerance, Self::level(top, white) + tolerance)
+            let floor = f64::from(self.floors[s]);
+            let top = floor + f64::from(self.albedo[s]);
+            (
+                Self::level(floor, white) - tolerance,
+                Self::level(top, white) + tolerance,
+            )
         };
         let mut report = LevelReport {
             pixels: n,
