@@ -67,7 +67,8 @@ fn golden(name: &str) -> (u32, u32, Vec<u8>) {
 fn render(scene: &HostScene, kernel: Kernel) -> Vec<u8> {
     let frame = spherecast::HostFrame::new(scene, HitMode::Near).unwrap();
     let picture = render::render_picture(&frame, kernel, &Threads::new(2).unwrap()).unwrap();
-    let map = render::picture_tone_map(&frame, Tone::Bound, &picture).with_encoding(Encoding::Linear);
+    let map =
+        render::picture_tone_map(&frame, Tone::Bound, &picture).with_encoding(Encoding::Linear);
     render::samples(&map, &picture, spherecast_core::ToneMap::to_u8)
 }
 
@@ -75,13 +76,23 @@ fn render(scene: &HostScene, kernel: Kernel) -> Vec<u8> {
 fn the_kernels_reproduce_the_colour_goldens() {
     for (name, file) in GOLDENS {
         let scene = scene(file);
-        assert!(!scene.is_grey() && scene.samples > 1, "{name} is a colour, sampled scene");
+        assert!(
+            !scene.is_grey() && scene.samples > 1,
+            "{name} is a colour, sampled scene"
+        );
         let (w, h, want) = golden(name);
         assert_eq!((w, h), (scene.camera.width, scene.camera.height));
-        assert_eq!(render(&scene, Kernel::Scalar), want, "{name}: scalar differs");
+        assert_eq!(
+            render(&scene, Kernel::Scalar),
+            want,
+            "{name}: scalar differs"
+        );
         let simd = render(&scene, Kernel::Simd);
         for (k, (&a, &b)) in simd.iter().zip(&want).enumerate() {
-            assert!(a.abs_diff(b) <= 1, "{name}: SIMD sample {k} = {a}, golden {b}");
+            assert!(
+                a.abs_diff(b) <= 1,
+                "{name}: SIMD sample {k} = {a}, golden {b}"
+            );
         }
     }
 }
@@ -110,7 +121,10 @@ fn every_channel_of_the_colour_goldens_matches_the_f64_reference() {
             }
         }
         let share = edges as f64 / f64::from(3 * w * h);
-        println!("{name}: {:.1}% of pixels have an undecided sample", share * 100.0);
+        println!(
+            "{name}: {:.1}% of pixels have an undecided sample",
+            share * 100.0
+        );
         assert!(share <= bound, "{name}: {:.1}% edge pixels", share * 100.0);
     }
 }

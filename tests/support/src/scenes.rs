@@ -24,7 +24,9 @@ use std::fmt;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use spherecast_core::{Ambient, Camera, HitMode, MAX_BRIGHTNESS, Material, Scene, Sphere, Vec3};
+use spherecast_core::{
+    Ambient, Camera, HitMode, MAX_BRIGHTNESS, Material, Rgb, Scene, Sphere, Vec3,
+};
 
 use crate::reference::rotation;
 
@@ -77,6 +79,16 @@ pub fn to_toml<const N: usize>(scene: &Scene<N>) -> String {
         number(c.tilt),
         vector(scene.light),
     );
+    // The colour keys only where they differ from their defaults.
+    let mut image_extra = String::new();
+    if let Some(bg) = scene.background {
+        image_extra += &format!("background = {}\n", rgb(bg));
+    }
+    if scene.samples != 1 {
+        image_extra += &format!("samples = {}\n", scene.samples);
+    }
+    let at = out.find("\n\n[camera]").map_or(out.len(), |k| k + 1);
+    out.insert_str(at, &image_extra);
     for s in &scene.spheres {
         let m = s.material;
         out += &format!(
@@ -87,8 +99,38 @@ pub fn to_toml<const N: usize>(scene: &Scene<N>) -> String {
             number(m.specular),
             number(m.shininess)
         );
+        if m.color != Rgb::WHITE {
+            out += &format!("color = {}\n", rgb(m.color));
+        }
     }
     out
+}
+
+fn rgb(c: Rgb) -> String {
+    format!("[{}, {}, {}]", number(c.r), number(c.g), number(c.b))
+}
+
+/// `cases` with colour: every sphere a colour, the background a colour,
+/// and 1 to 3 samples per pixel axis (colour channels in steps of 1/16,
+/// so they print and read back exactly).
+pub fn coloured(cases: BoxedStrategy<Case>) -> BoxedStrategy<Case> {
+    let channel = || (0u8..=16).prop_map(|k| f32::from(k) / 16.0);
+    let colour = move || (channel(), channel(), channel()).prop_map(|(r, g, b)| Rgb::new(r, g, b));
+    (
+        cases,
+        proptest::collection::vec(colour(), CAPACITY),
+        colour(),
+        1u32..=3,
+    )
+        .prop_map(|(mut case, colours, bg, samples)| {
+            for (s, c) in case.scene.spheres.iter_mut().zip(colours) {
+                s.material.color = c;
+            }
+            case.scene.background = Some(bg);
+            case.scene.samples = samples;
+            case
+        })
+        .boxed()
 }
 
 /// An `f32` as a TOML float that reads back to the same bits: the

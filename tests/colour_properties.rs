@@ -1,0 +1,200 @@
+//! Properties of colour and anti-aliased renders, on random scenes from the
+//! testkit's generators with random colours, backgrounds and 1 to 3
+//! samples per pixel axis (`spherecast_testkit::scenes::coloured`):
+//!
+//! - every channel of both kernels lies within the independent `f64`
+//!   reference's interval for the mean of the pixel's samples;
+//! - the kernels agree with each other within `1e-4` of white wherever
+//!   the reference decides every sample of the pixel;
+//! - an exact translation, a 360-degree pan and a reordering of spheres
+//!   (at one sample, away from depth ties) leave the picture identical;
+//! - a grey scene's colour render repeats its grey render in every channel,
+//!   bit for bit, at any sample count.
+//!
+//! `PROPTEST_CASES` sets the number of cases (default 64 here: each case
+//! renders three channels of up to nine samples against the reference).
+
+use proptest::prelude::*;
+use spherecast_core::{Frame, HitMode, Kernel, Rgb};
+use spherecast_testkit::reference::{Expect, Reference, Slack};
+use spherecast_testkit::scenes::{
+    Case, GRID, TestScene, coloured, crowd_case, ordinary_case, view_case,
+};
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(64);
+    ProptestConfig {
+        cases,
+        ..ProptestConfig::default()
+    }
+}
+
+fn rgb(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<Rgb> {
+    let frame = Frame::new(scene, hit).expect("generated scenes are valid");
+    let mut out = vec![Rgb::default(); frame.pixel_count()];
+    frame.render_rgb(kernel, &mut out).expect("buffer fits");
+    out
+}
+
+fn bits(image: &[Rgb]) -> Vec<[u32; 3]> {
+    image
+        .iter()
+        .map(|c| c.to_array().map(f32::to_bits))
+        .collect()
+}
+
+/// Pixels with an undecided sample may be at most this share of all the
+/// pixels a run has checked, once it has checked [`WARM_UP`] of them
+/// (every sample of a 3 x 3 pixel must be decided for the pixel to be,
+/// and a small image can be all edge; the test prints the measured share),
+/// and at most 3/4 of one image plus 16. Measured: 3.8% over the default 64
+/// cases, 1.8% over 1,000 (`PROPTEST_CASES=1000`).
+const EDGE_SHARE: f64 = 0.1;
+
+const WARM_UP: usize = 20_000;
+
+/// Edge and total pixel counts of the run so far.
+static RUN: std::sync::Mutex<(usize, usize)> = std::sync::Mutex::new((0, 0));
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Every channel, both kernels, against the reference's mean.
+    #[test]
+    fn colour_pixels_match_the_reference(case in coloured(prop_oneof![ordinary_case(), view_case()].boxed())) {
+        let (w, h) = (case.scene.camera.width, case.scene.camera.height);
+        let mut edges = 0usize;
+        for kernel in Kernel::ALL {
+            let image = rgb(&case.scene, case.hit, kernel);
+            for x in 0..3 {
+                let reference = Reference::channel(&case.scene, case.hit, Slack::default(), x);
+                let channel: Vec<f32> = image.iter().map(|c| c.to_array()[x]).collect();
+                edges += reference
+                    .check_mean_frame(case.scene.samples, &channel)
+                    .map_err(|e| TestCaseError::fail(format!("{kernel:?} channel {x}: {e}")))?;
+            }
+        }
+        let pixels = 6 * (w * h) as usize;
+        prop_assert!(edges * 4 <= pixels * 3 + 16 * 6, "{} edge pixels of {}", edges, pixels);
+        let mut run = RUN.lock().unwrap();
+        *run = (run.0 + edges, run.1 + pixels);
+        let share = run.0 as f64 / run.1 as f64;
+        println!("run so far: {:.1}% of {} channel pixels undecided", share * 100.0, run.1);
+        prop_assert!(run.1 < WARM_UP || share <= EDGE_SHARE, "{:.1}% edge pixels over the run", share * 100.0);
+    }
+
+    /// Scalar and SIMD agree on every decided pixel of a colour scene.
+    #[test]
+    fn kernels_agree_in_colour(case in coloured(crowd_case())) {
+        let scalar = rgb(&case.scene, case.hit, Kernel::Scalar);
+        let simd = rgb(&case.scene, case.hit, Kernel::Simd);
+        let white = Frame::new(&case.scene, case.hit).unwrap().white();
+        let w = case.scene.camera.width;
+        let reference: Vec<Reference> = (0..3)
+            .map(|x| Reference::channel(&case.scene, case.hit, Slack::default(), x))
+            .collect();
+        for (k, (a, b)) in scalar.iter().zip(&simd).enumerate() {
+            let (i, j) = (k as u32 % w, k as u32 / w);
+            for x in 0..3 {
+                let (p, q) = (a.to_array()[x], b.to_array()[x]);
+                if (p - q).abs() <= 1e-4 * white {
+                    continue;
+                }
+                let (_, _, edge) = reference[x].expect_mean(i, j, case.scene.samples);
+                prop_assert!(edge, "pixel ({}, {}) channel {}: scalar {} SIMD {}", i, j, x, p, q);
+            }
+        }
+    }
+
+    /// Moving everything by grid multiples is exact: the same bits.
+    #[test]
+    fn exact_translation_leaves_the_colour_picture_identical(
+        case in coloured(view_case()),
+        v in (-(1i32 << 20)..(1 << 20), -(1i32 << 20)..(1 << 20), -(1i32 << 20)..(1 << 20)),
+    ) {
+        let v = spherecast_core::Vec3::new(v.0 as f32, v.1 as f32, v.2 as f32) * GRID;
+        let mut moved = case.scene.clone();
+        moved.camera.eye += v;
+        for s in moved.spheres.iter_mut() {
+            s.center += v;
+        }
+        // Only when every addition was exact is the scene the same.
+        let exact = moved.camera.eye - v == case.scene.camera.eye
+            && moved.spheres.iter().zip(&case.scene.spheres).all(|(m, s)| m.center - v == s.center);
+        prop_assume!(exact);
+        for kernel in Kernel::ALL {
+            prop_assert_eq!(
+                bits(&rgb(&case.scene, case.hit, kernel)),
+                bits(&rgb(&moved, case.hit, kernel))
+            );
+        }
+    }
+
+    /// A pan of exactly 360 degrees gives back the same rotation, so the
+    /// same picture.
+    #[test]
+    fn a_full_turn_leaves_the_colour_picture_identical(case in coloured(ordinary_case())) {
+        let mut turned = case.scene.clone();
+        turned.camera.pan(360.0);
+        prop_assume!(turned.camera.rotation() == case.scene.camera.rotation());
+        for kernel in Kernel::ALL {
+            prop_assert_eq!(
+                bits(&rgb(&case.scene, case.hit, kernel)),
+                bits(&rgb(&turned, case.hit, kernel))
+            );
+        }
+    }
+
+    /// Sphere order changes a colour pixel only at a depth tie.
+    #[test]
+    fn sphere_order_does_not_change_the_colour_picture(
+        (case, order) in coloured(ordinary_case()).prop_flat_map(|c| {
+            let n = c.scene.spheres.len();
+            (Just(c), Just((0..n).collect::<Vec<_>>()).prop_shuffle())
+        })
+    ) {
+        let mut case = case;
+        case.scene.samples = 1;
+        let mut permuted = case.scene.clone();
+        for (slot, &from) in permuted.spheres.iter_mut().zip(&order) {
+            *slot = case.scene.spheres[from];
+        }
+        let reference = Reference::new(&case.scene, case.hit, Slack::default());
+        let w = case.scene.camera.width;
+        for kernel in Kernel::ALL {
+            let before = bits(&rgb(&case.scene, case.hit, kernel));
+            let after = bits(&rgb(&permuted, case.hit, kernel));
+            for (k, (b, a)) in before.iter().zip(&after).enumerate() {
+                if b == a {
+                    continue;
+                }
+                let (i, j) = (k as u32 % w, k as u32 / w);
+                let tie = matches!(
+                    reference.expect(i, j),
+                    Expect::Edge { spheres, .. } if spheres.len() >= 2
+                );
+                prop_assert!(tie, "{:?}: pixel ({}, {}) changed away from a depth tie", kernel, i, j);
+            }
+        }
+    }
+
+    /// A grey scene in colour is its grey picture in each channel.
+    #[test]
+    fn a_grey_scene_is_its_own_colour_twin(case in prop_oneof![ordinary_case(), crowd_case()], samples in 1u32..=3) {
+        let mut case: Case = case;
+        case.scene.samples = samples;
+        prop_assert!(case.scene.is_grey());
+        let frame = Frame::new(&case.scene, case.hit).unwrap();
+        for kernel in Kernel::ALL {
+            let mut grey = vec![0.0f32; frame.pixel_count()];
+            frame.render(kernel, &mut grey).unwrap();
+            let colour = rgb(&case.scene, case.hit, kernel);
+            for (c, &b) in colour.iter().zip(&grey) {
+                prop_assert_eq!(c.to_array().map(f32::to_bits), [b.to_bits(); 3]);
+            }
+        }
+    }
+}
