@@ -98,12 +98,12 @@ proptest! {
             .collect();
         for (k, (a, b)) in scalar.iter().zip(&simd).enumerate() {
             let (i, j) = (k as u32 % w, k as u32 / w);
-            for x in 0..3 {
+            for (x, reference) in reference.iter().enumerate() {
                 let (p, q) = (a.to_array()[x], b.to_array()[x]);
                 if (p - q).abs() <= 1e-4 * white {
                     continue;
                 }
-                let (_, _, edge) = reference[x].expect_mean(i, j, case.scene.samples);
+                let (_, _, edge) = reference.expect_mean(i, j, case.scene.samples);
                 prop_assert!(edge, "pixel ({}, {}) channel {}: scalar {} SIMD {}", i, j, x, p, q);
             }
         }
