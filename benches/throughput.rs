@@ -23,7 +23,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
 use spherecast::{HostFrame, HostScene, scene_file};
-use spherecast_core::{HitMode, Kernel};
+use spherecast_core::{HitMode, Kernel, Rgb};
 
 /// The benchmark scenes, in the order of the table.
 const SCENES: [&str; 6] = [
@@ -152,12 +152,60 @@ fn prepare(c: &mut Criterion) {
     }
 }
 
+/// The colour twin of a bench scene: each sphere a colour of a palette and
+/// a coloured background, so that it renders three channels.
+fn coloured(mut scene: HostScene) -> HostScene {
+    let palette = [
+        Rgb::new(0.9, 0.25, 0.2),
+        Rgb::new(0.25, 0.55, 0.95),
+        Rgb::new(0.3, 0.8, 0.4),
+        Rgb::new(0.95, 0.65, 0.15),
+    ];
+    for (k, s) in scene.spheres.iter_mut().enumerate() {
+        s.material.color = palette[k % palette.len()];
+    }
+    scene.background = Some(Rgb::new(0.1, 0.15, 0.3));
+    scene
+}
+
+/// Grey and colour, one and 2 x 2 samples per pixel, SIMD kernel, one
+/// thread; throughput in rays (pixels times samples^2), so that the four
+/// compare directly: `samples/NAME/{grey,rgb}/{1,2}`.
+fn samples(c: &mut Criterion) {
+    for name in SCENES {
+        let grey = load(name);
+        let mut group = c.benchmark_group(format!("samples/{name}"));
+        for (kind, base) in [("grey", grey.clone()), ("rgb", coloured(grey.clone()))] {
+            for n in [1u32, 2] {
+                let mut scene = base.clone();
+                scene.samples = n;
+                let frame = frame(&scene);
+                let rays = frame.pixel_count() as u64 * u64::from(n * n);
+                group.throughput(Throughput::Elements(rays));
+                if frame.is_grey() {
+                    let mut out = vec![0.0f32; frame.pixel_count()];
+                    group.bench_with_input(BenchmarkId::new(kind, n), &n, |b, _| {
+                        b.iter(|| frame.render(Kernel::Simd, &mut out).expect("fits"));
+                    });
+                } else {
+                    let mut out = vec![Rgb::default(); frame.pixel_count()];
+                    group.bench_with_input(BenchmarkId::new(kind, n), &n, |b, _| {
+                        b.iter(|| frame.render_rgb(Kernel::Simd, &mut out).expect("fits"));
+                    });
+                }
+            }
+        }
+        group.finish();
+    }
+}
+
 fn benches(c: &mut Criterion) {
     let mut c = configure(c);
     scenes(&mut c);
     resolution(&mut c);
     threads(&mut c);
     prepare(&mut c);
+    samples(&mut c);
 }
 
 criterion_group!(throughput, benches);

@@ -10,16 +10,23 @@
 //! - **A row is the unit of work.** [`Frame::render_row`] fills one row, so
 //!   firmware with no framebuffer can stream rows to a display and bound
 //!   the time of each call. Whole frames are rows in sequence.
-//! - **Two kernels, one contract.** [`Kernel::Scalar`] follows the model
-//!   (`MODEL.md`) line by line, one ray at a time; [`Kernel::Simd`] casts
-//!   eight rays at once with `wide::f32x8`. Both render the same [`Frame`]
-//!   and are tested against each other pixel by pixel.
+//! - **Two kernels, one contract.** [`Kernel::Scalar`] follows the
+//!   [model] one ray at a time, testing every sphere; [`Kernel::Simd`]
+//!   casts eight rays at once with `wide::f32x8` and narrows the search
+//!   with its own bins. Their mathematics is written once for both lane
+//!   widths, and they are tested against each other pixel by pixel.
+//! - **Grey or colour, exact.** A scene may colour its spheres and its
+//!   background ([`Rgb`]) and ask for `n x n` samples per pixel; rows come
+//!   out as linear brightness, 8- or 16-bit grey, RGB, or RGB565 for
+//!   displays ([`Pixel`]). Far and tiny spheres are drawn as the exact
+//!   mathematics says (the model's precision section).
 //!
 //! A [`Scene`] is plain data. [`Frame::new`] checks it (finite numbers,
 //! the ranges of the model, at least one sphere) and precomputes what the
 //! inner loops need; after that no render call can panic.
 //!
-//! The model itself, the specification both kernels follow, is [`model`].
+//! The model itself, the specification both kernels follow, is [`model`];
+//! how the crate is built, and where a feature goes, is [`architecture`].
 //!
 //! ```
 //! use spherecast_core::{Camera, Frame, HitMode, Kernel, Material, Scene, Sphere};
@@ -62,6 +69,9 @@ mod tone;
 
 #[doc = include_str!("../MODEL.md")]
 pub mod model {}
+
+#[doc = include_str!("../ARCHITECTURE.md")]
+pub mod architecture {}
 
 pub use camera::Camera;
 pub use color::{Encoding, Rgb};

@@ -46,7 +46,10 @@ fn decode(path: &Path) -> Png {
         height: info.height,
         color: info.color_type,
         depth: info.bit_depth,
-        gamma: header.gama_chunk.or(header.source_gamma).map(|g| g.into_value()),
+        gamma: header
+            .gama_chunk
+            .or(header.source_gamma)
+            .map(|g| g.into_value()),
         srgb: header.srgb.is_some(),
         samples: buf,
     }
