@@ -1,7 +1,7 @@
 //! A scene prepared for rendering from one camera position, and the render
 //! calls that fill caller buffers.
 
-use crate::kernel::{self, Bins, Sample};
+use crate::kernel::{self, Bins};
 use crate::prepared::Prepared;
 use crate::shade::Paint;
 use crate::tone::{Pixel, Rgb565, Tone, ToneMap};
@@ -401,34 +401,7 @@ impl<const N: usize> Frame<N> {
     /// Pixels `x0 .. x0 + out.len()` of row `row`: one ray per pixel, or
     /// the mean of the `n x n` samples.
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        let (pre, bins) = (&self.pre, self.bins.as_ref());
-        let n = pre.samples;
-        if n <= 1 {
-            kernel::render_span(kernel, pre, bins, row, x0, Sample::CENTRE, out);
-            return;
-        }
-        let inv = 1.0 / (n * n) as f32;
-        let mut more = [P::default(); CHUNK];
-        for (k, part) in out.chunks_mut(CHUNK).enumerate() {
-            let x = x0 + (k * CHUNK) as u32;
-            let more = &mut more[..part.len()];
-            for v in 0..n {
-                for u in 0..n {
-                    let sample = Sample::grid(u, v, n);
-                    if (u, v) == (0, 0) {
-                        kernel::render_span(kernel, pre, bins, row, x, sample, part);
-                    } else {
-                        kernel::render_span(kernel, pre, bins, row, x, sample, more);
-                        for (a, &b) in part.iter_mut().zip(more.iter()) {
-                            a.add(b);
-                        }
-                    }
-                }
-            }
-            for a in part.iter_mut() {
-                a.scale(inv);
-            }
-        }
+        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out);
     }
 
     fn check_row(&self, row: u32, len: usize) -> Result<(), Error> {

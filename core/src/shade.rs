@@ -18,6 +18,7 @@
 
 use crate::Rgb;
 use crate::kernel::lanes::{Real, V3};
+use crate::kernel::ray::Sample;
 use crate::prepared::{Ball, Prepared};
 
 /// The quantities at surface points that the shading equation needs,
@@ -130,16 +131,26 @@ pub(crate) fn reflectance<R: Real>(g: Geometry<R>, lit: R::Mask, m: &Lanes<R>) -
 }
 
 /// Something a kernel writes per pixel: brightness in one channel (`f32`,
-/// for grey scenes) or three ([`Rgb`]).
+/// for grey scenes) or three ([`Rgb`]). A kernel paints a lane group into
+/// [`Paint::Lanes`], adds up the samples of a pixel there, then stores.
 pub(crate) trait Paint: Copy + Default {
-    /// Paints the `out.len()` (at most `R::LANES`) first lanes of `s`.
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [Self]);
+    /// One lane group of pixel values.
+    type Lanes<R: Real>: Copy;
+    /// The pixels of shaded points `s`.
+    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> Self::Lanes<R>;
+    /// Zero in every lane and channel.
+    fn zero<R: Real>() -> Self::Lanes<R>;
+    /// The background in every lane.
+    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> Self::Lanes<R>;
     /// The pixel of a ray that hits nothing.
     fn background<const N: usize>(pre: &Prepared<N>) -> Self;
-    /// `self += o`, channel by channel.
-    fn add(&mut self, o: Self);
-    /// `self *= k`, channel by channel.
-    fn scale(&mut self, k: f32);
+    /// `a + (b - c)`, channel by channel.
+    fn add_offset<R: Real>(a: Self::Lanes<R>, b: Self::Lanes<R>, c: Self::Lanes<R>)
+    -> Self::Lanes<R>;
+    /// `a + k d`, channel by channel.
+    fn mul_add<R: Real>(d: Self::Lanes<R>, k: f32, a: Self::Lanes<R>) -> Self::Lanes<R>;
+    /// Stores the first `out.len()` (at most `R::LANES`) lanes.
+    fn store<R: Real>(v: Self::Lanes<R>, out: &mut [Self]);
 }
 
 /// One channel of colour `c` (per lane) over background `bg`.
@@ -152,18 +163,25 @@ fn channel<R: Real>(s: &Surface<R>, floor: R, c: R, bg: f32) -> R {
 }
 
 impl Paint for f32 {
+    type Lanes<R: Real> = R;
+
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [f32]) {
+    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> R {
         // `channel` with c = 1, whose multiplications by 1 are exact.
         let one = R::splat(1.0);
         let floor = R::splat(pre.floor);
         let lit = floor + s.albedo * (s.gloss + s.diffuse).min(one);
-        let b = R::select(
-            s.hit,
-            R::select(s.lit, lit, floor),
-            R::splat(pre.background.r),
-        );
-        b.store(out);
+        R::select(s.hit, R::select(s.lit, lit, floor), R::splat(pre.background.r))
+    }
+
+    #[inline]
+    fn zero<R: Real>() -> R {
+        R::splat(0.0)
+    }
+
+    #[inline]
+    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> R {
+        R::splat(pre.background.r)
     }
 
     fn background<const N: usize>(pre: &Prepared<N>) -> f32 {
@@ -171,19 +189,26 @@ impl Paint for f32 {
     }
 
     #[inline]
-    fn add(&mut self, o: f32) {
-        *self += o;
+    fn add_offset<R: Real>(a: R, b: R, c: R) -> R {
+        a + (b - c)
     }
 
     #[inline]
-    fn scale(&mut self, k: f32) {
-        *self *= k;
+    fn mul_add<R: Real>(d: R, k: f32, a: R) -> R {
+        a + d * R::splat(k)
+    }
+
+    #[inline]
+    fn store<R: Real>(v: R, out: &mut [f32]) {
+        v.store(out);
     }
 }
 
 impl Paint for Rgb {
+    type Lanes<R: Real> = [R; 3];
+
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [Rgb]) {
+    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> [R; 3] {
         let balls = &pre.spheres;
         let color = |pick: fn(&Rgb) -> f32| {
             if s.uniform {
@@ -194,12 +219,21 @@ impl Paint for Rgb {
         };
         let floor = R::splat(pre.floor);
         let bg = pre.background;
-        let r = channel(s, floor, color(|c| c.r), bg.r);
-        let g = channel(s, floor, color(|c| c.g), bg.g);
-        let b = channel(s, floor, color(|c| c.b), bg.b);
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = Rgb::new(r.lane(k), g.lane(k), b.lane(k));
-        }
+        [
+            channel(s, floor, color(|c| c.r), bg.r),
+            channel(s, floor, color(|c| c.g), bg.g),
+            channel(s, floor, color(|c| c.b), bg.b),
+        ]
+    }
+
+    #[inline]
+    fn zero<R: Real>() -> [R; 3] {
+        [R::splat(0.0); 3]
+    }
+
+    #[inline]
+    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> [R; 3] {
+        pre.background.to_array().map(R::splat)
     }
 
     fn background<const N: usize>(pre: &Prepared<N>) -> Rgb {
@@ -207,17 +241,81 @@ impl Paint for Rgb {
     }
 
     #[inline]
-    fn add(&mut self, o: Rgb) {
-        self.r += o.r;
-        self.g += o.g;
-        self.b += o.b;
+    fn add_offset<R: Real>(a: [R; 3], b: [R; 3], c: [R; 3]) -> [R; 3] {
+        [a[0] + (b[0] - c[0]), a[1] + (b[1] - c[1]), a[2] + (b[2] - c[2])]
     }
 
     #[inline]
-    fn scale(&mut self, k: f32) {
-        self.r *= k;
-        self.g *= k;
-        self.b *= k;
+    fn mul_add<R: Real>(d: [R; 3], k: f32, a: [R; 3]) -> [R; 3] {
+        let k = R::splat(k);
+        [a[0] + d[0] * k, a[1] + d[1] * k, a[2] + d[2] * k]
+    }
+
+    #[inline]
+    fn store<R: Real>([r, g, b]: [R; 3], out: &mut [Rgb]) {
+        // Three channel arrays, then one interleaving pass: lane by lane
+        // extraction would cost a shuffle per value.
+        let (mut rs, mut gs, mut bs) = ([0.0f32; 8], [0.0f32; 8], [0.0f32; 8]);
+        let n = out.len();
+        r.store(&mut rs[..n]);
+        g.store(&mut gs[..n]);
+        b.store(&mut bs[..n]);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = Rgb::new(rs[k], gs[k], bs[k]);
+        }
+    }
+}
+
+/// The samples of a pixel: `n x n` positions, and how their values are
+/// averaged. The sum runs over the differences from the background, so a
+/// pixel whose samples all miss is the background exactly, whatever `n`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Samples {
+    n: u32,
+    inv: f32,
+}
+
+impl Samples {
+    pub fn new(n: u32) -> Self {
+        Self {
+            n,
+            inv: 1.0 / (n * n) as f32,
+        }
+    }
+
+    /// The positions, `v` then `u`.
+    pub fn positions(self) -> impl Iterator<Item = Sample> {
+        let n = self.n;
+        (0..n).flat_map(move |v| (0..n).map(move |u| Sample::grid(u, v, n)))
+    }
+
+    /// Adds the value `v` of sample `k` to `acc`: with one sample, `acc`
+    /// becomes `v`; else `acc` is the sum of `v - bg` (started at 0 by the
+    /// first sample).
+    #[inline]
+    pub fn add<P: Paint, R: Real>(
+        self,
+        k: usize,
+        acc: P::Lanes<R>,
+        v: P::Lanes<R>,
+        bg: P::Lanes<R>,
+    ) -> P::Lanes<R> {
+        if self.n == 1 {
+            v
+        } else {
+            let from = if k == 0 { P::zero() } else { acc };
+            P::add_offset(from, v, bg)
+        }
+    }
+
+    /// The pixel from the sum of [`Samples::add`]: `bg + sum / n^2`.
+    #[inline]
+    pub fn mean<P: Paint, R: Real>(self, acc: P::Lanes<R>, bg: P::Lanes<R>) -> P::Lanes<R> {
+        if self.n == 1 {
+            acc
+        } else {
+            P::mul_add(acc, self.inv, bg)
+        }
     }
 }
 

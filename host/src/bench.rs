@@ -5,7 +5,9 @@ use std::time::{Duration, Instant};
 
 use spherecast_core::Kernel;
 
-use crate::render::{Threads, render_brightness, render_picture};
+use spherecast_core::Rgb;
+
+use crate::render::{Threads, render_brightness, render_colour};
 use crate::{Error, HostFrame};
 
 /// Times of the frames of one benchmark run.
@@ -31,24 +33,19 @@ pub fn time_frames(
     repeat: usize,
 ) -> Result<Timing, Error> {
     // A grey scene renders into one reused buffer of f32, a colour scene
-    // in its own three channels (a new buffer each frame, as `render`
-    // makes one).
-    let mut buffer = vec![
-        0.0f32;
-        if frame.is_grey() {
-            frame.pixel_count()
-        } else {
-            0
-        }
-    ];
+    // into one of its three channels.
+    let grey = frame.is_grey();
+    let size = |yes: bool| if yes { frame.pixel_count() } else { 0 };
+    let mut buffer = vec![0.0f32; size(grey)];
+    let mut colour = vec![Rgb::default(); size(!grey)];
     let mut once = || -> Result<(), Error> {
-        if frame.is_grey() {
+        if grey {
             render_brightness(frame, kernel, threads, &mut buffer)?;
-            // Keep the optimiser from dropping a frame nobody reads.
-            std::hint::black_box(&buffer);
         } else {
-            std::hint::black_box(render_picture(frame, kernel, threads)?);
+            render_colour(frame, kernel, threads, &mut colour)?;
         }
+        // Keep the optimiser from dropping a frame nobody reads.
+        std::hint::black_box((&buffer, &colour));
         Ok(())
     };
     once()?;

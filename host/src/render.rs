@@ -149,8 +149,29 @@ pub fn render_picture(
     if frame.is_grey() {
         return render(frame, kernel, threads).map(Picture::Grey);
     }
-    let width = frame.width() as usize;
     let mut out = vec![Rgb::default(); frame.pixel_count()];
+    render_colour(frame, kernel, threads, &mut out)?;
+    Ok(Picture::Rgb(out))
+}
+
+/// Renders `frame` as linear colour into `out` (row-major), rows spread
+/// over `threads`.
+///
+/// # Errors
+/// [`Error::Render`] when `out` has the wrong length.
+pub fn render_colour(
+    frame: &HostFrame,
+    kernel: Kernel,
+    threads: &Threads,
+    out: &mut [Rgb],
+) -> Result<(), Error> {
+    let width = frame.width() as usize;
+    if out.len() != frame.pixel_count() {
+        return Err(Error::Render(spherecast_core::Error::BufferSize {
+            expected: frame.pixel_count(),
+            actual: out.len(),
+        }));
+    }
     let row = |(j, row): (usize, &mut [Rgb])| frame.render_row_rgb(kernel, j as u32, row);
     match &threads.pool {
         None => out.chunks_exact_mut(width).enumerate().try_for_each(row),
@@ -160,8 +181,7 @@ pub fn render_picture(
                 .try_for_each(row)
         }),
     }
-    .map_err(Error::Render)?;
-    Ok(Picture::Rgb(out))
+    .map_err(Error::Render)
 }
 
 /// The tone map of a rendered picture: `bound` from the scene, `normalize`

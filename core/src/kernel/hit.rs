@@ -22,7 +22,9 @@ pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
         y: s * (R::splat(ball.proj[1]) - q.y) + R::splat(ball.resid.y),
         z: R::splat(ball.resid.z),
     };
-    let far = e.dot(e).gt(R::splat(ball.center2));
+    // |e|^2 summed as the row terms sum it, so that every path decides the
+    // anchor of a lane alike.
+    let far = (e.x * e.x + (e.y * e.y + e.z * e.z)).gt(R::splat(ball.center2));
     if R::any(far) {
         let zero = R::splat(0.0);
         (
@@ -38,6 +40,33 @@ pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
 /// exact arithmetic (a first-order count gives about `6 eps`).
 const UNSURE: f32 = 16.0 * f32::EPSILON / 2.0;
 
+/// What the rays of one row (at one sample position) share for one
+/// sphere: the parts of `e` and of the dot products that do not depend on
+/// the column, `e.y`, `e.z`, `q.y e.y + q.z e.z` and `e.y^2 + e.z^2`.
+/// Computed once per sphere per row chunk by the SIMD kernel.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RowTerms {
+    ey: f32,
+    ez: f32,
+    k1: f32,
+    k2: f32,
+}
+
+impl RowTerms {
+    /// The terms of `ball` for rays with `q.y = qy`, `q.z = qz`.
+    #[inline]
+    pub fn new(ball: &Ball, qy: f32, qz: f32) -> Self {
+        let ey = ball.depth * (ball.proj[1] - qy) + ball.resid.y;
+        let ez = ball.resid.z;
+        Self {
+            ey,
+            ez,
+            k1: qy * ey + qz * ez,
+            k2: ey * ey + ez * ez,
+        }
+    }
+}
+
 /// Where camera rays `t q` meet a sphere: per lane the hit `t` (infinity
 /// for a miss) and `tau = t - s`, the distance from the anchor, from
 /// which the normal is formed without cancellation.
@@ -49,12 +78,87 @@ pub(crate) struct CameraHit<R: Real> {
     pub tau: R,
 }
 
-/// The hit of rays `q` (with `inv_a2 = 1 / q.q`) on `ball`, or `None`
-/// when no lane's ray meets its sphere. `t0` if it is in front of the eye,
-/// else `t1`; the far mode takes `t1` alone. A grazing ray (`disc = 0`)
-/// hits.
+/// The hit of rays `q` (with `inv_a2 = 1 / q.q`, and `terms` of their
+/// row) on `ball`, or `None` when no lane's ray meets its sphere. `t0` if
+/// it is in front of the eye, else `t1`; the far mode takes `t1` alone. A
+/// grazing ray (`disc = 0`) hits.
+///
+/// The common case, a ray that clearly misses, costs a dozen operations:
+/// `r^2 - |e|^2 + b^2 / a2` is off by at most a few `eps |e|^2` (see
+/// [`UNSURE`]), so a value below `-16 eps |e|^2` is a miss whatever the
+/// anchor. Lanes that may hit go on to the anchor check and the exact
+/// roots ([`camera_ray_general`] when some lane needs the eye as anchor).
 #[inline]
 pub(crate) fn camera_ray<R: Real>(
+    ball: &Ball,
+    terms: &RowTerms,
+    q: V3<R>,
+    inv_a2: R,
+    mode: HitMode,
+) -> Option<CameraHit<R>> {
+    let ex = R::splat(ball.depth) * (R::splat(ball.proj[0]) - q.x) + R::splat(ball.resid.x);
+    let ee = ex * ex + R::splat(terms.k2);
+    let b = q.x * ex + R::splat(terms.k1);
+    let r2 = R::splat(ball.r2);
+    let quick = (r2 - ee) + b * b * inv_a2;
+    let slack = ee * R::splat(UNSURE);
+    if R::none(quick.ge(-slack)) {
+        return None;
+    }
+    if R::any(ee.gt(R::splat(ball.center2))) {
+        return camera_ray_general(ball, q, inv_a2, mode);
+    }
+    let e = V3 {
+        x: ex,
+        y: R::splat(terms.ey),
+        z: R::splat(terms.ez),
+    };
+    let unsure = quick.abs().le(slack);
+    let disc = if R::any(unsure) {
+        let perp = e - q * (b * inv_a2);
+        R::select(unsure, r2 - perp.dot(perp), quick)
+    } else {
+        quick
+    };
+    roots(disc, b, R::splat(ball.depth), inv_a2, mode)
+}
+
+/// The hit of `t0`/`t1` from `disc' = r^2 - |perp|^2` and `b = q.e`
+/// around the anchor `s`.
+#[inline]
+fn roots<R: Real>(disc: R, b: R, s: R, inv_a2: R, mode: HitMode) -> Option<CameraHit<R>> {
+    let zero = R::splat(0.0);
+    let meets = disc.ge(zero);
+    if R::none(meets) {
+        return None;
+    }
+    let root = (disc.max(zero) * inv_a2).sqrt();
+    let mid = b * inv_a2;
+    let inf = R::splat(f32::INFINITY);
+    let (tau0, tau1) = (mid - root, mid + root);
+    let (t0, t1) = (s + tau0, s + tau1);
+    let far_ok = t1.gt(zero);
+    let (t, tau) = match mode {
+        HitMode::Near => {
+            let near_ok = t0.gt(zero);
+            (
+                R::select(near_ok, t0, R::select(far_ok, t1, inf)),
+                R::select(near_ok, tau0, tau1),
+            )
+        }
+        HitMode::Far => (R::select(far_ok, t1, inf), tau1),
+    };
+    Some(CameraHit {
+        mask: meets & t.lt(inf),
+        t,
+        tau,
+    })
+}
+
+/// [`camera_ray`] for any rays, with the anchor chosen per lane by
+/// [`offset`].
+#[inline]
+pub(crate) fn camera_ray_general<R: Real>(
     ball: &Ball,
     q: V3<R>,
     inv_a2: R,
@@ -77,32 +181,7 @@ pub(crate) fn camera_ray<R: Real>(
     } else {
         quick
     };
-    let meets = disc.ge(R::splat(0.0));
-    if R::none(meets) {
-        return None;
-    }
-    let root = (disc.max(R::splat(0.0)) * inv_a2).sqrt();
-    let mid = b * inv_a2;
-    let inf = R::splat(f32::INFINITY);
-    let (tau0, tau1) = (mid - root, mid + root);
-    let (t0, t1) = (s + tau0, s + tau1);
-    let zero = R::splat(0.0);
-    let far_ok = t1.gt(zero);
-    let (t, tau) = match mode {
-        HitMode::Near => {
-            let near_ok = t0.gt(zero);
-            (
-                R::select(near_ok, t0, R::select(far_ok, t1, inf)),
-                R::select(near_ok, tau0, tau1),
-            )
-        }
-        HitMode::Far => (R::select(far_ok, t1, inf), tau1),
-    };
-    Some(CameraHit {
-        mask: meets & t.lt(inf),
-        t,
-        tau,
-    })
+    roots(disc, b, s, inv_a2, mode)
 }
 
 /// Where shadow rays start: the hit points, plainly (`p`, eye-relative)

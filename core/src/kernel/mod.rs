@@ -18,7 +18,6 @@ pub(crate) mod scalar;
 pub(crate) mod simd;
 pub(crate) mod trace;
 
-pub(crate) use ray::Sample;
 pub(crate) use simd::Bins;
 
 use crate::prepared::Prepared;
@@ -48,21 +47,20 @@ impl Kernel {
     }
 }
 
-/// Renders pixels `x0 .. x0 + out.len()` of row `row`, one ray per pixel
-/// through `sample`. The caller has checked that the span lies inside the
-/// image.
+/// Renders pixels `x0 .. x0 + out.len()` of row `row`: each the mean of
+/// its `n x n` samples (one ray through the centre for `n = 1`). The
+/// caller has checked that the span lies inside the image.
 pub(crate) fn render_span<const N: usize, P: Paint>(
     kernel: Kernel,
     pre: &Prepared<N>,
     bins: Option<&Bins<N>>,
     row: u32,
     x0: u32,
-    sample: Sample,
     out: &mut [P],
 ) {
     match kernel {
-        Kernel::Scalar => scalar::render_span(pre, row, x0, sample, out),
-        Kernel::Simd => simd::render_span(pre, bins, row, x0, sample, out),
+        Kernel::Scalar => scalar::render_span(pre, row, x0, out),
+        Kernel::Simd => simd::render_span(pre, bins, row, x0, out),
     }
 }
 

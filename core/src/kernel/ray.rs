@@ -14,6 +14,7 @@ pub(crate) struct Sample {
 
 impl Sample {
     /// The pixel's centre: the one ray of `samples = 1`.
+    #[cfg(test)]
     pub const CENTRE: Sample = Sample { x: 0.5, y: 0.5 };
 
     /// Sample `(u, v)` of the `n x n` grid.
@@ -49,6 +50,11 @@ impl Rays {
             qz: pre.focal,
             scale,
         }
+    }
+
+    /// The row's `q.y` and `q.z`, shared by all its rays.
+    pub fn yz(&self) -> (f32, f32) {
+        (self.qy, self.qz)
     }
 
     /// The rays of the `R::LANES` pixels starting at column `x`.

@@ -1,26 +1,37 @@
 //! The reference kernel: one ray at a time, every sphere tested, with the
 //! shared mathematics of [`trace`](super::trace) at `f32`.
 
-use super::hit::{self, Origin};
+use super::hit::{self, Origin, RowTerms};
 use super::lanes::Real;
-use super::ray::{Rays, Sample};
+use super::ray::Rays;
 use super::trace::trace;
 use crate::prepared::Prepared;
-use crate::shade::Paint;
+use crate::shade::{Paint, Samples};
 
 pub(crate) fn render_span<const N: usize, P: Paint>(
     pre: &Prepared<N>,
     row: u32,
     x0: u32,
-    sample: Sample,
     out: &mut [P],
 ) {
-    let rays = Rays::new(pre, row, sample);
+    let samples = Samples::new(pre.samples);
+    let bg = P::background_lanes::<f32, N>(pre);
     for (i, px) in (x0..).zip(out.iter_mut()) {
-        let surface = trace::<f32, N>(pre, rays.at(i), 0..pre.spheres.len(), |skip, o, _| {
-            occluded(pre, skip, o)
-        });
-        P::paint(pre, &surface, core::slice::from_mut(px));
+        let mut acc = bg;
+        for (k, sample) in samples.positions().enumerate() {
+            let rays = Rays::new(pre, row, sample);
+            let (qy, qz) = rays.yz();
+            let every = pre
+                .spheres
+                .iter()
+                .enumerate()
+                .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
+            let surface = trace::<f32, N>(pre, rays.at(i), every, |skip, o, _| {
+                occluded(pre, skip, o)
+            });
+            acc = samples.add::<P, f32>(k, acc, P::paint(pre, &surface), bg);
+        }
+        P::store(samples.mean::<P, f32>(acc, bg), core::slice::from_mut(px));
     }
 }
 

@@ -38,12 +38,12 @@ use wide::{f32x8, u32x8};
 
 use self::light_bins::{LightBins, Query};
 use self::screen_bins::{RowSphere, ScreenBins};
-use super::hit::{self, Origin};
+use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
-use super::ray::{Rays, Sample};
+use super::ray::Rays;
 use super::trace::trace;
 use crate::prepared::Prepared;
-use crate::shade::{Paint, Surface};
+use crate::shade::{Paint, Samples, Surface};
 
 const LANES: usize = 8;
 
@@ -90,21 +90,33 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     bins: Option<&Bins<N>>,
     row: u32,
     x0: u32,
-    sample: Sample,
     out: &mut [P],
 ) {
-    let rays = Rays::new(pre, row, sample);
+    let samples = Samples::new(pre.samples);
+    let bg = P::background_lanes::<f32x8, N>(pre);
     let mut cache = ShadowCache::new();
     let Some(bins) = bins else {
+        // Every sphere, one group at a time.
         for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
-            let s = trace_group(pre, None, rays.at(x), 0..pre.spheres.len(), &mut cache);
-            P::paint(pre, &s, group);
+            let mut acc = bg;
+            for (k, sample) in samples.positions().enumerate() {
+                let rays = Rays::new(pre, row, sample);
+                let (qy, qz) = rays.yz();
+                let every = pre
+                    .spheres
+                    .iter()
+                    .enumerate()
+                    .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
+                let s = trace_group(pre, None, rays.at(x), every, &mut cache);
+                acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
+            }
+            P::store(samples.mean::<P, f32x8>(acc, bg), group);
         }
         return;
     };
     let background = P::background(pre);
     let last = x0 + out.len() as u32 - 1;
-    // Both lists are filled in place: a `heapless::Vec` of capacity N is
+    // The lists are filled in place: a `heapless::Vec` of capacity N is
     // large, and returning one by value copies all of it.
     let mut row_spheres: Vec<RowSphere, N> = Vec::new();
     bins.screen.row(row, x0, last, &mut row_spheres);
@@ -113,6 +125,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
         return;
     }
     let mut local: Vec<RowSphere, N> = Vec::new();
+    let mut terms: Vec<RowTerms, N> = Vec::new();
     let mut chunk_x = x0;
     for chunk in out.chunks_mut(CHUNK) {
         let chunk_last = chunk_x + chunk.len() as u32 - 1;
@@ -126,21 +139,40 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
         );
         if local.is_empty() {
             chunk.fill(background);
-        } else {
-            let mut x = chunk_x;
+            chunk_x += chunk.len() as u32;
+            continue;
+        }
+        // Samples outside, groups inside: each sample position's row terms
+        // are computed once per chunk, and the shadow cache follows the
+        // row as at one sample. A group's sum waits in `acc`.
+        let mut acc = [bg; CHUNK / LANES];
+        for (k, sample) in samples.positions().enumerate() {
+            let rays = Rays::new(pre, row, sample);
+            let (qy, qz) = rays.yz();
+            terms.clear();
+            terms.extend(
+                local
+                    .iter()
+                    .map(|s| RowTerms::new(&pre.spheres[usize::from(s.index)], qy, qz)),
+            );
             // A last, partial group: the lanes past the end are real rays
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
-            for group in chunk.chunks_mut(LANES) {
+            let groups = chunk.len().div_ceil(LANES);
+            for (g, acc) in acc.iter_mut().enumerate().take(groups) {
+                let x = chunk_x + (g * LANES) as u32;
                 let group_last = x + LANES as u32 - 1;
                 let candidates = local
                     .iter()
-                    .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
-                    .map(|s| usize::from(s.index));
+                    .zip(&terms)
+                    .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
+                    .map(|(s, t)| (usize::from(s.index), *t));
                 let s = trace_group(pre, Some(bins), rays.at(x), candidates, &mut cache);
-                P::paint(pre, &s, group);
-                x += LANES as u32;
+                *acc = samples.add::<P, f32x8>(k, *acc, P::paint(pre, &s), bg);
             }
+        }
+        for (group, acc) in chunk.chunks_mut(LANES).zip(acc) {
+            P::store(samples.mean::<P, f32x8>(acc, bg), group);
         }
         chunk_x += chunk.len() as u32;
     }
@@ -158,8 +190,8 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
     search: Search,
 ) {
     match search {
-        Search::Binned => render_span(pre, Some(bins), row, x0, Sample::CENTRE, out),
-        Search::Every => render_span(pre, None, row, x0, Sample::CENTRE, out),
+        Search::Binned => render_span(pre, Some(bins), row, x0, out),
+        Search::Every => render_span(pre, None, row, x0, out),
     }
 }
 
@@ -169,7 +201,7 @@ fn trace_group<const N: usize>(
     pre: &Prepared<N>,
     bins: Option<&Bins<N>>,
     q: V3<f32x8>,
-    candidates: impl Iterator<Item = usize>,
+    candidates: impl Iterator<Item = (usize, RowTerms)>,
     cache: &mut ShadowCache,
 ) -> Surface<f32x8> {
     trace(pre, q, candidates, |skip, o, active| {

@@ -2,6 +2,7 @@
 
 use glam::Vec3;
 
+use super::hit::RowTerms;
 use super::ray::{Rays, Sample};
 use super::trace;
 use crate::prepared::Prepared;
@@ -13,7 +14,12 @@ fn centre_ray(scene: &Scene<2>, hit: HitMode) -> (Vec3, Option<(usize, f32)>) {
     let pre = Prepared::new(scene, hit).unwrap();
     let q = Rays::new(&pre, 0, Sample::CENTRE).at::<f32>(0);
     let d = Vec3::new(q.x, q.y, q.z);
-    let (index, t, _) = trace::nearest(&pre, q, 1.0 / q.dot(q), 0..pre.spheres.len());
+    let every = pre
+        .spheres
+        .iter()
+        .enumerate()
+        .map(|(k, ball)| (k, RowTerms::new(ball, q.y, q.z)));
+    let (index, t, _) = trace::nearest(&pre, q, 1.0 / q.dot(q), every);
     (d, t.is_finite().then_some((index as usize, t)))
 }
 

@@ -3,27 +3,28 @@
 //! hit points. The kernels differ only in which spheres they offer as
 //! candidates and how they search for shadowing spheres.
 
-use super::hit::{self, Origin};
+use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use crate::HitMode;
 use crate::prepared::Prepared;
 use crate::shade::{self, Geometry, Lanes, Surface};
 
 /// Per lane: the sphere with the smallest hit `t` among `candidates` (in
-/// sphere order, so that an exact tie goes to the first listed), its `t`
-/// and its `tau` (see [`hit::CameraHit`]); `t` is infinity for a miss.
+/// sphere order, so that an exact tie goes to the first listed; each with
+/// its [`RowTerms`] for these rays), its `t` and its `tau` (see
+/// [`hit::CameraHit`]); `t` is infinity for a miss.
 #[inline]
 pub(crate) fn nearest<R: Real, const N: usize>(
     pre: &Prepared<N>,
     q: V3<R>,
     inv_a2: R,
-    candidates: impl Iterator<Item = usize>,
+    candidates: impl Iterator<Item = (usize, RowTerms)>,
 ) -> (R::Index, R, R) {
     let mut best_t = R::splat(f32::INFINITY);
     let mut best_tau = R::splat(0.0);
     let mut best_index = R::splat_index(0);
-    for index in candidates {
-        let Some(h) = hit::camera_ray(&pre.spheres[index], q, inv_a2, pre.hit) else {
+    for (index, terms) in candidates {
+        let Some(h) = hit::camera_ray(&pre.spheres[index], &terms, q, inv_a2, pre.hit) else {
             continue;
         };
         let closer = h.mask & h.t.lt(best_t);
@@ -43,7 +44,7 @@ pub(crate) fn nearest<R: Real, const N: usize>(
 pub(crate) fn trace<R: Real, const N: usize>(
     pre: &Prepared<N>,
     q: V3<R>,
-    candidates: impl Iterator<Item = usize>,
+    candidates: impl Iterator<Item = (usize, RowTerms)>,
     occluded: impl FnOnce(R::Index, &Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
