@@ -53,6 +53,9 @@ pub(crate) struct Ball {
     /// centre (far off to the side of a very wide lens) uses the eye as its
     /// anchor instead.
     pub center2: f32,
+    /// Whether any ray of the image can have such an anchor; when not, the
+    /// kernels skip the check.
+    pub may_be_far: bool,
     /// The anchor's depth scale `s` (0 for a sphere with no projection).
     pub depth: f32,
     /// The centre's retina point, `(C.x, C.y) / s` (0 when `s = 0`).
@@ -70,8 +73,11 @@ pub(crate) struct Ball {
     /// `(ON_SURFACE r)^2`: from the split origin, a start with
     /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
     pub surface_tol2: f32,
-    /// The rounding error bound of a shadow ray's plain `b^2 - c` for
-    /// this sphere: within it, the well-conditioned form decides.
+    /// `32 D^2`, `D = 2 eps (1 + |C|)` the rounding of `P - C` (hit points
+    /// lie in the unit ball): a shadow ray's plain `b^2 - c` is off by less
+    /// than `4 D |oc| + 8 eps |oc|^2`, whose square is below
+    /// `oc2 (shadow_slop + SLOP_REL oc2)`. Within that, the
+    /// well-conditioned form decides.
     pub shadow_slop: f32,
     /// Albedo `a`.
     pub albedo: f32,
@@ -100,10 +106,12 @@ pub(crate) struct Ball {
 /// `2e-6 r` from the surface, inside the light bins' slack.
 pub(crate) const ON_SURFACE: f64 = 4e-6;
 
-/// The plain shadow `disc = b^2 - c` has a rounding error below
-/// `13 eps |P - C|^2`, and hit points lie in the frame's unit ball, so
-/// `|P - C| <= 1 + |C|`; this is `32 eps`, with room.
-pub(crate) const SHADOW_SLOP: f64 = 32.0 / (1u64 << 24) as f64;
+/// `f32`'s unit roundoff.
+const EPS: f64 = 1.0 / (1u64 << 24) as f64;
+
+/// The part of the shadow test's rounding bound relative to `|oc|^4`
+/// (`2 (8 eps)^2`, see [`Ball::shadow_slop`]).
+pub(crate) const SLOP_REL: f32 = (128.0 * EPS * EPS) as f32;
 
 /// Spheres smaller than this, relative to the scene's extent, are not
 /// drawn: their `r^2` would underflow `f32` in frame units.
@@ -164,6 +172,13 @@ impl<const N: usize> Prepared<N> {
         let f = f64::from(cam.focal_length).max(half * 1e-6);
         let retina_scale = 1.0 / pow2_at_least(f.max(half));
         let focal = (f * retina_scale) as f32;
+        // The corners of the retina, scaled: every ray's q lies between.
+        let (hw, hh) = (
+            f64::from(cam.width) / 2.0 * retina_scale,
+            f64::from(cam.height) / 2.0 * retina_scale,
+        );
+        let retina = [(-hw, -hh), (hw, -hh), (-hw, hh), (hw, hh)]
+            .map(|(x, y)| DVec3::new(x, y, f64::from(focal)));
 
         let mut spheres = Vec::new();
         for s in &scene.spheres {
@@ -175,10 +190,12 @@ impl<const N: usize> Prepared<N> {
             let distance = center.length();
             let reach = 1.0 + distance;
             let (depth, proj, resid) = anchor(center, f64::from(focal));
+            let may_be_far = may_be_far(center, f64::from(depth), &retina);
             let ball = Ball {
                 center: center.as_vec3(),
                 center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
                 center2: center.length_squared() as f32,
+                may_be_far,
                 depth,
                 proj,
                 resid,
@@ -186,7 +203,7 @@ impl<const N: usize> Prepared<N> {
                 inv_r: (1.0 / r) as f32,
                 surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
                 surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
-                shadow_slop: (SHADOW_SLOP * reach * reach) as f32,
+                shadow_slop: (32.0 * (2.0 * EPS * reach) * (2.0 * EPS * reach)) as f32,
                 albedo: s.material.albedo,
                 specular: s.material.specular,
                 shininess: s.material.shininess,
@@ -235,6 +252,20 @@ fn anchor(center: DVec3, focal: f64) -> (f32, [f32; 2], Vec3) {
     // centre by their rounding; keeping the residual keeps it in place.
     let resid = center - DVec3::new(f64::from(proj[0]), f64::from(proj[1]), focal) * s64;
     (s, proj, resid.as_vec3())
+}
+
+/// Whether some ray `q` of the retina has its anchor farther from the
+/// centre than the eye is: `|C - s q|^2 - |C|^2 = s (s |q|^2 - 2 q.C)`, a
+/// convex function of `q`, so largest at a corner. Kept clear of the
+/// boundary by a thousandth of `|C|^2`, far beyond `f32` rounding.
+fn may_be_far(center: DVec3, s: f64, corners: &[DVec3; 4]) -> bool {
+    if s == 0.0 {
+        return false;
+    }
+    let c2 = center.length_squared();
+    corners
+        .iter()
+        .any(|q| s * (s * q.length_squared() - 2.0 * q.dot(center)) > -1e-3 * c2)
 }
 
 /// The smallest power of two `>= x` (for `x > 0`), as an `f64`.

@@ -151,6 +151,11 @@ pub(crate) trait Paint: Copy + Default {
     fn mul_add<R: Real>(d: Self::Lanes<R>, k: f32, a: Self::Lanes<R>) -> Self::Lanes<R>;
     /// Stores the first `out.len()` (at most `R::LANES`) lanes.
     fn store<R: Real>(v: Self::Lanes<R>, out: &mut [Self]);
+    /// Fills `out` with `v`.
+    #[inline]
+    fn fill(out: &mut [Self], v: Self) {
+        out.fill(v);
+    }
 }
 
 /// One channel of colour `c` (per lane) over background `bg`.
@@ -253,16 +258,20 @@ impl Paint for Rgb {
 
     #[inline]
     fn store<R: Real>([r, g, b]: [R; 3], out: &mut [Rgb]) {
-        // Three channel arrays, then one interleaving pass: lane by lane
-        // extraction would cost a shuffle per value.
-        let (mut rs, mut gs, mut bs) = ([0.0f32; 8], [0.0f32; 8], [0.0f32; 8]);
-        let n = out.len();
-        r.store(&mut rs[..n]);
-        g.store(&mut gs[..n]);
-        b.store(&mut bs[..n]);
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = Rgb::new(rs[k], gs[k], bs[k]);
+        R::store_rgb(r, g, b, out);
+    }
+
+    #[inline]
+    fn fill(out: &mut [Rgb], v: Rgb) {
+        // Eight at a time: a block of three vectors' worth, not a store
+        // per channel per pixel.
+        let mut blocks = out.chunks_exact_mut(8);
+        for block in &mut blocks {
+            if let Ok(block) = <&mut [Rgb; 8]>::try_from(block) {
+                *block = [v; 8];
+            }
         }
+        blocks.into_remainder().fill(v);
     }
 }
 
@@ -281,6 +290,12 @@ impl Samples {
             n,
             inv: 1.0 / (n * n) as f32,
         }
+    }
+
+    /// Whether a pixel is one ray (`n = 1`).
+    #[inline]
+    pub fn single(self) -> bool {
+        self.n == 1
     }
 
     /// The positions, `v` then `u`.

@@ -7,7 +7,7 @@ use glam::Vec3;
 
 use super::lanes::{Real, V3};
 use crate::HitMode;
-use crate::prepared::Ball;
+use crate::prepared::{Ball, SLOP_REL};
 
 /// The centre's offset from the anchor point `s q` of each ray, `C - s q`,
 /// and the `s` used: the sphere's anchor, or the eye (`s = 0`, `e = C`)
@@ -24,6 +24,9 @@ pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
     };
     // |e|^2 summed as the row terms sum it, so that every path decides the
     // anchor of a lane alike.
+    if !ball.may_be_far {
+        return (e, s);
+    }
     let far = (e.x * e.x + (e.y * e.y + e.z * e.z)).gt(R::splat(ball.center2));
     if R::any(far) {
         let zero = R::splat(0.0);
@@ -105,7 +108,7 @@ pub(crate) fn camera_ray<R: Real>(
     if R::none(quick.ge(-slack)) {
         return None;
     }
-    if R::any(ee.gt(R::splat(ball.center2))) {
+    if ball.may_be_far && R::any(ee.gt(R::splat(ball.center2))) {
         return camera_ray_general(ball, q, inv_a2, mode);
     }
     let e = V3 {
@@ -184,41 +187,56 @@ pub(crate) fn camera_ray_general<R: Real>(
     roots(disc, b, s, inv_a2, mode)
 }
 
-/// Where shadow rays start: the hit points, plainly (`p`, eye-relative)
-/// and split as `base + rel` with `base` the hit sphere's rounded centre
-/// and `rel` the small rest (its centre's rounding error plus `r m`), so
-/// that the offset to a nearby sphere is formed without the rounding of
+/// Where shadow rays start: the hit points, plainly (`p`, eye-relative),
+/// and the sphere each lane hit with the point's offset from its centre
+/// (`from_centre = P - C_i`, formed from the anchor), so that where the
+/// plain test is unsure the offset to another sphere can be formed as
+/// `(C_i - C) + (C_i,lo - C_lo) + (P - C_i)`, without the rounding of
 /// either point's distance from the eye.
 #[derive(Clone, Copy)]
-pub(crate) struct Origin<R> {
+pub(crate) struct Origin<R: Real> {
     pub p: V3<R>,
-    pub base: V3<R>,
-    pub rel: V3<R>,
+    pub index: R::Index,
+    pub from_centre: V3<R>,
 }
 
-/// Whether shadow rays from `o` toward the unit light `l` meet `ball`
-/// (`u > 0`; grazing blocks).
+/// Whether shadow rays from `o` toward the unit light `l` meet sphere `j`
+/// of `balls` (`u > 0`; grazing blocks), for the lanes whose hit point is
+/// on another sphere: a lane never shadows itself.
 ///
 /// `-b + sqrt(b^2 - c) > 0` is tested as `b < 0 or c < 0` (given
 /// `disc >= 0`), the same condition without the square root. The plain
 /// `disc = b^2 - c` from `p` decides where it is clear of its rounding
-/// error and `p` clearly off the surface; elsewhere the well-conditioned
-/// form does, from the split origin: `oc = (base - C) + (rel - C_lo)`,
-/// `disc = r^2 - |oc - b l|^2`, and where that origin lies on the surface to
-/// within rounding `c` is taken as 0: blocked only if the ray heads inside
-/// (see [`ON_SURFACE`](crate::prepared::ON_SURFACE)).
+/// error and `p` clearly off the surface (a clear miss, the common case,
+/// costs a score of operations); elsewhere the well-conditioned form does,
+/// from the split origin, `disc = r^2 - |oc - b l|^2`, and where that
+/// origin lies on the surface to within rounding `c` is taken as 0:
+/// blocked only if the ray heads inside (see
+/// [`ON_SURFACE`](crate::prepared::ON_SURFACE)).
 #[inline]
-pub(crate) fn shadow_ray<R: Real>(ball: &Ball, o: &Origin<R>, l: Vec3) -> R::Mask {
+pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Vec3) -> R::Mask {
+    let ball = &balls[j];
+    let other = R::index_ne(o.index, R::splat_index(j));
     let zero = R::splat(0.0);
     let center = V3::splat(ball.center);
     let oc = o.p - center; // P - C
     let b = oc.dot_one(l);
-    let c = oc.dot(oc) - R::splat(ball.r2);
+    let oc2 = oc.dot(oc);
+    let c = oc2 - R::splat(ball.r2);
     let plain = b * b - c;
-    let unsure =
-        plain.abs().le(R::splat(ball.shadow_slop)) | c.abs().le(R::splat(ball.surface_tol));
+    // plain^2 against the square of its rounding bound: no square root.
+    let bound = oc2 * (R::splat(ball.shadow_slop) + R::splat(SLOP_REL) * oc2);
+    let near_surface = c.abs().le(R::splat(ball.surface_tol));
+    let unsure = ((plain * plain).le(bound) | near_surface) & other;
+    if R::none((plain.ge(zero) & other) | unsure) {
+        // A clear miss in every lane.
+        return zero.lt(zero);
+    }
     let (b, c, disc, on_surface) = if R::any(unsure) {
-        let oc = (o.base - center) + (o.rel - V3::splat(ball.center_lo));
+        let at = |k: usize| &balls[R::index_lane(o.index, k)];
+        let base = V3::from_fn(|k| at(k).center);
+        let lo = V3::from_fn(|k| at(k).center_lo);
+        let oc = (base - center) + ((lo - V3::splat(ball.center_lo)) + o.from_centre);
         let oc2 = oc.dot(oc);
         let b_split = oc.dot_one(l);
         let perp = oc - V3::splat(l) * b_split;
@@ -235,5 +253,5 @@ pub(crate) fn shadow_ray<R: Real>(ball: &Ball, o: &Origin<R>, l: Vec3) -> R::Mas
     };
     let inward = b.lt(zero);
     let crosses = disc.ge(zero) & (inward | c.lt(zero));
-    (on_surface & inward) | (!on_surface & crosses)
+    ((on_surface & inward) | (!on_surface & crosses)) & other
 }

@@ -88,6 +88,14 @@ pub(crate) trait Real:
     fn lane(self, k: usize) -> f32;
     /// Stores the first `out.len()` (at most `LANES`) lanes.
     fn store(self, out: &mut [f32]);
+    /// Stores three channels, interleaved, into the first `out.len()` (at
+    /// most `LANES`) pixels.
+    #[inline]
+    fn store_rgb(r: Self, g: Self, b: Self, out: &mut [crate::Rgb]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = crate::Rgb::new(r.lane(k), g.lane(k), b.lane(k));
+        }
+    }
 }
 
 impl Real for f32 {
@@ -276,6 +284,45 @@ impl Real for f32x8 {
     fn lane(self, k: usize) -> f32 {
         self.as_array()[k]
     }
+    #[inline]
+    fn store_rgb(r: Self, g: Self, b: Self, out: &mut [crate::Rgb]) {
+        let Ok(whole) = <&mut [crate::Rgb; 8]>::try_from(&mut *out) else {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = crate::Rgb::new(r.lane(k), g.lane(k), b.lane(k));
+            }
+            return;
+        };
+        // Interleave with three permutes and two blends per output vector:
+        // output lane k holds channel k % 3 of pixel k / 3.
+        let permute = |v: f32x8, idx: [u32; 8]| v.shuffle(u32x8::from_array(idx));
+        // Lanes i where channel (first + i) % 3 is `want`.
+        let channel = |first: u32, want: u32| {
+            let lanes = core::array::from_fn(|i| {
+                if (first + i as u32) % 3 == want {
+                    -1.0
+                } else {
+                    0.0
+                }
+            });
+            f32x8::from_array(lanes).simd_lt(f32x8::ZERO)
+        };
+        let interleave = |idx: [u32; 8], first: u32| {
+            let (pr, pg, pb) = (permute(r, idx), permute(g, idx), permute(b, idx));
+            channel(first, 0).select(pr, channel(first, 1).select(pg, pb))
+        };
+        let a = interleave([0, 0, 0, 1, 1, 1, 2, 2], 0).to_array();
+        let b2 = interleave([2, 3, 3, 3, 4, 4, 4, 5], 2).to_array();
+        let c = interleave([5, 5, 6, 6, 6, 7, 7, 7], 1).to_array();
+        let flat = |k: usize| match k {
+            0..8 => a[k],
+            8..16 => b2[k - 8],
+            _ => c[k - 16],
+        };
+        *whole = core::array::from_fn(|p| {
+            crate::Rgb::new(flat(3 * p), flat(3 * p + 1), flat(3 * p + 2))
+        });
+    }
+
     #[inline]
     fn store(self, out: &mut [f32]) {
         match <&mut [f32; 8]>::try_from(&mut *out) {

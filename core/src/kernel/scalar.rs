@@ -26,9 +26,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                 .iter()
                 .enumerate()
                 .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
-            let surface = trace::<f32, N>(pre, rays.at(i), every, |skip, o, _| {
-                occluded(pre, skip, o)
-            });
+            let surface = trace::<f32, N>(pre, rays.at(i), every, |o, _| occluded(pre, o));
             acc = samples.add::<P, f32>(k, acc, P::paint(pre, &surface), bg);
         }
         P::store(samples.mean::<P, f32>(acc, bg), core::slice::from_mut(px));
@@ -36,11 +34,8 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
 }
 
 /// Whether the shadow ray from `o` toward the light meets a sphere other
-/// than the one hit, `skip`.
-fn occluded<const N: usize>(pre: &Prepared<N>, skip: u32, o: &Origin<f32>) -> bool {
+/// than the one hit.
+fn occluded<const N: usize>(pre: &Prepared<N>, o: &Origin<f32>) -> bool {
     let l = pre.light;
-    pre.spheres
-        .iter()
-        .enumerate()
-        .any(|(index, ball)| index != skip as usize && f32::any(hit::shadow_ray(ball, o, l)))
+    (0..pre.spheres.len()).any(|j| f32::any(hit::shadow_ray(&pre.spheres, j, o, l)))
 }

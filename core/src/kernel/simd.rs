@@ -39,7 +39,7 @@ use wide::{f32x8, u32x8};
 use self::light_bins::{LightBins, Query};
 use self::screen_bins::{RowSphere, ScreenBins};
 use super::hit::{self, Origin, RowTerms};
-use super::lanes::{Real, V3};
+use super::lanes::V3;
 use super::ray::Rays;
 use super::trace::trace;
 use crate::prepared::Prepared;
@@ -121,7 +121,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     let mut row_spheres: Vec<RowSphere, N> = Vec::new();
     bins.screen.row(row, x0, last, &mut row_spheres);
     if row_spheres.is_empty() {
-        out.fill(background);
+        P::fill(out, background);
         return;
     }
     let mut local: Vec<RowSphere, N> = Vec::new();
@@ -138,7 +138,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                 .copied(),
         );
         if local.is_empty() {
-            chunk.fill(background);
+            P::fill(chunk, background);
             chunk_x += chunk.len() as u32;
             continue;
         }
@@ -158,8 +158,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             // A last, partial group: the lanes past the end are real rays
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
-            let groups = chunk.len().div_ceil(LANES);
-            for (g, acc) in acc.iter_mut().enumerate().take(groups) {
+            for (g, (group, acc)) in chunk.chunks_mut(LANES).zip(acc.iter_mut()).enumerate() {
                 let x = chunk_x + (g * LANES) as u32;
                 let group_last = x + LANES as u32 - 1;
                 let candidates = local
@@ -168,11 +167,19 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                     .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|(s, t)| (usize::from(s.index), *t));
                 let s = trace_group(pre, Some(bins), rays.at(x), candidates, &mut cache);
-                *acc = samples.add::<P, f32x8>(k, *acc, P::paint(pre, &s), bg);
+                let v = P::paint(pre, &s);
+                if samples.single() {
+                    // One sample: straight to the output, as it is.
+                    P::store(v, group);
+                } else {
+                    *acc = samples.add::<P, f32x8>(k, *acc, v, bg);
+                }
             }
         }
-        for (group, acc) in chunk.chunks_mut(LANES).zip(acc) {
-            P::store(samples.mean::<P, f32x8>(acc, bg), group);
+        if !samples.single() {
+            for (group, acc) in chunk.chunks_mut(LANES).zip(acc) {
+                P::store(samples.mean::<P, f32x8>(acc, bg), group);
+            }
         }
         chunk_x += chunk.len() as u32;
     }
@@ -204,18 +211,17 @@ fn trace_group<const N: usize>(
     candidates: impl Iterator<Item = (usize, RowTerms)>,
     cache: &mut ShadowCache,
 ) -> Surface<f32x8> {
-    trace(pre, q, candidates, |skip, o, active| {
-        occluded(pre, bins, skip, o, active, cache)
+    trace(pre, q, candidates, |o, active| {
+        occluded(pre, bins, o, active, cache)
     })
 }
 
 /// Per lane of `active`: whether the shadow ray from `o` toward the light
-/// meets a sphere other than the lane's own (`skip`).
-#[inline]
+/// meets a sphere other than the lane's own.
+#[inline(always)]
 fn occluded<const N: usize>(
     pre: &Prepared<N>,
     bins: Option<&Bins<N>>,
-    skip: u32x8,
     o: &Origin<f32x8>,
     active: f32x8,
     cache: &mut ShadowCache,
@@ -223,8 +229,7 @@ fn occluded<const N: usize>(
     let l = pre.light;
     let mut blocked = f32x8::ZERO;
     let test = |index: usize| {
-        let meets = hit::shadow_ray(&pre.spheres[index], o, l)
-            & f32x8::index_ne(skip, f32x8::splat_index(index));
+        let meets = hit::shadow_ray(&pre.spheres, index, o, l);
         blocked |= meets;
         (active & !blocked).none()
     };

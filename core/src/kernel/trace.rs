@@ -37,15 +37,15 @@ pub(crate) fn nearest<R: Real, const N: usize>(
 
 /// Shades what rays `q` see among `candidates`.
 ///
-/// `occluded(index, origin, active)` says, for the lanes of `active`,
-/// whether the shadow ray from the hit point `origin` (on sphere `index`)
-/// toward the light meets another sphere.
+/// `occluded(origin, active)` says, for the lanes of `active`, whether the
+/// shadow ray from the hit point `origin` toward the light meets another
+/// sphere than the one it lies on.
 #[inline]
 pub(crate) fn trace<R: Real, const N: usize>(
     pre: &Prepared<N>,
     q: V3<R>,
     candidates: impl Iterator<Item = (usize, RowTerms)>,
-    occluded: impl FnOnce(R::Index, &Origin<R>, R::Mask) -> R::Mask,
+    occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
     let a2 = q.dot(q);
@@ -61,27 +61,36 @@ pub(crate) fn trace<R: Real, const N: usize>(
     let index = R::select_index(hit, index, R::splat_index(first));
     let uniform = R::none(R::index_ne(index, R::splat_index(first)));
     let balls = &pre.spheres[..];
-    let (material, e, inv_r, base, lo) = if uniform {
+    let (material, e, inv_r) = if uniform {
         let ball = &balls[first];
         (
             Lanes::splat(ball),
             hit::offset(ball, q).0,
             R::splat(ball.inv_r),
-            V3::splat(ball.center),
-            V3::splat(ball.center_lo),
         )
     } else {
         let at = |k: usize| &balls[R::index_lane(index, k)];
-        let e = V3::from_fn(|k| {
-            let (e, _) = hit::offset::<f32>(at(k), q_lane(q, k));
-            glam::Vec3::new(e.x, e.y, e.z)
-        });
+        let e = if (0..R::LANES).any(|k| at(k).may_be_far) {
+            V3::from_fn(|k| {
+                let (e, _) = hit::offset::<f32>(at(k), q_lane(q, k));
+                glam::Vec3::new(e.x, e.y, e.z)
+            })
+        } else {
+            // hit::offset with the spheres' anchors gathered per lane.
+            let s = R::from_fn(|k| at(k).depth);
+            let px = R::from_fn(|k| at(k).proj[0]);
+            let py = R::from_fn(|k| at(k).proj[1]);
+            let resid = V3::from_fn(|k| at(k).resid);
+            V3 {
+                x: s * (px - q.x) + resid.x,
+                y: s * (py - q.y) + resid.y,
+                z: resid.z,
+            }
+        };
         (
             Lanes::gather(balls, index),
             e,
             R::from_fn(|k| at(k).inv_r),
-            V3::from_fn(|k| at(k).center),
-            V3::from_fn(|k| at(k).center_lo),
         )
     };
 
@@ -114,10 +123,10 @@ pub(crate) fn trace<R: Real, const N: usize>(
     }
     let origin = Origin {
         p: q * R::select(hit, t, zero), // hit points, relative to the eye
-        base,
-        rel: lo + from_centre,
+        index,
+        from_centre,
     };
-    let lit = facing & !occluded(index, &origin, facing);
+    let lit = facing & !occluded(&origin, facing);
     surface.lit = lit;
     if R::none(lit) {
         return surface;
