@@ -16,24 +16,25 @@
 //! fattened, thinned and banded. The kernels use the form of Haines et al.
 //! ("Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems,
 //! ch. 7): `disc' = r^2 - |perp|^2`, `perp` the centre's offset from the
-//! ray. To form `perp` from small numbers, each sphere's centre is kept as
-//! an *anchor* on the ray through the pixel it projects to:
-//! `C = s q_c + d`, with `q_c = (proj, f)` the retina point of the centre,
-//! `s` its depth scale and `d` a residual (zero across, a rounding's worth
-//! along the view). For the ray `t q`, write `t = s + tau`; then
+//! ray. To form `perp` from small numbers, each sphere is given an *anchor*
+//! depth `s = C.z / f` (rounded), and a ray `t q` is written with
+//! `t = s + tau`:
 //!
 //! ```text
-//! e     = C - s q = (s (proj - q.xy), 0) + d      (small, accurate)
+//! e     = C - s q = (C.x - s q.x, C.y - s q.y, C.z - s f)
 //! tau   = (q.e -/+ sqrt(a2 disc')) / a2,   a2 = q.q
 //! disc' = r^2 - |e|^2 + (q.e)^2 / a2
 //! m     = (tau q - e) / r                         (the normal)
 //! ```
 //!
-//! Every term is a difference of nearby pixel coordinates or a product of
-//! accurate factors, so `disc'` and the normal carry `f32` rounding of the
-//! result (relative `eps` of the sphere's angular offset from the ray),
-//! not of `|oc|^2`. A sphere with no useful projection (beside or behind
-//! the eye plane) has `s = 0` and `d = C`: the plain Haines form.
+//! Every ray has `q.z = f`, so the depth of `e` cancels exactly (it is the
+//! residual of the rounded `s`, kept per sphere), and what is left is the
+//! lateral offset of the ray from the centre at the centre's depth: the
+//! rounding of `disc'` and of the normal is that of the sphere's place in
+//! the image (relative `eps` of its offset from the view axis), not of
+//! `|oc|^2`. A sphere beside or behind the eye plane, or so near the eye
+//! that `s` underflows, has `s = 0` (the eye as anchor): the plain Haines
+//! form.
 
 use glam::{DVec3, Vec3};
 use heapless::Vec;
@@ -56,12 +57,11 @@ pub(crate) struct Ball {
     /// Whether any ray of the image can have such an anchor; when not, the
     /// kernels skip the check.
     pub may_be_far: bool,
-    /// The anchor's depth scale `s` (0 for a sphere with no projection).
+    /// The anchor's depth scale `s` (0 for a sphere with no anchor).
     pub depth: f32,
-    /// The centre's retina point, `(C.x, C.y) / s` (0 when `s = 0`).
-    pub proj: [f32; 2],
-    /// `C - s (proj, f)`: zero across, a residual along z; `C` when `s = 0`.
-    pub resid: Vec3,
+    /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
+    /// `s = 0`).
+    pub resid_z: f32,
     /// `r^2`.
     pub r2: f32,
     /// `1 / r`.
@@ -189,7 +189,7 @@ impl<const N: usize> Prepared<N> {
             }
             let distance = center.length();
             let reach = 1.0 + distance;
-            let (depth, proj, resid) = anchor(center, f64::from(focal));
+            let (depth, resid_z) = anchor(center, f64::from(focal));
             let may_be_far = may_be_far(center, f64::from(depth), &retina);
             let ball = Ball {
                 center: center.as_vec3(),
@@ -197,8 +197,7 @@ impl<const N: usize> Prepared<N> {
                 center2: center.length_squared() as f32,
                 may_be_far,
                 depth,
-                proj,
-                resid,
+                resid_z,
                 r2: (r * r) as f32,
                 inv_r: (1.0 / r) as f32,
                 surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
@@ -235,23 +234,22 @@ impl<const N: usize> Prepared<N> {
     }
 }
 
-/// The anchor form `C = s (proj, f) + resid` of a camera-space centre.
-fn anchor(center: DVec3, focal: f64) -> (f32, [f32; 2], Vec3) {
+/// The anchor of a camera-space centre: the depth scale `s = C.z / f`
+/// rounded to `f32`, and what it leaves of `C.z`, so that `C - s q` has an
+/// exactly cancelled depth; `(0, C.z)` (the eye) for a centre with no
+/// useful anchor.
+fn anchor(center: DVec3, focal: f64) -> (f32, f32) {
+    let eye = (0.0, center.z as f32);
     if center.z <= MIN_ANCHOR_DEPTH * center.length() {
-        return (0.0, [0.0; 2], center.as_vec3());
+        return eye;
     }
     let s = (center.z / focal) as f32;
-    let s64 = f64::from(s);
-    let proj = [(center.x / s64) as f32, (center.y / s64) as f32];
     // A centre so close to the eye that its depth scale underflows has no
     // useful anchor either.
-    if !(s >= f32::MIN_POSITIVE && proj[0].is_finite() && proj[1].is_finite()) {
-        return (0.0, [0.0; 2], center.as_vec3());
+    if !(s >= f32::MIN_POSITIVE) {
+        return eye;
     }
-    // What the rounded s and proj leave: exactly zero across would move the
-    // centre by their rounding; keeping the residual keeps it in place.
-    let resid = center - DVec3::new(f64::from(proj[0]), f64::from(proj[1]), focal) * s64;
-    (s, proj, resid.as_vec3())
+    (s, (center.z - f64::from(s) * focal) as f32)
 }
 
 /// Whether some ray `q` of the retina has its anchor farther from the

@@ -145,8 +145,11 @@ pub(crate) trait Paint: Copy + Default {
     /// The pixel of a ray that hits nothing.
     fn background<const N: usize>(pre: &Prepared<N>) -> Self;
     /// `a + (b - c)`, channel by channel.
-    fn add_offset<R: Real>(a: Self::Lanes<R>, b: Self::Lanes<R>, c: Self::Lanes<R>)
-    -> Self::Lanes<R>;
+    fn add_offset<R: Real>(
+        a: Self::Lanes<R>,
+        b: Self::Lanes<R>,
+        c: Self::Lanes<R>,
+    ) -> Self::Lanes<R>;
     /// `a + k d`, channel by channel.
     fn mul_add<R: Real>(d: Self::Lanes<R>, k: f32, a: Self::Lanes<R>) -> Self::Lanes<R>;
     /// Stores the first `out.len()` (at most `R::LANES`) lanes.
@@ -176,7 +179,11 @@ impl Paint for f32 {
         let one = R::splat(1.0);
         let floor = R::splat(pre.floor);
         let lit = floor + s.albedo * (s.gloss + s.diffuse).min(one);
-        R::select(s.hit, R::select(s.lit, lit, floor), R::splat(pre.background.r))
+        R::select(
+            s.hit,
+            R::select(s.lit, lit, floor),
+            R::splat(pre.background.r),
+        )
     }
 
     #[inline]
@@ -247,7 +254,11 @@ impl Paint for Rgb {
 
     #[inline]
     fn add_offset<R: Real>(a: [R; 3], b: [R; 3], c: [R; 3]) -> [R; 3] {
-        [a[0] + (b[0] - c[0]), a[1] + (b[1] - c[1]), a[2] + (b[2] - c[2])]
+        [
+            a[0] + (b[0] - c[0]),
+            a[1] + (b[1] - c[1]),
+            a[2] + (b[2] - c[2]),
+        ]
     }
 
     #[inline]

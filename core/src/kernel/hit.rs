@@ -18,9 +18,9 @@ use crate::prepared::{Ball, SLOP_REL};
 pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
     let s = R::splat(ball.depth);
     let e = V3 {
-        x: s * (R::splat(ball.proj[0]) - q.x) + R::splat(ball.resid.x),
-        y: s * (R::splat(ball.proj[1]) - q.y) + R::splat(ball.resid.y),
-        z: R::splat(ball.resid.z),
+        x: R::splat(ball.center.x) - s * q.x,
+        y: R::splat(ball.center.y) - s * q.y,
+        z: R::splat(ball.resid_z),
     };
     // |e|^2 summed as the row terms sum it, so that every path decides the
     // anchor of a lane alike.
@@ -59,8 +59,8 @@ impl RowTerms {
     /// The terms of `ball` for rays with `q.y = qy`, `q.z = qz`.
     #[inline]
     pub fn new(ball: &Ball, qy: f32, qz: f32) -> Self {
-        let ey = ball.depth * (ball.proj[1] - qy) + ball.resid.y;
-        let ez = ball.resid.z;
+        let ey = ball.center.y - ball.depth * qy;
+        let ez = ball.resid_z;
         Self {
             ey,
             ez,
@@ -99,15 +99,18 @@ pub(crate) fn camera_ray<R: Real>(
     inv_a2: R,
     mode: HitMode,
 ) -> Option<CameraHit<R>> {
-    let ex = R::splat(ball.depth) * (R::splat(ball.proj[0]) - q.x) + R::splat(ball.resid.x);
+    let ex = R::splat(ball.center.x) - R::splat(ball.depth) * q.x;
     let ee = ex * ex + R::splat(terms.k2);
     let b = q.x * ex + R::splat(terms.k1);
     let r2 = R::splat(ball.r2);
-    let quick = (r2 - ee) + b * b * inv_a2;
-    let slack = ee * R::splat(UNSURE);
-    if R::none(quick.ge(-slack)) {
+    // quick >= -slack, as b^2 / a2 >= (1 - UNSURE) |e|^2 - r^2: a clear miss
+    // in every lane is decided here.
+    let b2 = b * b * inv_a2;
+    if R::none(b2.ge(ee * R::splat(1.0 - UNSURE) - r2)) {
         return None;
     }
+    let quick = (r2 - ee) + b2;
+    let slack = ee * R::splat(UNSURE);
     if ball.may_be_far && R::any(ee.gt(R::splat(ball.center2))) {
         return camera_ray_general(ball, q, inv_a2, mode);
     }

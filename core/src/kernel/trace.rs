@@ -78,20 +78,14 @@ pub(crate) fn trace<R: Real, const N: usize>(
         } else {
             // hit::offset with the spheres' anchors gathered per lane.
             let s = R::from_fn(|k| at(k).depth);
-            let px = R::from_fn(|k| at(k).proj[0]);
-            let py = R::from_fn(|k| at(k).proj[1]);
-            let resid = V3::from_fn(|k| at(k).resid);
+            let c: V3<R> = V3::from_fn(|k| at(k).center);
             V3 {
-                x: s * (px - q.x) + resid.x,
-                y: s * (py - q.y) + resid.y,
-                z: resid.z,
+                x: c.x - s * q.x,
+                y: c.y - s * q.y,
+                z: R::from_fn(|k| at(k).resid_z),
             }
         };
-        (
-            Lanes::gather(balls, index),
-            e,
-            R::from_fn(|k| at(k).inv_r),
-        )
+        (Lanes::gather(balls, index), e, R::from_fn(|k| at(k).inv_r))
     };
 
     let tau = R::select(hit, tau, zero);
