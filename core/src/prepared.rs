@@ -246,7 +246,7 @@ fn anchor(center: DVec3, focal: f64) -> (f32, f32) {
     let s = (center.z / focal) as f32;
     // A centre so close to the eye that its depth scale underflows has no
     // useful anchor either.
-    if !(s >= f32::MIN_POSITIVE) {
+    if s < f32::MIN_POSITIVE || s.is_nan() {
         return eye;
     }
     (s, (center.z - f64::from(s) * focal) as f32)
