@@ -1,35 +1,48 @@
-//! The firmware's renders (Cortex-M4F and Cortex-M0 under QEMU) against
-//! the host's: the same scenes (`tests/firmware/src/scenes.rs`, compiled
-//! here too), the same checksum.
+//! The firmware's renders (Cortex-M4F, Cortex-M33 and Cortex-M0 under
+//! QEMU) against the host's: the same scenes
+//! (`tests/firmware/src/scenes.rs`, compiled here too), the same checksums.
 //!
 //! `bash tests/firmware/run.sh` runs the firmware, writes what it printed
-//! to `tests/firmware/target/output/<board>.txt` and then runs this test.
-//! Without those files (no QEMU here) the test says so loudly and passes,
-//! except under CI (`CI` set), where a missing firmware run is a failure:
-//! `.ci/run` runs `run.sh` before `cargo test`.
+//! to `tests/firmware/target/output/<machine>.txt` (and
+//! `<machine>-minimal.txt`) and then runs these tests with
+//! `--include-ignored`. They are `#[ignore]`d otherwise: a plain
+//! `cargo test` has no board output, and a comparison that passes without
+//! comparing anything would be a lie. Run with `--include-ignored` but
+//! without the output, each fails and says how to produce it.
 //!
-//! - Scalar kernel: the firmware's checksum must equal the host's. Both
-//!   use `libm` (or an IEEE square root) and no fused multiply-adds, so the
-//!   pixels are bit-identical.
+//! Output of another build is rejected: the firmware prints the
+//! fingerprint of the sources it was built from (`build source=...`,
+//! baked in by its `build.rs`), and each test computes the fingerprint of
+//! the sources it sees, with the same code (`source_hash.rs`).
+//!
+//! - Scalar kernel: the firmware's checksums must equal the host's, both
+//!   of the 8-bit pixels and of the bits of the `f32` brightness. Both use
+//!   `libm` (or an IEEE square root) and no fused multiply-adds, so the
+//!   renders are bit-identical.
 //! - SIMD kernel: the firmware lists every pixel where its SIMD render
 //!   differs from its scalar one (with the values). Since the scalar images
 //!   are identical, the test rebuilds the firmware's SIMD image, checks it
 //!   against the firmware's SIMD checksum, and compares it with the host's
 //!   SIMD image pixel by pixel: at most 1 level apart (MODEL.md's contract
-//!   between kernels); the measured difference is printed.
+//!   between kernels); the measured difference is printed. Its `f32`
+//!   checksum is compared with the host's and the result printed, not
+//!   asserted: the kernels' contract allows the SIMD kernel to round
+//!   differently per architecture (say, a fused multiply-add on x86-64),
+//!   within the 8-bit tolerance checked above.
+//! - The minimal program's checksum of its 16-bit rows must equal the
+//!   host's.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use spherecast_core::{Frame, Kernel};
+use spherecast_core::{Frame, HitMode, Kernel, figure};
 
 #[path = "firmware/src/scenes.rs"]
 mod scenes;
+#[path = "firmware/src/source_hash.rs"]
+mod source_hash;
 
 use scenes::{Fnv1a, SIDE};
-
-const BOARDS: [&str; 2] = ["mps2-an386", "microbit"];
 
 /// What one board printed, parsed.
 struct Output {
@@ -109,112 +122,205 @@ fn render(case: &scenes::Case, kernel: Kernel) -> Vec<u8> {
     image
 }
 
-#[test]
-fn firmware_renders_match_the_host() {
-    // Where run.sh writes; `SPHERECAST_FIRMWARE_OUTPUT` points elsewhere.
-    let dir = std::env::var_os("SPHERECAST_FIRMWARE_OUTPUT")
+/// The f32 brightness of the case rendered on the host row by row, as the
+/// firmware does, as its checksum.
+fn render_f32(case: &scenes::Case, kernel: Kernel) -> u32 {
+    let frame = Frame::new(&case.scene, case.hit).expect("the firmware's scenes are valid");
+    let mut row = vec![0f32; SIDE as usize];
+    let mut sum = Fnv1a::new();
+    for j in 0..SIDE {
+        frame
+            .render_row(kernel, j, &mut row)
+            .expect("a row of the image");
+        sum.add_f32(&row);
+    }
+    sum.0
+}
+
+/// Where run.sh writes; `SPHERECAST_FIRMWARE_OUTPUT` points elsewhere.
+fn output_dir() -> PathBuf {
+    std::env::var_os("SPHERECAST_FIRMWARE_OUTPUT")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/firmware/target/output")
-        });
-    let outputs: Vec<_> = BOARDS.iter().map(|b| (*b, Output::read(&dir, b))).collect();
-    if outputs.iter().any(|(_, o)| o.is_none()) {
-        let message = format!(
-            "no firmware output in {}: run `bash tests/firmware/run.sh` (needs qemu-system-arm)",
-            dir.display()
-        );
-        if std::env::var_os("CI").is_some() {
-            panic!("{message}");
-        }
-        // Straight to the stream, past the test harness's capture, so that
-        // the skip is seen even when the test passes.
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIPPED firmware comparison: {message} ***\n"
-        );
-        return;
-    }
+        })
+}
 
+/// What `machine` printed, which must come from a firmware built from the
+/// sources here; panics with what to do otherwise.
+fn board_output(machine: &str, file: &str) -> Output {
+    let dir = output_dir();
+    let output = Output::read(&dir, file).unwrap_or_else(|| {
+        panic!(
+            "no firmware output {}/{file}.txt for {machine}: run `bash tests/firmware/run.sh` \
+             (needs qemu-system-arm and the rustup targets; see tests/firmware/README.md)",
+            dir.display()
+        )
+    });
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let here = source_hash::source_hash(root).expect("hash the core's sources");
+    let built = output
+        .lines
+        .iter()
+        .find(|(first, _)| first == "build")
+        .and_then(|(_, f)| f.get("source").cloned());
+    assert_eq!(
+        built.as_deref(),
+        Some(here.as_str()),
+        "{machine}: {file}.txt comes from a firmware built from other sources \
+         (its fingerprint {built:?}, the sources here {here}): stale output; \
+         run `bash tests/firmware/run.sh` again"
+    );
+    output
+}
+
+/// The comparisons for one board.
+fn compare(machine: &str) {
+    let output = board_output(machine, machine);
     for case in (0..scenes::NAMES.len()).filter_map(scenes::case) {
         let scalar = render(&case, Kernel::Scalar);
         let simd = render(&case, Kernel::Simd);
-        for (board, output) in &outputs {
-            let output = output.as_ref().expect("checked above");
-            let name = case.name;
+        let name = case.name;
 
-            let got = &output.render(name, Kernel::Scalar)["fnv"];
-            assert_eq!(
-                got,
-                &hex(fnv(&scalar)),
-                "{board} {name} scalar: firmware checksum {got}, host {}",
-                hex(fnv(&scalar))
-            );
+        let line = output.render(name, Kernel::Scalar);
+        assert_eq!(
+            line["fnv"],
+            hex(fnv(&scalar)),
+            "{machine} {name} scalar: firmware checksum {}, host {}",
+            line["fnv"],
+            hex(fnv(&scalar))
+        );
+        let host_f32 = hex(render_f32(&case, Kernel::Scalar));
+        assert_eq!(
+            line["f32"], host_f32,
+            "{machine} {name} scalar: firmware f32 checksum {}, host {host_f32}: \
+             the brightness differs although the 8-bit pixels may not",
+            line["f32"]
+        );
+        let scalar_f32 = line["f32"].clone();
 
-            // The firmware's SIMD image, rebuilt from its scalar image (the
-            // host's, as just checked) and its list of differing pixels.
-            let line = output.render(name, Kernel::Simd);
-            let listed = output.diffs(name);
-            assert_eq!(
-                line["differ"].parse::<usize>().expect("a count"),
-                listed.len(),
-                "{board} {name}: the firmware did not list every differing pixel"
-            );
-            let mut theirs = scalar.clone();
-            for &(x, y, value) in &listed {
-                theirs[y * SIDE as usize + x] = value;
-            }
-            assert_eq!(
-                line["fnv"],
-                hex(fnv(&theirs)),
-                "{board} {name}: rebuilt SIMD image does not match its checksum"
-            );
-            let apart: Vec<u8> = theirs
-                .iter()
-                .zip(&simd)
-                .map(|(a, b)| a.abs_diff(*b))
-                .collect();
-            let differ = apart.iter().filter(|&&d| d != 0).count();
-            let worst = apart.iter().copied().max().unwrap_or(0);
-            eprintln!(
-                "{board} {name}: scalar bit-identical; simd {} ({differ} pixels differ from the host's, by at most {worst})",
-                if differ == 0 {
-                    "bit-identical"
-                } else {
-                    "within tolerance"
-                }
-            );
+        // The firmware's SIMD image, rebuilt from its scalar image (the
+        // host's, as just checked) and its list of differing pixels.
+        let line = output.render(name, Kernel::Simd);
+        let listed = output.diffs(name);
+        assert_eq!(
+            line["differ"].parse::<usize>().expect("a count"),
+            listed.len(),
+            "{machine} {name}: the firmware did not list every differing pixel"
+        );
+        let mut theirs = scalar.clone();
+        for &(x, y, value) in &listed {
+            theirs[y * SIDE as usize + x] = value;
+        }
+        assert_eq!(
+            line["fnv"],
+            hex(fnv(&theirs)),
+            "{machine} {name}: rebuilt SIMD image does not match its checksum"
+        );
+        let apart: Vec<u8> = theirs
+            .iter()
+            .zip(&simd)
+            .map(|(a, b)| a.abs_diff(*b))
+            .collect();
+        let differ = apart.iter().filter(|&&d| d != 0).count();
+        let worst = apart.iter().copied().max().unwrap_or(0);
+        let host_simd_f32 = hex(render_f32(&case, Kernel::Simd));
+        eprintln!(
+            "{machine} {name}: scalar bit-identical (8-bit and f32); simd {} ({differ} pixels \
+             differ from the host's, by at most {worst}); simd f32 {}",
+            if differ == 0 {
+                "bit-identical"
+            } else {
+                "within tolerance"
+            },
+            simd_f32(&line["f32"], &host_simd_f32, &scalar_f32),
+        );
+        assert!(
+            worst <= 1,
+            "{machine} {name}: SIMD pixels {worst} levels apart from the host's"
+        );
+
+        // embedded-graphics delivered the same pixels, in whole rows.
+        for kernel in Kernel::ALL {
+            let image = if kernel == Kernel::Scalar {
+                &scalar
+            } else {
+                &theirs
+            };
+            let want = hex(fnv(image));
+            let drawn = output.has_line(|_, f| {
+                f.get("case").map(String::as_str) == Some(name)
+                    && f.get("kernel").map(String::as_str) == Some(kernel.name())
+                    && f.get("calls") == Some(&SIDE.to_string())
+                    && f.get("fnv") == Some(&want)
+            });
             assert!(
-                worst <= 1,
-                "{board} {name}: SIMD pixels {worst} levels apart from the host's"
+                drawn,
+                "{machine} {name} {}: no draw_frame line with {SIDE} calls and checksum {want}",
+                kernel.name()
             );
-
-            // embedded-graphics delivered the same pixels, in whole rows.
-            for kernel in Kernel::ALL {
-                let image = if kernel == Kernel::Scalar {
-                    &scalar
-                } else {
-                    &theirs
-                };
-                let want = hex(fnv(image));
-                let drawn = output.has_line(|_, f| {
-                    f.get("case").map(String::as_str) == Some(name)
-                        && f.get("kernel").map(String::as_str) == Some(kernel.name())
-                        && f.get("calls") == Some(&SIDE.to_string())
-                        && f.get("fnv") == Some(&want)
-                });
-                assert!(
-                    drawn,
-                    "{board} {name} {}: no draw_frame line with {SIDE} calls and checksum {want}",
-                    kernel.name()
-                );
-            }
         }
     }
-    for (board, output) in &outputs {
-        let output = output.as_ref().expect("checked above");
-        assert!(
-            output.has_line(|first, _| first == "result=ok"),
-            "{board}: the firmware did not finish with result=ok"
-        );
+    assert!(
+        output.has_line(|first, _| first == "result=ok"),
+        "{machine}: the firmware did not finish with result=ok"
+    );
+    compare_minimal(machine);
+}
+
+/// How the firmware's SIMD `f32` checksum relates to the host's and to the
+/// firmware's scalar one, for the report. Not asserted: the SIMD kernel
+/// may round differently per architecture (a fused multiply-add on x86-64,
+/// none on the Cortex-M), within the 8-bit contract checked above.
+fn simd_f32(firmware: &str, host: &str, firmware_scalar: &str) -> &'static str {
+    match (firmware == host, firmware == firmware_scalar) {
+        (true, true) => "equal to the host's and to the scalar kernel's",
+        (true, false) => "equal to the host's",
+        (false, true) => "equal to the scalar kernel's, not the host's SIMD",
+        (false, false) => "differs from the host's and from the scalar kernel's",
     }
+}
+
+/// The minimal program (`src/bin/minimal.rs`): fig 8 in the `far` look,
+/// SCALAR kernel, 16-bit rows.
+fn compare_minimal(machine: &str) {
+    let file = format!("{machine}-minimal");
+    let text = std::fs::read_to_string(output_dir().join(format!("{file}.txt")))
+        .unwrap_or_else(|_| panic!("no {file}.txt: run `bash tests/firmware/run.sh`"));
+    let mut scene = figure::<16>(8).expect("fig 8 exists");
+    scene.camera.focal_length *= SIDE as f32 / scene.camera.width as f32;
+    scene.camera.width = SIDE;
+    scene.camera.height = SIDE;
+    let frame = Frame::new(&scene, HitMode::Far).expect("fig 8 is valid");
+    let mut row = vec![0u16; SIDE as usize];
+    let mut sum = Fnv1a::new();
+    for j in 0..SIDE {
+        frame
+            .render_row_u16(Kernel::Scalar, j, &mut row)
+            .expect("a row");
+        sum.add_u16(&row);
+    }
+    let want = format!("minimal fnv={}", hex(sum.0));
+    assert!(
+        text.lines().any(|l| l.starts_with(&want)),
+        "{machine} minimal: want a line starting `{want}`, got {text:?}"
+    );
+}
+
+#[test]
+#[ignore = "needs tests/firmware/run.sh output"]
+fn m4f_mps2_an386_matches_the_host() {
+    compare("mps2-an386");
+}
+
+#[test]
+#[ignore = "needs tests/firmware/run.sh output"]
+fn m33_mps2_an505_matches_the_host() {
+    compare("mps2-an505");
+}
+
+#[test]
+#[ignore = "needs tests/firmware/run.sh output"]
+fn m0_microbit_matches_the_host() {
+    compare("microbit");
 }

@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
 # The emulated firmware tests: builds tests/firmware for the Cortex-M4F
-# (thumbv7em-none-eabihf, QEMU mps2-an386) and the Cortex-M0
-# (thumbv6m-none-eabi, QEMU microbit), runs its check mode on both boards,
-# keeps what they print in tests/firmware/target/output/<board>.txt and
+# (thumbv7em-none-eabihf, QEMU mps2-an386), the Cortex-M33
+# (thumbv8m.main-none-eabihf, QEMU mps2-an505) and the Cortex-M0
+# (thumbv6m-none-eabi, QEMU microbit), runs its check program and the
+# minimal program on the three boards, keeps what they print in
+# tests/firmware/target/output/<machine>.txt and <machine>-minimal.txt, and
 # runs the host test that compares it with host renders
-# (`cargo test --test firmware`).
+# (`cargo test --test firmware -- --include-ignored`: the comparisons are
+# ignored by a plain `cargo test`, which has no board output).
 #
 #   bash tests/firmware/run.sh            # check (about a minute)
-#   bash tests/firmware/run.sh --measure  # also code size and instructions
-#                                         # per pixel (a QEMU TCG plugin)
-#   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|microbit]
+#   bash tests/firmware/run.sh --measure  # also code size, instructions and
+#                                         # estimated cycles per pixel (a
+#                                         # QEMU TCG plugin; README.md here)
+#   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit]
 #                                         # instructions per pixel by function
 #
-# Needs: qemu-system-arm, the two rustup targets, and for --measure gcc and
-# binutils-arm-none-eabi (see the README's Firmware section).
+# Needs: qemu-system-arm, the three rustup targets, and for --measure gcc
+# and binutils-arm-none-eabi (.ci/run installs them).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -25,7 +29,7 @@ case "${1:-}" in
 --measure) measure=true ;;
 --profile)
     [ $# -ge 3 ] || {
-        echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|simd [mps2-an386|microbit]" >&2
+        echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|simd [mps2-an386|mps2-an505|microbit]" >&2
         exit 2
     }
     profile=("$2" "$3" "${4:-mps2-an386}")
@@ -48,13 +52,21 @@ fw_target=${FIRMWARE_TARGET_DIR:-$here/target}
 out=$here/target/output
 mkdir -p "$out"
 
-# board  rust-target  QEMU machine
+# short name (in the summary lines)  QEMU machine  rust target
 boards=(
-    "mps2-an386 thumbv7em-none-eabihf mps2-an386"
-    "microbit thumbv6m-none-eabi microbit"
+    "m4f mps2-an386 thumbv7em-none-eabihf"
+    "m33 mps2-an505 thumbv8m.main-none-eabihf"
+    "m0 microbit thumbv6m-none-eabi"
 )
 
-elf() { echo "$fw_target/$1/release/${2:-spherecast-firmware}"; }
+# The ELF of program $2 (default: the checks) for target $1; the minimal
+# program is built with its own size-first profile.
+elf() {
+    local program=${2:-spherecast-firmware}
+    local profile=release
+    [ "$program" = minimal ] && profile=minimal
+    echo "$fw_target/$1/$profile/$program"
+}
 
 qemu() { # machine elf [semihosting args...] -- [qemu options...]
     local machine=$1 file=$2
@@ -65,26 +77,38 @@ qemu() { # machine elf [semihosting args...] -- [qemu options...]
         shift
     done
     [ $# -gt 0 ] && shift
-    timeout 60 qemu-system-arm -M "$machine" -nographic \
+    timeout 120 qemu-system-arm -M "$machine" -nographic \
         -semihosting-config "$semi" -kernel "$file" "$@"
 }
 
 for b in "${boards[@]}"; do
-    read -r board target _ <<<"$b"
+    read -r _ _ target <<<"$b"
     echo "== build $target"
-    (cd "$here" && CARGO_TARGET_DIR=$fw_target cargo build --release --quiet --target "$target")
+    (
+        cd "$here"
+        export CARGO_TARGET_DIR=$fw_target
+        cargo build --release --quiet --target "$target" --bin spherecast-firmware --bin bench
+        cargo build --profile minimal --quiet --target "$target" --bin minimal
+    )
 done
 
 if [ ${#profile[@]} -gt 0 ]; then
     read -r case kernel board <<<"${profile[*]}"
-    target=thumbv7em-none-eabihf
-    [ "$board" = microbit ] && target=thumbv6m-none-eabi
-    f=$(elf "$target")
+    target=
+    for b in "${boards[@]}"; do
+        read -r _ machine t <<<"$b"
+        [ "$machine" = "$board" ] && target=$t
+    done
+    [ -n "$target" ] || {
+        echo "run.sh: no board $board" >&2
+        exit 2
+    }
+    f=$(elf "$target" bench)
     lib=$here/target/plugin/libblocks.so
     mkdir -p "$(dirname "$lib")"
     gcc -shared -fPIC -O2 -Wall -Wextra -o "$lib" "$here/plugin/blocks.c"
     for n in 1 3; do
-        qemu "$board" "$f" fw bench "$case" "$kernel" "$n" -- \
+        qemu "$board" "$f" fw bench "$case" "$kernel" grey "$n" -- \
             -plugin "$lib,out=$out/blocks-$n.txt" -d plugin >/dev/null
     done
     echo "== $case, $kernel kernel, $board: instructions per pixel by function (3 frames minus 1)"
@@ -118,16 +142,25 @@ if [ ${#profile[@]} -gt 0 ]; then
 fi
 
 for b in "${boards[@]}"; do
-    read -r board target machine <<<"$b"
+    read -r _ machine target <<<"$b"
     echo "== run on $machine"
-    if ! qemu "$machine" "$(elf "$target")" >"$out/$board.txt"; then
-        cat "$out/$board.txt"
+    # No output of an earlier run may survive a failed one.
+    rm -f "$out/$machine.txt" "$out/$machine-minimal.txt"
+    if ! qemu "$machine" "$(elf "$target")" >"$out/$machine.txt.part"; then
+        cat "$out/$machine.txt.part"
         echo "run.sh: the firmware failed on $machine" >&2
         exit 1
     fi
-    cat "$out/$board.txt"
-    # The README's example program: one frame, streamed, then exit 0.
-    qemu "$machine" "$(elf "$target" minimal)"
+    mv "$out/$machine.txt.part" "$out/$machine.txt"
+    grep -v '^diff ' "$out/$machine.txt" || true
+    # The minimal program: one frame, streamed, then exit 0.
+    if ! qemu "$machine" "$(elf "$target" minimal)" >"$out/$machine-minimal.txt.part"; then
+        cat "$out/$machine-minimal.txt.part"
+        echo "run.sh: the minimal firmware failed on $machine" >&2
+        exit 1
+    fi
+    mv "$out/$machine-minimal.txt.part" "$out/$machine-minimal.txt"
+    cat "$out/$machine-minimal.txt"
 done
 
 echo "== compare with the host"
@@ -135,55 +168,145 @@ echo "== compare with the host"
     cd "$root"
     # The caller's target directory (or cargo's default), not the firmware's.
     if [ -n "$host_target_dir" ]; then export CARGO_TARGET_DIR=$host_target_dir; else unset CARGO_TARGET_DIR; fi
-    cargo test --quiet -p spherecast-tests --test firmware
+    # The comparisons are #[ignore]d without board output; here there is.
+    cargo test --quiet -p spherecast-tests --test firmware -- --include-ignored
 )
 
 $measure || exit 0
 
-echo "== code size (.text, opt-level s, LTO)"
+# Sizes: the sum of the sizes of the function symbols matching an
+# extended regular expression ($2) in ELF $1, by arm-none-eabi-nm.
+symbols_size() {
+    local total=0 _a size kind name
+    while read -r _a size kind name; do
+        case "$kind" in
+        [tTwW]) [[ "$name" =~ $2 ]] && total=$((total + 16#$size)) ;;
+        esac
+    done < <(arm-none-eabi-nm --size-sort -S -C "$1")
+    echo "$total"
+}
+text_size() { arm-none-eabi-size -A "$1" | awk '$1 == ".text" { print $2 }'; }
+thousands() { echo "$1" | sed -e ':a' -e 's/\B[0-9]\{3\}\>/,&/' -e 'ta'; }
+
+echo "== code size (.text; checks and bench: opt-level s, LTO; minimal: opt-level z, LTO)"
+minimal_lines=()
 for b in "${boards[@]}"; do
-    read -r board target _ <<<"$b"
+    read -r board _ target <<<"$b"
     f=$(elf "$target")
-    text=$(arm-none-eabi-size -A "$f" | awk '$1 == ".text" { print $2 }')
     # The render path: everything of spherecast-core, glam, wide and libm
     # that was linked in (after LTO, by symbol name).
-    kernel=0
-    while read -r _ size kind name; do
-        case "$kind:$name" in
-        [tT]:*spherecast_core* | [tT]:*glam* | [tT]:*wide* | [tT]:*libm*) kernel=$((kernel + 16#$size)) ;;
-        esac
-    done < <(arm-none-eabi-nm --size-sort -S -C "$f")
-    minimal=$(arm-none-eabi-size -A "$(elf "$target" minimal)" | awk '$1 == ".text" { print $2 }')
-    echo "$board: firmware .text $text bytes (spherecast_core/glam/wide/libm symbols: $kernel);" \
-        "minimal example (SIMD kernel only) .text $minimal bytes"
+    kernel=$(symbols_size "$f" 'spherecast_core|glam|wide|libm')
+    m=$(elf "$target" minimal)
+    minimal=$(text_size "$m")
+    sort=$(symbols_size "$m" 'core::slice::sort')
+    echo "$board: checks .text $(text_size "$f") bytes (spherecast_core/glam/wide/libm symbols: $kernel);" \
+        "bench .text $(text_size "$(elf "$target" bench)"); minimal .text $minimal," \
+        "of which core::slice::sort $sort (the bins' sort_unstable and select_nth_unstable)"
+    minimal_lines+=("$board minimal: $(thousands "$minimal") bytes .text")
 done
+limit=$((32 * 1024))
+m4f_minimal=$(text_size "$(elf thumbv7em-none-eabihf minimal)")
+if [ "$m4f_minimal" -le "$limit" ]; then
+    echo "m4f minimal is within the 32 KiB target"
+else
+    echo "m4f minimal is $((m4f_minimal - limit)) bytes over the 32 KiB target (core::slice::sort: see tests/firmware/README.md)"
+fi
 
-echo "== square roots on the M4F (expect vsqrt.f32; software f64 sqrt only in the per-frame set-up)"
-m4f=$(elf thumbv7em-none-eabihf)
-echo "vsqrt.f32 instructions: $(arm-none-eabi-objdump -d "$m4f" | grep -c 'vsqrt\.f32')"
-echo "functions that call a software sqrt:"
-arm-none-eabi-objdump -d -C "$m4f" |
-    awk '/^[0-9a-f]+ <.*>:$/ { f = $2 } /\tbl\t.*sqrt/ { print "  " f, "calls", $NF }' | sort -u
-
-echo "== instructions per pixel (frames 3 minus frames 1, over 2 x 240 x 240)"
-plugin=$here/target/plugin/libinsn.so
-mkdir -p "$(dirname "$plugin")"
-gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/insn.c"
-count() { # machine elf case kernel frames
-    qemu "$1" "$2" fw bench "$3" "$4" "$5" -- -plugin "$plugin" -d plugin 2>&1 >/dev/null |
-        awk '$1 == "insns" { print $2 }'
-}
-echo "| scene | kernel | M4F (mps2-an386) | M0 (microbit) |"
-echo "|---|---|---:|---:|"
-for case in fig1 fig8 fig8-far shadows; do
-    for kernel in scalar simd; do
-        line="| $case | $kernel |"
-        for b in "${boards[@]}"; do
-            read -r board target machine <<<"$b"
-            one=$(count "$machine" "$(elf "$target")" "$case" "$kernel" 1)
-            three=$(count "$machine" "$(elf "$target")" "$case" "$kernel" 3)
-            line="$line $(awk -v a="$one" -v b="$three" 'BEGIN { printf "%.1f", (b - a) / 2 / 57600 }') |"
-        done
-        echo "$line"
+echo "== square roots on the hard-float boards (expect vsqrt.f32; software f64 sqrt only in the per-frame set-up)"
+for target in thumbv7em-none-eabihf thumbv8m.main-none-eabihf; do
+    for program in spherecast-firmware bench; do
+        f=$(elf "$target" "$program")
+        n=$(arm-none-eabi-objdump -d "$f" | grep -c 'vsqrt\.f32' || true)
+        echo "$target $program: $n vsqrt.f32 instructions; functions that call a software sqrt:"
+        arm-none-eabi-objdump -d -C "$f" |
+            awk '/^[0-9a-f]+ <.*>:$/ { f = $2 } /\tbl\t.*sqrt/ { print "  " f, "calls", $NF }' | sort -u
+        [ "$n" -gt 0 ] || {
+            echo "run.sh: no vsqrt.f32 in the $target build of $program: the hardware square root is not in use" >&2
+            exit 1
+        }
     done
 done
+
+echo "== instructions and estimated cycles per pixel (what runs between the bench's markers, 1 frame)"
+plugin=$here/target/plugin/libcycles.so
+mkdir -p "$(dirname "$plugin")"
+gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/cycles.c"
+pixels=$((240 * 240))
+# The cost tables (tests/firmware/README.md says where each number comes
+# from): the plugin's counts in, "instr low high" per pixel out.
+cost() { # table (m4 or m0) < plugin output
+    awk -v table="$1" -v pixels="$pixels" '
+        NF == 2 { c[$1] = $2 }
+        END {
+            if (table == "m4") {
+                # Cortex-M4 TRM (3.3.1 and the FPU chapter), no wait states.
+                # low: neighbouring single loads/stores pipeline (1 each after
+                # the first), refill P = 1, IT folded, divide 2.
+                # high: no load/store pipelining, P = 3, IT 1 cycle, divide 12.
+                base = 2 * (c["load"] + c["store"] + c["vldr"] + c["vstr"]) \
+                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
+                    + c["vldm"] + c["vldm_regs"] + c["vstm"] + c["vstm_regs"] \
+                    + c["fp"] + 3 * c["fmac"] + 14 * c["fsqrtdiv"] \
+                    + c["mov"] + c["alu"] + c["mul"] + 2 * c["mac"] + c["other"] \
+                    + c["br_not_taken"] + c["br_taken"] + 2 * c["tbb"]
+                low = base - c["ls_follow"] + 2 * c["div"] \
+                    + 1 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
+                high = base + c["it"] + 12 * c["div"] \
+                    + 3 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
+            } else {
+                # Cortex-M0 TRM (ARMv6-M, 3.3): loads and stores 2, no
+                # pipelining; LDM/STM/PUSH/POP 1+N; taken branch 3 (BL 4);
+                # POP {pc} 4+N; no wait states. low: the single-cycle
+                # multiplier; high: the 32-cycle one (a build option).
+                base = 2 * (c["load"] + c["store"]) \
+                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
+                    + c["mov"] + c["alu"] + c["other"] + c["it"] \
+                    + c["fp"] + c["fmac"] + c["fsqrtdiv"] + c["vldr"] + c["vstr"] \
+                    + c["vldm"] + c["vstm"] + c["mac"] + c["div"] \
+                    + c["br_not_taken"] + 3 * c["br_taken"] + c["calls"] \
+                    + 3 * c["ldpc_taken"] + 4 * c["tbb"]
+                low = base + c["mul"]
+                high = base + 32 * c["mul"]
+            }
+            printf "%.1f %.0f %.0f", c["insns"] / pixels, low / pixels, high / pixels
+            # Per pixel, for the detail table.
+            printf " %.1f %.1f %.1f %.1f %.2f %.1f %.1f %.1f\n", \
+                (c["load"] + c["store"] + c["vldr"] + c["vstr"]) / pixels, \
+                (c["ldm_regs"] + c["stm_regs"] + c["vldm_regs"] + c["vstm_regs"]) / pixels, \
+                c["fp"] / pixels, c["fmac"] / pixels, c["fsqrtdiv"] / pixels, \
+                c["br_taken"] / pixels, c["br_not_taken"] / pixels, c["it"] / pixels
+        }'
+}
+marker() { # elf symbol: its address, from the symbol table
+    arm-none-eabi-nm "$1" | awk -v s="$2" '$3 == s { print "0x" $1 }'
+}
+# Colours measured; "rgb565" joins when spherecast-core has colour rows
+# (and src/bin/bench.rs renders them).
+colours="grey"
+summary=()
+echo "| board | scene | colour | kernel | instr/px | est. cycles/px (low - high) | fps at 168 MHz | single ld/st | LDM/STM words | FP | VMLA | VSQRT/VDIV | br taken | br not | IT |"
+echo "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+for b in "${boards[@]}"; do
+    read -r board machine target <<<"$b"
+    f=$(elf "$target" bench)
+    table=m4
+    [ "$board" = m0 ] && table=m0
+    start=$(marker "$f" spherecast_measure_start)
+    stop=$(marker "$f" spherecast_measure_stop)
+    for case in fig8 shadows; do
+        for colour in $colours; do
+            for kernel in scalar simd; do
+                read -r instr low high ls words fp fmac sqrt taken not it < <(
+                    qemu "$machine" "$f" fw bench "$case" "$kernel" "$colour" 1 -- \
+                        -plugin "$plugin,start=$start,stop=$stop" -d plugin 2>&1 >/dev/null | cost "$table"
+                )
+                fps=$(awk -v l="$low" -v h="$high" 'BEGIN { printf "%.1f - %.1f", 168e6 / h / 57600, 168e6 / l / 57600 }')
+                echo "| $board | $case | $colour | $kernel | $instr | $low - $high | $fps | $ls | $words | $fp | $fmac | $sqrt | $taken | $not | $it |"
+                summary+=("$board $case $colour $kernel: $instr instr/px, $low-$high cycles/px")
+            done
+        done
+    done
+done
+
+echo "== summary"
+printf '%s\n' "${minimal_lines[@]}" "${summary[@]}"

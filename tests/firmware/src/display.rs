@@ -10,7 +10,7 @@ use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
 use embedded_graphics_core::pixelcolor::{Gray8, GrayColor};
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::scenes::Fnv1a;
+use spherecast_firmware::scenes::Fnv1a;
 
 /// A `width` x `height` grey display that checksums the pixels it is sent,
 /// in the order sent, and checks that they arrive as whole rows, top down.

@@ -1,34 +1,33 @@
 //! spherecast-core on a Cortex-M, under QEMU: renders the scenes of
 //! `scenes.rs` at 240 x 240, one row at a time into a single row buffer
 //! (as a display driver would), with both kernels, and prints what the
-//! host test compares (`tests/firmware.rs`).
+//! host test compares (`tests/firmware.rs`): per scene and kernel, the
+//! FNV-1a checksum of the 8-bit pixels and of the bits of the `f32`
+//! brightness rows; how many pixels the two kernels disagree on, and by
+//! how much; the checksum of what an embedded-graphics display received
+//! (which must equal the direct render's); the stack high-water mark of a
+//! row render and of the whole run; the sizes of `Scene` and `Frame`; and
+//! the fingerprint of the sources it was built from, so that the host test
+//! can reject output of another build. Exits 0, or 1 on a failed check, a
+//! panic or a fault.
 //!
-//! Two modes, chosen by the semihosting command line:
-//! - no arguments: **check**. Per scene and kernel, the FNV-1a checksum of
-//!   the 8-bit pixels; how many pixels the two kernels disagree on, and by
-//!   how much; the checksum of what an embedded-graphics display received
-//!   (which must equal the direct render's); the stack high-water mark of a
-//!   row render and of the whole run; the sizes of `Scene` and `Frame`.
-//!   Exits 0, or 1 on a failed check, a panic or a fault.
-//! - `bench CASE KERNEL FRAMES`: renders CASE with KERNEL FRAMES times and
-//!   nothing else, for counting instructions (run.sh subtracts a 1-frame
-//!   run from a many-frame one).
+//! The measured renders are a program of their own (`src/bin/bench.rs`),
+//! so that changes here cannot move the figures.
 //!
 //! No heap and no global allocator: any use of `alloc` fails to link.
 #![no_std]
 #![no_main]
 
 mod display;
-mod scenes;
-mod stack;
 
 use cortex_m_rt::{ExceptionFrame, entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use panic_semihosting as _;
 use spherecast_core::{Frame, Kernel, Scene, draw_frame};
+use spherecast_firmware::scenes::{self, CAPACITY, Fnv1a, NAMES, SIDE};
+use spherecast_firmware::{semihost, stack};
 
 use display::ChecksumDisplay;
-use scenes::{CAPACITY, Case, Fnv1a, NAMES, SIDE};
 
 /// The only pixel memory: one row of the display.
 const ROW: usize = SIDE as usize;
@@ -43,17 +42,17 @@ fn main() -> ! {
     // end.
     stack::paint();
     let mut args = [0u8; 64];
-    let ok = match Command::parse(cmdline(&mut args)) {
-        Some(Command::Bench {
-            case,
-            kernel,
-            frames,
-        }) => bench(case, kernel, frames),
-        Some(Command::Check) => check(),
-        None => {
-            hprintln!("usage: [bench fig1|fig8|fig8-far|shadows scalar|simd FRAMES]");
-            false
-        }
+    // `argv[0]` is the program (QEMU passes the ELF path or the first
+    // `arg=`); nothing may follow.
+    let ok = if semihost::cmdline(&mut args)
+        .split_ascii_whitespace()
+        .nth(1)
+        .is_none()
+    {
+        check()
+    } else {
+        hprintln!("usage: no arguments (the measured renders are the bench program)");
+        false
     };
     if ok {
         hprintln!("result=ok");
@@ -78,86 +77,10 @@ unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
     }
 }
 
-enum Command {
-    Check,
-    Bench {
-        case: usize,
-        kernel: Kernel,
-        frames: u32,
-    },
-}
-
-impl Command {
-    /// `argv[0]` is the program (QEMU passes the ELF path or the first
-    /// `arg=`); `bench` may follow.
-    fn parse(cmdline: &str) -> Option<Self> {
-        let mut words = cmdline.split_ascii_whitespace().skip(1);
-        match words.next() {
-            None => Some(Command::Check),
-            Some("bench") => {
-                let name = words.next()?;
-                let case = scenes::NAMES.iter().position(|&n| n == name)?;
-                let kernel_name = words.next()?;
-                let kernel = Kernel::ALL.into_iter().find(|k| k.name() == kernel_name)?;
-                let frames = words.next()?.parse().ok()?;
-                Some(Command::Bench {
-                    case,
-                    kernel,
-                    frames,
-                })
-            }
-            Some(_) => None,
-        }
-    }
-}
-
-/// The semihosting command line, in `buf`; empty if the host has none.
-fn cmdline(buf: &mut [u8]) -> &str {
-    // SYS_GET_CMDLINE takes a block {buffer, length} and writes the length
-    // it used back into the block.
-    let mut block = [buf.as_mut_ptr() as usize, buf.len()];
-    // SAFETY: the block and the buffer it points to outlive the call, and
-    // the host writes at most `buf.len()` bytes into the buffer.
-    let status = unsafe {
-        cortex_m_semihosting::syscall1(
-            cortex_m_semihosting::nr::GET_CMDLINE,
-            (&raw mut block) as usize,
-        )
-    };
-    // SAFETY: the host may have written the block; read it back as such.
-    let len = unsafe { core::ptr::read_volatile(&raw const block[1]) };
-    if status != 0 || len > buf.len() {
-        return "";
-    }
-    core::str::from_utf8(&buf[..len]).unwrap_or("")
-}
-
-/// Renders case `case` `frames` times with `kernel`, whole frames of rows.
-fn bench(case: usize, kernel: Kernel, frames: u32) -> bool {
-    let Some(Case { scene, hit, .. }) = scenes::case(case) else {
-        return false;
-    };
-    let mut row = [0u8; ROW];
-    for _ in 0..frames {
-        // A moving camera needs a new Frame every frame; count it.
-        let Ok(frame) = Frame::new(&scene, hit) else {
-            return false;
-        };
-        for j in 0..frame.height() {
-            if frame.render_row_u8(kernel, j, &mut row).is_err() {
-                return false;
-            }
-            // Where a driver would send the row to the display; only the
-            // render is counted.
-            core::hint::black_box(&mut row);
-        }
-    }
-    hprintln!("bench frames={}", frames);
-    true
-}
-
 /// The check mode; prints its findings and says whether all checks passed.
 fn check() -> bool {
+    // First, so that output cut short still says which build it came from.
+    hprintln!("build source={}", env!("SPHERECAST_SOURCE_HASH"));
     let mut ok = true;
     let (mut row_stack, mut new_stack) = (0, 0);
     for case in (0..NAMES.len()).filter_map(scenes::case) {
@@ -169,6 +92,9 @@ fn check() -> bool {
             }
         };
         let (mut scalar, mut simd) = (Fnv1a::new(), Fnv1a::new());
+        let (mut scalar_f32, mut simd_f32) = (Fnv1a::new(), Fnv1a::new());
+        // One row of linear brightness, reused for both kernels.
+        let mut linear = [0f32; ROW];
         let (mut differ, mut worst) = (0u32, 0u8);
         let mut a = [0u8; ROW];
         let mut b = [0u8; ROW];
@@ -181,6 +107,17 @@ fn check() -> bool {
             }
             scalar.add(&a);
             simd.add(&b);
+            // The unrounded brightness, which toning to 8 bits would hide.
+            for (kernel, sum) in [
+                (Kernel::Scalar, &mut scalar_f32),
+                (Kernel::Simd, &mut simd_f32),
+            ] {
+                if frame.render_row(kernel, j, &mut linear).is_err() {
+                    hprintln!("case={} row={} render failed", case.name, j);
+                    return false;
+                }
+                sum.add_f32(&linear);
+            }
             for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
                 let d = x.abs_diff(y);
                 if d != 0 && differ < MAX_DIFFS {
@@ -199,11 +136,17 @@ fn check() -> bool {
                 worst = worst.max(d);
             }
         }
-        hprintln!("case={} kernel=scalar fnv={:#010x}", case.name, scalar.0);
         hprintln!(
-            "case={} kernel=simd fnv={:#010x} differ={} worst={}",
+            "case={} kernel=scalar fnv={:#010x} f32={:#010x}",
+            case.name,
+            scalar.0,
+            scalar_f32.0
+        );
+        hprintln!(
+            "case={} kernel=simd fnv={:#010x} f32={:#010x} differ={} worst={}",
             case.name,
             simd.0,
+            simd_f32.0,
             differ,
             worst
         );

@@ -81,9 +81,19 @@ fn shadows() -> Scene<CAPACITY> {
     scene
 }
 
-/// 32-bit FNV-1a, the checksum of a render's 8-bit pixels, row after row.
+/// 32-bit FNV-1a, the checksum of a render's pixels, row after row: of its
+/// 8-bit pixels, of its 16-bit pixels (little-endian bytes), or of the
+/// bits of its linear `f32` brightness (little-endian bytes of
+/// `f32::to_bits`), which catches differences that toning rounds away.
 #[derive(Clone, Copy)]
 pub struct Fnv1a(pub u32);
+
+impl Default for Fnv1a {
+    /// The empty checksum.
+    fn default() -> Self {
+        Self::new()
+    }
+}
 
 impl Fnv1a {
     /// The empty checksum.
@@ -95,6 +105,20 @@ impl Fnv1a {
     pub fn add(&mut self, bytes: &[u8]) {
         for &b in bytes {
             self.0 = (self.0 ^ u32::from(b)).wrapping_mul(0x0100_0193);
+        }
+    }
+
+    /// Adds the bits of `values` to the checksum.
+    pub fn add_f32(&mut self, values: &[f32]) {
+        for v in values {
+            self.add(&v.to_bits().to_le_bytes());
+        }
+    }
+
+    /// Adds 16-bit pixels to the checksum.
+    pub fn add_u16(&mut self, values: &[u16]) {
+        for v in values {
+            self.add(&v.to_le_bytes());
         }
     }
 }

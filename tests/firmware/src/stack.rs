@@ -9,6 +9,9 @@
 const PAINT: u32 = 0x5EED_F00D;
 
 unsafe extern "C" {
+    /// The start of RAM (cortex-m-rt's `ORIGIN(RAM)`): 0x2000_0000 on the
+    /// mps2-an386 and the microbit, 0x3800_0000 on the mps2-an505.
+    static _ram_start: u32;
     /// End of `.data`, `.bss` and `.uninit`: the lowest address the stack
     /// may grow to.
     static __sheap: u32;
@@ -71,7 +74,7 @@ pub fn overflowed() -> bool {
 
 /// Bytes of RAM taken by statics (`.data`, `.bss`, `.uninit`).
 pub fn statics() -> usize {
-    bottom() as usize - 0x2000_0000
+    bottom() as usize - (&raw const _ram_start) as usize
 }
 
 /// Bytes of stack that `f` uses below its caller's stack pointer.

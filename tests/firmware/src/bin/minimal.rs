@@ -1,43 +1,67 @@
-//! The smallest useful spherecast firmware, and the README's example: one
-//! 240 x 240 frame of the report's fig 8, streamed row by row to a display
-//! (here a stand-in that adds the pixels up), then exit.
+//! The smallest useful spherecast firmware: one 240 x 240 frame of the
+//! report's fig 8, streamed row by row as 16-bit pixels (a 480-byte row,
+//! the size of an RGB565 row) to a display (here a stand-in that checksums
+//! them), then exit.
 //!
-//! Its `.text` is what linking the kernel costs a program; run.sh reports
-//! it and runs it on both boards.
+//! It measures two floors: the `.text` that linking the kernel costs a
+//! program (run.sh --measure prints it; the target is 32 KiB on the M4F),
+//! and the RAM a program with room for 16 spheres needs (it prints its
+//! stack high-water mark; the micro:bit has 16 KiB). So it carries no
+//! `core::fmt`: checksums and numbers are written as text by hand
+//! (`semihost`), and the panic handler prints nothing. (A formatting panic
+//! handler alone links `f32` formatting through core's panic messages.)
+//!
+//! Prints `minimal fnv=0x........ stack=N`, which the host test compares
+//! with its own render.
 #![no_std]
 #![no_main]
 
+use core::panic::PanicInfo;
+
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
-use panic_semihosting as _;
+use cortex_m_semihosting::debug;
 use spherecast_core::{Frame, HitMode, Kernel, figure};
+use spherecast_firmware::scenes::Fnv1a;
+use spherecast_firmware::{semihost, stack};
+
+/// Room for 16 spheres, stored inline: the capacity whose RAM is measured.
+const CAPACITY: usize = 16;
+
+/// The row width; the report's 200 x 200 figure is re-framed for it.
+const SIDE: u32 = 240;
 
 #[entry]
 fn main() -> ! {
-    // Room for 4 spheres, stored inline; the report's 200 x 200 figure
-    // re-framed for a 240 x 240 display.
-    let Some(mut scene) = figure::<4>(8) else {
+    stack::paint();
+    let Some(mut scene) = figure::<CAPACITY>(8) else {
         fail()
     };
-    scene.camera.focal_length *= 240.0 / 200.0;
-    scene.camera.width = 240;
-    scene.camera.height = 240;
-    // Errors are handled without formatting them: printing an `f64`
-    // would add 10 KiB of `core::fmt` to the program.
+    scene.camera.focal_length *= SIDE as f32 / scene.camera.width as f32;
+    scene.camera.width = SIDE;
+    scene.camera.height = SIDE;
     let Ok(frame) = Frame::new(&scene, HitMode::Far) else {
         fail()
     };
 
-    // The only pixel memory: one row.
-    let mut row = [0u8; 240];
-    let mut sum = 0u32;
+    // The only pixel memory: one row. (16-bit grey today; the same size as
+    // the RGB565 row a colour display takes, which is what core's colour
+    // rows will fill.)
+    let mut row = [0u16; SIDE as usize];
+    let mut sum = Fnv1a::new();
     for j in 0..frame.height() {
-        if frame.render_row_u8(Kernel::Simd, j, &mut row).is_err() {
+        if frame.render_row_u16(Kernel::Scalar, j, &mut row).is_err() {
             fail();
         }
-        sum = send_to_display(j, &row, sum);
+        send_to_display(&row, &mut sum);
     }
-    hprintln!("minimal sum={}", sum);
+    let (stack, from) = semihost::decimal(stack::high_water() as u32);
+    semihost::print(&[
+        b"minimal fnv=",
+        &semihost::hex(sum.0),
+        b" stack=",
+        &stack[from..],
+        b"\n",
+    ]);
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();
@@ -52,8 +76,14 @@ fn fail() -> ! {
 }
 
 /// Stands in for a display driver's "write this row" call.
-fn send_to_display(_row: u32, pixels: &[u8], sum: u32) -> u32 {
-    pixels
-        .iter()
-        .fold(sum, |s, &p| s.wrapping_add(u32::from(p)))
+#[inline(never)]
+fn send_to_display(pixels: &[u16], sum: &mut Fnv1a) {
+    sum.add_u16(pixels);
+}
+
+/// A panic exits with a failure and prints nothing: formatting its message
+/// would link `core::fmt`, float formatting included.
+#[panic_handler]
+fn panic(_: &PanicInfo) -> ! {
+    fail()
 }
