@@ -255,7 +255,8 @@ cost() { # table (m4 or m0) < plugin output
                     + 3 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
             } else {
                 # Cortex-M0 TRM (ARMv6-M, 3.3): loads and stores 2, no
-                # pipelining; LDM/STM/PUSH/POP 1+N; taken branch 3 (BL 4);
+                # pipelining; LDM/STM/PUSH/POP 1+N; taken branch 3 (BL 4,
+                # BX and BLX 3);
                 # POP {pc} 4+N; no wait states. low: the single-cycle
                 # multiplier; high: the 32-cycle one (a build option).
                 base = 2 * (c["load"] + c["store"]) \

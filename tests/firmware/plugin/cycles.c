@@ -23,7 +23,8 @@
  *   branch         B, Bcc, CBZ/CBNZ, BL, BLX, BX, MOV/ADD to pc, TBB/TBH
  *   other          hints, barriers, BKPT, SVC, MSR/MRS, CPS, unknown
  *   br_taken br_not_taken   of branch (TBB/TBH excluded), taken or not
- *   calls          of br_taken, BL and BLX
+ *   calls          of br_taken, the 32-bit BL (which the M0 takes 4 cycles
+ *                  for, one more than other taken branches)
  *   tbb            TBB/TBH (always taken)
  *   ldpc_taken     loads into pc (POP {..pc}, LDM, LDR pc) that were taken
  *                  (they are also counted as loads above)
@@ -103,7 +104,8 @@ static const char *const names[C_COUNT] = {
     "insns", "br_taken", "br_not_taken", "calls", "tbb", "ldpc_taken",
 };
 
-/* What may change the pc, for the taken / not-taken bookkeeping. */
+/* What may change the pc, for the taken / not-taken bookkeeping; J_CALL
+ * is the 32-bit BL, told apart for the M0's cost table. */
 enum jump { J_NONE, J_BRANCH, J_CALL, J_TBB, J_LDPC };
 
 /* One decoded instruction. */
@@ -165,8 +167,9 @@ static struct insn_class decode16(unsigned h)
         unsigned op = (h >> 8) & 3;
         unsigned rd = (h & 7) | ((h >> 4) & 8);
         if (op == 3) {
+            /* BX and BLX: 3 cycles on the M0 like B, so not a J_CALL. */
             k = cls(C_BRANCH);
-            k.jump = (h & 0x80) ? J_CALL : J_BRANCH;
+            k.jump = J_BRANCH;
             return k;
         }
         if (rd == 15 && op != 1) { /* ADD pc / MOV pc */
