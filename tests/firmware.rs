@@ -284,9 +284,11 @@ fn simd_f32(firmware: &str, host: &str, firmware_scalar: &str) -> &'static str {
 /// The minimal program (`src/bin/minimal.rs`): fig 8 in the `far` look,
 /// SCALAR kernel, 16-bit rows.
 fn compare_minimal(machine: &str) {
+    // Read whole again for its text; `board_output` checks its build.
     let file = format!("{machine}-minimal");
+    board_output(machine, &file);
     let text = std::fs::read_to_string(output_dir().join(format!("{file}.txt")))
-        .unwrap_or_else(|_| panic!("no {file}.txt: run `bash tests/firmware/run.sh`"));
+        .expect("board_output read it");
     let mut scene = figure::<16>(8).expect("fig 8 exists");
     scene.camera.focal_length *= SIDE as f32 / scene.camera.width as f32;
     scene.camera.width = SIDE;
@@ -301,10 +303,27 @@ fn compare_minimal(machine: &str) {
         sum.add_u16(&row);
     }
     let want = format!("minimal fnv={}", hex(sum.0));
-    assert!(
-        text.lines().any(|l| l.starts_with(&want)),
-        "{machine} minimal: want a line starting `{want}`, got {text:?}"
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&want))
+        .unwrap_or_else(|| {
+            panic!("{machine} minimal: want a line starting `{want}`, got {text:?}")
+        });
+    // A 480-byte row and a Frame for 16 spheres must leave the micro:bit's
+    // 16 KiB room for a display driver and an application: at most half.
+    let stack: usize = line
+        .split_once("stack=")
+        .and_then(|(_, n)| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("{machine} minimal: no stack=N in {line:?}"));
+    eprintln!(
+        "{machine} minimal: checksum equal to the host's; stack high-water mark {stack} bytes"
     );
+    if machine == "microbit" {
+        assert!(
+            stack <= 8 * 1024,
+            "microbit minimal: stack high-water mark {stack} bytes, more than half of its 16 KiB"
+        );
+    }
 }
 
 #[test]

@@ -11,8 +11,13 @@
 //! (`semihost`), and the panic handler prints nothing. (A formatting panic
 //! handler alone links `f32` formatting through core's panic messages.)
 //!
-//! Prints `minimal fnv=0x........ stack=N`, which the host test compares
-//! with its own render.
+//! The scalar kernel: on an FPU-only MCU the SIMD kernel's `f32x8` is
+//! eight lanes in memory, and it costs this program 17.6 KB more `.text`
+//! (tests/firmware/README.md, "Size").
+//!
+//! Prints the fingerprint of its sources (`build source=...`) and
+//! `minimal fnv=0x........ stack=N`, which the host test compares
+//! with its own render (and, on the micro:bit, holds `N` to half its RAM).
 #![no_std]
 #![no_main]
 
@@ -56,6 +61,10 @@ fn main() -> ! {
     }
     let (stack, from) = semihost::decimal(stack::high_water() as u32);
     semihost::print(&[
+        // Which sources it was built from, for the host test's check.
+        b"build source=",
+        env!("SPHERECAST_SOURCE_HASH").as_bytes(),
+        b"\n",
         b"minimal fnv=",
         &semihost::hex(sum.0),
         b" stack=",
