@@ -13,7 +13,8 @@
  *                  registers (LDRD/STRD count 2)
  *   vldr vstr      VLDR / VSTR
  *   vldm vstm      VLDM/VPOP, VSTM/VPUSH; vldm_regs vstm_regs: their words
- *   fp             FP add, sub, mul, abs, neg, compare, convert
+ *   fp             FP add, sub, mul, abs, neg, compare, convert, and
+ *                  FPv5's VSEL, VMAXNM, VMINNM, VRINT
  *   fmac           VMLA/VMLS/VNMLA/VNMLS/VFMA/VFMS/VFNMA/VFNMS
  *   fsqrtdiv       VSQRT / VDIV
  *   mov            MOV/MVN/MOVW/MOVT, VMOV of any kind, VMRS/VMSR
@@ -338,8 +339,14 @@ static struct insn_class decode32(unsigned h1, unsigned h2)
         return cls(C_ALU);
     }
     if ((h1 & 0xec00) == 0xec00) { /* coprocessor */
-        if ((h1 & 0x1000) == 0 && ((h2 >> 9) & 7) == 5) {
-            return decode_vfp(h1, h2);
+        if (((h2 >> 9) & 7) == 5) { /* coprocessor 10 or 11: the FPU */
+            if ((h1 & 0x1000) == 0) {
+                return decode_vfp(h1, h2);
+            }
+            if ((h1 & 0xff00) == 0xfe00 && (h2 & 0x10) == 0) {
+                /* FPv5 (M33): VSEL, VMAXNM, VMINNM, VRINT, VCVTA... */
+                return cls(C_FP);
+            }
         }
         return cls(C_OTHER);
     }
@@ -404,10 +411,15 @@ static struct insn_class decode32(unsigned h1, unsigned h2)
     return cls(C_OTHER);
 }
 
+/* Whether a Thumb instruction whose first halfword is h1 is 32-bit. */
+static int is_32bit(unsigned h1) { return (h1 >> 11) >= 0x1d; }
+
 static struct insn_class decode(const uint8_t *bytes, size_t size)
 {
     unsigned h1 = bytes[0] | (unsigned)bytes[1] << 8;
-    if (size >= 4) {
+    /* By the encoding, not by the size QEMU reports: for a 16-bit
+     * instruction in the last word of a (1 KiB) page, QEMU 7.2 reports 4. */
+    if (size >= 4 && is_32bit(h1)) {
         unsigned h2 = bytes[2] | (unsigned)bytes[3] << 8;
         return decode32(h1, h2);
     }
@@ -469,8 +481,12 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
     b->vaddr = qemu_plugin_tb_vaddr(tb);
     for (size_t i = 0; i < n; i++) {
         struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
+        const uint8_t *bytes = qemu_plugin_insn_data(insn);
         size_t size = qemu_plugin_insn_size(insn);
-        struct insn_class k = decode(qemu_plugin_insn_data(insn), size);
+        struct insn_class k = decode(bytes, size);
+        if (size >= 2) {
+            size = is_32bit(bytes[0] | (unsigned)bytes[1] << 8) ? 4 : 2;
+        }
         b->counts[k.cls]++;
         b->counts[C_INSNS]++;
         if (k.cls == C_LDM) {
