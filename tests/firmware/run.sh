@@ -15,6 +15,9 @@
 #                                         # QEMU TCG plugin; README.md here)
 #   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit]
 #                                         # instructions per pixel by function
+#   bash tests/firmware/run.sh --check-plugin
+#                                         # the plugin's instruction classes
+#                                         # against objdump (needs python3)
 #
 # Needs: qemu-system-arm, the three rustup targets, and for --measure gcc
 # and binutils-arm-none-eabi (.ci/run installs them).
@@ -23,10 +26,12 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 measure=false
+check_plugin=false
 profile=()
 case "${1:-}" in
 "") ;;
 --measure) measure=true ;;
+--check-plugin) check_plugin=true ;;
 --profile)
     [ $# -ge 3 ] || {
         echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|simd [mps2-an386|mps2-an505|microbit]" >&2
@@ -35,7 +40,7 @@ case "${1:-}" in
     profile=("$2" "$3" "${4:-mps2-an386}")
     ;;
 *)
-    echo "usage: $0 [--measure | --profile CASE KERNEL [BOARD]]" >&2
+    echo "usage: $0 [--measure | --check-plugin | --profile CASE KERNEL [BOARD]]" >&2
     exit 2
     ;;
 esac
@@ -91,6 +96,32 @@ for b in "${boards[@]}"; do
         cargo build --profile minimal --quiet --target "$target" --bin minimal
     )
 done
+
+if $check_plugin; then
+    # Every instruction the measured renders execute, as the plugin
+    # classifies it, against objdump's mnemonics.
+    plugin=$here/target/plugin/libcycles.so
+    mkdir -p "$(dirname "$plugin")" "$out/decoder"
+    gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/cycles.c"
+    status=0
+    for b in "${boards[@]}"; do
+        read -r board machine target <<<"$b"
+        f=$(elf "$target" bench)
+        dumps=()
+        for case in fig8 shadows; do
+            for kernel in scalar simd; do
+                d=$out/decoder/$board-$case-$kernel.txt
+                qemu "$machine" "$f" fw bench "$case" "$kernel" grey 1 -- \
+                    -plugin "$plugin,dump=$d" -d plugin >/dev/null 2>&1
+                dumps+=("$d")
+            done
+        done
+        arm-none-eabi-objdump -d "$f" >"$out/decoder/$board.dis"
+        echo "== $board"
+        python3 "$here/plugin/check_decoder.py" "$out/decoder/$board.dis" "${dumps[@]}" || status=1
+    done
+    exit $status
+fi
 
 if [ ${#profile[@]} -gt 0 ]; then
     read -r case kernel board <<<"${profile[*]}"

@@ -41,6 +41,10 @@
  * second is counted (the markers' own blocks excluded); without them,
  * everything is.
  *
+ * With dump=FILE it also writes, for every instruction it translates,
+ * "ADDRESS CLASS REGS" (hex address), for plugin/check_decoder.py to
+ * compare with objdump (run.sh --check-plugin).
+ *
  * Uses the plugin API version 1 (QEMU 4.2 to 8.1; Debian 12 ships 7.2);
  * Debian ships qemu-system-arm without qemu-plugin.h, so the declarations
  * used are written out below, following the documented API.
@@ -138,6 +142,7 @@ static uint64_t totals[C_COUNT];
 static struct vcpu_state vcpus[MAX_VCPUS];
 static uint64_t start_addr = UINT64_MAX, stop_addr = UINT64_MAX;
 static int markers;
+static FILE *dump;
 
 static unsigned popcount(unsigned v) { return (unsigned)__builtin_popcount(v); }
 
@@ -487,6 +492,10 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
         if (size >= 2) {
             size = is_32bit(bytes[0] | (unsigned)bytes[1] << 8) ? 4 : 2;
         }
+        if (dump != NULL) {
+            fprintf(dump, "%" PRIx64 " %s %u\n", qemu_plugin_insn_vaddr(insn),
+                    names[k.cls], k.regs);
+        }
         b->counts[k.cls]++;
         b->counts[C_INSNS]++;
         if (k.cls == C_LDM) {
@@ -517,6 +526,9 @@ static void report(qemu_plugin_id_t id, void *userdata)
     char line[64];
     (void)id;
     (void)userdata;
+    if (dump != NULL) {
+        fclose(dump);
+    }
     for (int c = 0; c < C_COUNT; c++) {
         snprintf(line, sizeof line, "%s %" PRIu64 "\n", names[c], totals[c]);
         qemu_plugin_outs(line);
@@ -534,6 +546,12 @@ EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info,
         } else if (strncmp(argv[i], "stop=", 5) == 0) {
             stop_addr = strtoull(argv[i] + 5, NULL, 0) & ~1ull;
             markers = 1;
+        } else if (strncmp(argv[i], "dump=", 5) == 0) {
+            dump = fopen(argv[i] + 5, "w");
+            if (dump == NULL) {
+                qemu_plugin_outs("cycles: cannot write the dump file\n");
+                return -1;
+            }
         }
     }
     qemu_plugin_register_vcpu_tb_trans_cb(id, on_translate);
