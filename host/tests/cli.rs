@@ -95,6 +95,26 @@ fn snapshot(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
         .collect()
 }
 
+/// Runs the binary with `input` on its stdin; returns the status, the raw
+/// stdout and stderr.
+fn with_stdin(dir: &Path, args: &[&str], input: &[u8]) -> (Option<i32>, Vec<u8>, String) {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The binary may refuse before it reads everything: a closed pipe then.
+    let _ = child.stdin.take().unwrap().write_all(input);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.code(), out.stdout, stderr)
+}
+
 fn succeeds(dir: &Path, args: &[&str]) -> Run {
     let run = spherecast(dir, args);
     assert_eq!(run.code, Some(0), "{args:?} failed: {}", run.stderr);
@@ -315,7 +335,10 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres("center = [0.0, 5.0, 60.0]\nradius = \"big\"\nalbedo = 2.0"),
         ),
-        &["sphere[2].radius", "invalid type", "line 25"],
+        &[
+            "sphere[2].radius: must be a number, not the string \"big\"",
+            "line 25",
+        ],
     );
     bad_scene(
         &scene_text(
@@ -324,7 +347,10 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres(GOOD_SPHERE),
         ),
-        &["image.width", "invalid type", "line 2, column 9"],
+        &[
+            "image.width: must be an integer, not 40.5",
+            "line 2, column 9",
+        ],
     );
     bad_scene(
         &scene_text(
@@ -333,18 +359,68 @@ fn wrong_types_name_the_field() {
             LIGHT,
             &spheres(GOOD_SPHERE),
         ),
-        &["camera.eye", "length 3"],
+        &["camera.eye: must be an array of 3 numbers, not 2 values"],
     );
     bad_scene(
         &scene_text(IMAGE, CAMERA, "direction = 5.0", &spheres(GOOD_SPHERE)),
-        &["light.direction", "invalid type"],
+        &["light.direction: must be an array of 3 numbers, not 5"],
     );
     bad_scene(
         &format!(
             "image = 3\n[camera]\n{CAMERA}\n[light]\n{LIGHT}\n{}",
             spheres(GOOD_SPHERE)
         ),
-        &["image", "invalid type"],
+        &["image: must be a table, not 3"],
+    );
+}
+
+#[test]
+fn type_errors_use_no_rust_words_and_duplicate_keys_are_named() {
+    for message in [
+        bad_scene(
+            &scene_text(
+                "width = 99999999999999999999\nheight = 30",
+                CAMERA,
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["image.width: must be an integer: 99999999999999999999 is too large"],
+        ),
+        bad_scene(
+            &scene_text(
+                &format!("{IMAGE}\nambient = true"),
+                CAMERA,
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["image.ambient: must be a number, not true"],
+        ),
+        bad_scene(
+            &scene_text(
+                IMAGE,
+                "eye = [0.0, \"a\", 1.0]\nfocal_length = 30.0",
+                LIGHT,
+                &spheres(GOOD_SPHERE),
+            ),
+            &["camera.eye[1]: must be a number, not the string \"a\""],
+        ),
+    ] {
+        for rust in ["expected", "f64", "i64", "i128", "struct", "invalid type"] {
+            assert!(!message.contains(rust), "{rust} in {message}");
+        }
+    }
+    bad_scene(
+        &scene_text(
+            &format!("{IMAGE}\nwidth = 41"),
+            CAMERA,
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["line 4, column 1: duplicate key `width`"],
+    );
+    bad_scene(
+        &format!("{}\n[light]\n{LIGHT}\n", good_scene()),
+        &["duplicate key `light`"],
     );
 }
 
@@ -437,7 +513,7 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             CAMERA.into(),
             LIGHT.into(),
             GOOD_SPHERE.into(),
-            vec!["image.height", "1..=16384"],
+            vec!["image.height = 99999999999:", "1..=16384"],
         ),
         (
             image("ambient = -0.5"),
@@ -458,7 +534,8 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             CAMERA.into(),
             LIGHT.into(),
             GOOD_SPHERE.into(),
-            vec!["image.surface_ambient", "[0, 1]"],
+            // As written, not as the f64 of the f32 (-0.10000000149011612).
+            vec!["image.surface_ambient = -0.1:", "[0, 1]"],
         ),
         (
             IMAGE.into(),
@@ -501,6 +578,14 @@ fn every_range_rule_names_the_field_and_the_sphere() {
             LIGHT.into(),
             "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = -2.0".into(),
             vec!["sphere[2].albedo = -2"],
+        ),
+        (
+            IMAGE.into(),
+            CAMERA.into(),
+            LIGHT.into(),
+            "center = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = 1e31".into(),
+            // Not thirty-two digits.
+            vec!["sphere[2].albedo = 1e31:", "[0, 1e30]"],
         ),
         (
             IMAGE.into(),
@@ -675,6 +760,195 @@ fn a_successful_render_replaces_the_output_and_leaves_no_temporary_file() {
     assert_eq!(decode_png(&out).0, 40);
 }
 
+#[test]
+#[cfg(unix)]
+fn a_symlinked_output_replaces_the_links_target() {
+    use std::os::unix::fs::symlink;
+    let dir = dir_with_scene(&good_scene());
+    fs::create_dir(dir.path().join("real")).unwrap();
+    fs::write(dir.path().join("real/out.png"), b"old").unwrap();
+    symlink("real/out.png", dir.path().join("link.png")).unwrap();
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "link.png"]);
+    let link = dir.path().join("link.png");
+    assert!(
+        fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(decode_png(&dir.path().join("real/out.png")).0, 40);
+    assert_eq!(
+        listing(dir.path()),
+        ["link.png", "real", "real/out.png", "scene.toml"]
+            .into_iter()
+            .map(PathBuf::from)
+            .collect()
+    );
+}
+
+#[test]
+#[cfg(unix)]
+fn a_read_only_output_is_not_replaced() {
+    use std::os::unix::fs::{PermissionsExt, symlink};
+    let dir = dir_with_scene(&good_scene());
+    let out = dir.path().join("kept.png");
+    fs::write(&out, b"precious").unwrap();
+    fs::set_permissions(&out, fs::Permissions::from_mode(0o444)).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "kept.png"],
+        &["cannot write `kept.png`", "read-only"],
+    );
+    // Through a link, the message names the file it points to.
+    symlink("kept.png", dir.path().join("link.png")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "link.png"],
+        &["`link.png`", "read-only", "target `./kept.png`"],
+    );
+    fs::set_permissions(&out, fs::Permissions::from_mode(0o644)).unwrap();
+}
+
+#[test]
+fn the_output_path_is_a_directory() {
+    let dir = dir_with_scene(&good_scene());
+    fs::create_dir(dir.path().join("adir")).unwrap();
+    // Said before the missing extension is.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "adir"],
+        &["cannot write `adir`: it is a directory"],
+    );
+}
+
+#[test]
+fn a_dash_reads_the_scene_from_stdin_and_writes_the_image_to_stdout() {
+    let dir = dir_with_scene(&good_scene());
+    let scene = good_scene();
+    for (format, file) in [("png", "ref.png"), ("pfm", "ref.pfm")] {
+        succeeds(dir.path(), &["render", "scene.toml", "-o", file]);
+        let reference = fs::read(dir.path().join(file)).unwrap();
+        let (code, stdout, stderr) = with_stdin(
+            dir.path(),
+            &["render", "-", "-o", "-", "--format", format],
+            scene.as_bytes(),
+        );
+        assert_eq!(code, Some(0), "{stderr}");
+        assert_eq!(stdout, reference, "{format} on stdout");
+        assert_eq!(stderr, "");
+    }
+    // A scene from stdin to a file; its errors name <stdin>.
+    let (code, _, stderr) = with_stdin(
+        dir.path(),
+        &["render", "-", "-o", "in.png"],
+        scene.as_bytes(),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(decode_png(&dir.path().join("in.png")).0, 40);
+    let bad = scene.replace("radius = 8.0", "radius = -8.0");
+    let (code, stdout, stderr) = with_stdin(
+        dir.path(),
+        &["render", "-", "-o", "bad.png"],
+        bad.as_bytes(),
+    );
+    assert_eq!(code, Some(2));
+    assert_eq!(stdout, b"");
+    assert_eq!(
+        stderr,
+        "spherecast: <stdin>: sphere[2].radius = -8: must be > 0\n"
+    );
+    assert!(!dir.path().join("bad.png").exists());
+    let (code, _, stderr) =
+        with_stdin(dir.path(), &["render", "-", "-o", "bad.png"], &[0xff, 0xfe]);
+    assert_eq!(code, Some(2));
+    assert!(
+        stderr.starts_with("spherecast: cannot read the scene from standard input: "),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // bench takes `-` too.
+    let (code, stdout, stderr) = with_stdin(
+        dir.path(),
+        &["bench", "-", "--repeat", "1"],
+        scene.as_bytes(),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(String::from_utf8_lossy(&stdout).contains("spheres=3"));
+}
+
+#[test]
+fn stdout_needs_a_format_and_format_overrides_the_extension() {
+    let dir = dir_with_scene(&good_scene());
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "-"],
+        &["-o - (standard output)", "--format png or --format pfm"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "-", "--format", "jpg"],
+        &["invalid value `jpg` for --format", "must be png or pfm"],
+    );
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "image.bin", "--format", "png"],
+    );
+    assert_eq!(decode_png(&dir.path().join("image.bin")).0, 40);
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "image.png", "--format", "pfm"],
+    );
+    assert!(
+        fs::read(dir.path().join("image.png"))
+            .unwrap()
+            .starts_with(b"Pf\n40 30\n")
+    );
+}
+
+#[test]
+fn png_options_with_a_pfm_output_are_errors() {
+    let dir = dir_with_scene(&good_scene());
+    for (extra, needles) in [
+        (
+            &["--depth", "16"][..],
+            &["--depth 16 does not apply to PFM output", "32-bit float"][..],
+        ),
+        (
+            &["--depth", "8"][..],
+            &["--depth 8 does not apply to PFM output"][..],
+        ),
+        (
+            &["--tone", "normalize"][..],
+            &["--tone does not apply to PFM output", "untoned"][..],
+        ),
+        (
+            &["--tone=bound"][..],
+            &["--tone does not apply to PFM output"][..],
+        ),
+    ] {
+        let mut args = vec!["render", "scene.toml", "-o", "out.pfm"];
+        args.extend_from_slice(extra);
+        fails(dir.path(), &args, needles);
+        let mut args = vec!["render", "scene.toml", "-o", "out.png", "--format", "pfm"];
+        args.extend_from_slice(extra);
+        fails(dir.path(), &args, needles);
+    }
+    // The same options with a PNG are fine.
+    succeeds(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out.png",
+            "--depth",
+            "16",
+            "--tone",
+            "normalize",
+        ],
+    );
+}
+
 // ---------------------------------------------------------------- options
 
 #[test]
@@ -698,6 +972,12 @@ fn scale_out_of_range() {
         &["render", "scene.toml", "-o", "out.png", "--scale", "1000"],
         &["--scale 1000", "image.width = 40000", "1..=16384"],
     );
+    // Not three hundred digits.
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--scale", "1e300"],
+        &["--scale 1e300: image.width = 4e301: must be in 1..=16384"],
+    );
 }
 
 #[test]
@@ -707,7 +987,10 @@ fn threads_out_of_range() {
         fails(
             dir.path(),
             &["render", "scene.toml", "-o", "out.png", "--threads", n],
-            &["--threads", "1..=1024"],
+            &[
+                &format!("invalid value `{n}` for --threads"),
+                "must be an integer in 1..=1024",
+            ],
         );
     }
 }
@@ -719,7 +1002,10 @@ fn repeat_out_of_range() {
         fails(
             dir.path(),
             &["bench", "fig1", "--repeat", r],
-            &["--repeat", "1..=100000"],
+            &[
+                &format!("invalid value `{r}` for --repeat"),
+                "must be an integer in 1..=100000",
+            ],
         );
     }
 }
@@ -733,7 +1019,7 @@ fn over_the_memory_cap() {
         &["render", "scene.toml", "-o", "out.png"],
         &["16384x16384", "memory cap", "1 GiB"],
     );
-    // --scale can push a small scene over it too (16-bit: 6 bytes a pixel).
+    // --scale can push a small scene over it too (16-bit: 8 bytes a pixel).
     let dir = dir_with_scene(&good_scene());
     fails(
         dir.path(),
@@ -747,38 +1033,81 @@ fn over_the_memory_cap() {
             "--scale",
             "409",
         ],
-        &["16360x12270", "memory cap"],
+        &["16360x12270", "(8 bytes per pixel)", "memory cap"],
     );
 }
 
 #[test]
 fn other_usage_errors_are_one_line_too() {
     let dir = dir_with_scene(&good_scene());
+    // Outside any subcommand: the top-level help.
     fails(
         dir.path(),
         &["paint"],
-        &["unrecognized subcommand", "--help"],
+        &[
+            "unrecognized subcommand `paint`",
+            "(see `spherecast --help`)",
+        ],
     );
-    fails(dir.path(), &["render", "scene.toml"], &["--output"]);
+    fails(
+        dir.path(),
+        &["rendr"],
+        &["did you mean `render`?", "(see `spherecast --help`)"],
+    );
+    // Inside one: that subcommand's help.
+    let render_help = "(see `spherecast render --help`)";
+    fails(
+        dir.path(),
+        &["render", "scene.toml"],
+        &["missing --output", render_help],
+    );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--kernel", "gpu"],
-        &["--kernel", "gpu"],
+        &[
+            "invalid value `gpu` for --kernel",
+            "must be simd or scalar",
+            render_help,
+        ],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--depth", "12"],
-        &["--depth", "8 or 16"],
+        &[
+            "invalid value `12` for --depth",
+            "must be 8 or 16",
+            render_help,
+        ],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--track", "1,2"],
-        &["--track", "X,Y,Z"],
+        &["--track", "X,Y,Z", render_help],
     );
     fails(
         dir.path(),
         &["render", "scene.toml", "-o", "out.png", "--pan", "nan"],
-        &["--pan", "finite"],
+        &["--pan", "finite", render_help],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--tones", "bound"],
+        &["unexpected argument `--tones`", "did you mean `--tone`?"],
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--tone"],
+        &["--tone", "needs a value", render_help],
+    );
+    fails(
+        dir.path(),
+        &["figures", "--out-dir"],
+        &["--out-dir", "(see `spherecast figures --help`)"],
+    );
+    fails(
+        dir.path(),
+        &["bench", "fig1", "--frames", "3"],
+        &["`--frames`", "(see `spherecast bench --help`)"],
     );
 }
 
@@ -786,7 +1115,15 @@ fn other_usage_errors_are_one_line_too() {
 fn help_teaches_and_exits_zero() {
     let dir = tempfile::tempdir().unwrap();
     let run = succeeds(dir.path(), &["--help"]);
-    for word in ["render", "figures", "scene", "bench", "Exit status"] {
+    for word in [
+        "render",
+        "figures",
+        "scene",
+        "bench",
+        "completions",
+        "man",
+        "Exit status",
+    ] {
         assert!(run.stdout.contains(word), "--help lacks {word}");
     }
     let run = succeeds(dir.path(), &["render", "--help"]);
@@ -803,6 +1140,39 @@ fn help_teaches_and_exits_zero() {
     ] {
         assert!(run.stdout.contains(word), "render --help lacks {word}");
     }
+}
+
+#[test]
+fn completions_and_the_man_page_name_every_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    let subcommands = ["render", "figures", "scene", "bench", "completions", "man"];
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let run = succeeds(dir.path(), &["completions", shell]);
+        for name in subcommands {
+            assert!(run.stdout.contains(name), "{shell} completions lack {name}");
+        }
+        assert_eq!(run.stderr, "");
+    }
+    assert!(
+        succeeds(dir.path(), &["completions", "bash"])
+            .stdout
+            .contains("--depth")
+    );
+    let man = succeeds(dir.path(), &["man"]).stdout;
+    assert!(man.starts_with(".ie") || man.starts_with(".TH"), "{man}");
+    assert!(man.contains(".TH spherecast"), "{man}");
+    for name in subcommands {
+        assert!(man.contains(name), "man page lacks {name}");
+    }
+    fails(
+        dir.path(),
+        &["completions", "tcsh"],
+        &[
+            "invalid value `tcsh` for <SHELL>",
+            "(see `spherecast completions --help`)",
+        ],
+    );
+    assert!(listing(dir.path()).is_empty(), "wrote files");
 }
 
 // ------------------------------------------------------------ happy paths
@@ -841,6 +1211,54 @@ fn figures_writes_ten_pngs_and_is_the_default_command() {
         assert_eq!((w, h), (200, 200));
         assert_eq!(decode_png(&other.join(&name)).3, default_pixels);
     }
+}
+
+#[test]
+fn a_bare_run_says_what_it_does_and_writes_a_contact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = succeeds(dir.path(), &[] as &[&str]);
+    assert_eq!(
+        run.stdout.lines().next(),
+        Some(
+            "spherecast: rendering the report's ten figures into figures/ \
+             (fig1.png .. fig10.png, figures.png)"
+        ),
+        "{}",
+        run.stdout
+    );
+    assert!(
+        run.stdout
+            .contains("wrote figures/figures.png (1024x412 8-bit PNG)")
+    );
+    // Five 200 x 200 figures to a row, two rows, 4 white pixels between
+    // and around them.
+    let (w, h, _, sheet) = decode_png(&dir.path().join("figures/figures.png"));
+    assert_eq!((w, h), (5 * 200 + 6 * 4, 2 * 200 + 3 * 4));
+    for n in 1..=10usize {
+        let (_, _, _, figure) = decode_png(&dir.path().join(format!("figures/fig{n}.png")));
+        let (x0, y0) = (4 + (n - 1) % 5 * 204, 4 + (n - 1) / 5 * 204);
+        for j in 0..200 {
+            let row = &sheet[(y0 + j) * w as usize + x0..][..200];
+            assert_eq!(row, &figure[j * 200..][..200], "fig{n} row {j}");
+        }
+    }
+    for (x, y) in [(0, 0), (204, 100), (207, 100), (100, 204), (1023, 411)] {
+        assert_eq!(sheet[y * w as usize + x], 255, "gap at ({x}, {y})");
+    }
+    // A figures run that cannot start says nothing on stdout and writes nothing.
+    fs::write(dir.path().join("afile"), b"").unwrap();
+    fails(
+        dir.path(),
+        &["figures", "--out-dir", "afile/figs"],
+        &["cannot create the directory"],
+    );
+    // Nor one whose sheet would be over the memory cap (each figure alone
+    // is not).
+    fails(
+        dir.path(),
+        &["figures", "--out-dir", "big", "--scale", "80"],
+        &["80024x32012", "memory cap"],
+    );
 }
 
 #[test]
@@ -949,17 +1367,7 @@ fn pfm_holds_the_linear_brightness_bottom_row_first() {
         succeeds(dir.path(), &["scene", "fig7"]).stdout,
     )
     .unwrap();
-    succeeds(
-        dir.path(),
-        &[
-            "render",
-            "fig7.toml",
-            "-o",
-            "fig7.pfm",
-            "--tone",
-            "normalize",
-        ],
-    );
+    succeeds(dir.path(), &["render", "fig7.toml", "-o", "fig7.pfm"]);
     let (w, h, b) = decode_pfm(&dir.path().join("fig7.pfm"));
     assert_eq!((w, h), (200, 200));
     assert!(
@@ -1113,7 +1521,9 @@ fn bench_ends_with_its_summary_line() {
         } else {
             (20, 15)
         };
-        let head = format!("spherecast {kernel} {w}x{h} spheres={spheres} threads=1: median ");
+        let head = format!(
+            "spherecast {kernel} {w}x{h} spheres={spheres} samples=1 grey threads=1: median "
+        );
         assert!(last.starts_with(&head), "{last}");
         // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s) [isa]"
         let rest = &last[head.len()..];
@@ -1168,6 +1578,29 @@ fn a_full_stdout_is_an_error_and_a_closed_one_is_not() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.starts_with("spherecast: cannot write to standard output"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // So is an image that cannot be written there.
+    fs::write(
+        dir.path().join("fig1.toml"),
+        succeeds(dir.path(), &["scene", "fig1"]).stdout,
+    )
+    .unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args(["render", "fig1.toml", "-o", "-", "--format", "png"])
+        .current_dir(dir.path())
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("spherecast: cannot write to standard output: "),
         "{stderr}"
     );
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
