@@ -7,13 +7,15 @@ use core::convert::Infallible;
 use embedded_graphics_core::Pixel;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
-use embedded_graphics_core::pixelcolor::{Gray8, GrayColor};
+use embedded_graphics_core::pixelcolor::{Rgb888, RgbColor};
 use embedded_graphics_core::primitives::Rectangle;
 
 use spherecast_firmware::scenes::Fnv1a;
 
-/// A `width` x `height` grey display that checksums the pixels it is sent,
-/// in the order sent, and checks that they arrive as whole rows, top down.
+/// A `width` x `height` display that checksums the pixels it is sent, in
+/// the order sent, and checks that they arrive as whole rows, top down, and
+/// grey (the three channels equal: the scenes are grey). The checksum is of
+/// one channel, so that it equals that of the 8-bit grey render.
 pub struct ChecksumDisplay {
     size: Size,
     sum: Fnv1a,
@@ -57,24 +59,24 @@ impl OriginDimensions for ChecksumDisplay {
 }
 
 impl DrawTarget for ChecksumDisplay {
-    type Color = Gray8;
+    type Color = Rgb888;
     type Error = Infallible;
 
     /// Not how `draw_frame` should talk to a display: noted as broken.
     fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Infallible>
     where
-        I: IntoIterator<Item = Pixel<Gray8>>,
+        I: IntoIterator<Item = Pixel<Rgb888>>,
     {
         for Pixel(_, color) in pixels {
             self.broken = true;
-            self.sum.add(&[color.luma()]);
+            self.sum.add(&[color.g()]);
         }
         Ok(())
     }
 
     fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), Infallible>
     where
-        I: IntoIterator<Item = Gray8>,
+        I: IntoIterator<Item = Rgb888>,
     {
         self.calls += 1;
         let whole_row = Rectangle::new(
@@ -86,7 +88,10 @@ impl DrawTarget for ChecksumDisplay {
         }
         let mut count = 0;
         for color in colors.into_iter().take(self.size.width as usize) {
-            self.sum.add(&[color.luma()]);
+            if color.r() != color.g() || color.b() != color.g() {
+                self.broken = true;
+            }
+            self.sum.add(&[color.g()]);
             count += 1;
         }
         if count != self.size.width {

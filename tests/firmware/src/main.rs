@@ -23,8 +23,8 @@ mod display;
 use cortex_m_rt::{ExceptionFrame, entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use panic_semihosting as _;
-use spherecast_core::{Frame, Kernel, Scene, draw_frame};
-use spherecast_firmware::scenes::{self, CAPACITY, Fnv1a, NAMES, SIDE};
+use spherecast_core::{Encoding, Frame, Kernel, Scene, draw_frame};
+use spherecast_firmware::scenes::{self, CAPACITY, Case, Fnv1a, NAMES, SIDE};
 use spherecast_firmware::{semihost, stack};
 
 use display::ChecksumDisplay;
@@ -77,126 +77,30 @@ unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
     }
 }
 
+/// Stack high-water marks of the calls measured, over all cases.
+#[derive(Default)]
+struct Stacks {
+    row: usize,
+    frame_new: usize,
+}
+
 /// The check mode; prints its findings and says whether all checks passed.
 fn check() -> bool {
     // First, so that output cut short still says which build it came from.
     hprintln!("build source={}", env!("SPHERECAST_SOURCE_HASH"));
     let mut ok = true;
-    let (mut row_stack, mut new_stack) = (0, 0);
-    for case in (0..NAMES.len()).filter_map(scenes::case) {
-        let frame = match Frame::new(&case.scene, case.hit) {
-            Ok(frame) => frame,
-            Err(e) => {
-                hprintln!("case={} error={}", case.name, e);
-                return false;
-            }
-        };
-        let (mut scalar, mut simd) = (Fnv1a::new(), Fnv1a::new());
-        let (mut scalar_f32, mut simd_f32) = (Fnv1a::new(), Fnv1a::new());
-        // One row of linear brightness, reused for both kernels.
-        let mut linear = [0f32; ROW];
-        let (mut differ, mut worst) = (0u32, 0u8);
-        let mut a = [0u8; ROW];
-        let mut b = [0u8; ROW];
-        for j in 0..frame.height() {
-            let rendered = frame.render_row_u8(Kernel::Scalar, j, &mut a).is_ok()
-                && frame.render_row_u8(Kernel::Simd, j, &mut b).is_ok();
-            if !rendered {
-                hprintln!("case={} row={} render failed", case.name, j);
-                return false;
-            }
-            scalar.add(&a);
-            simd.add(&b);
-            // The unrounded brightness, which toning to 8 bits would hide.
-            for (kernel, sum) in [
-                (Kernel::Scalar, &mut scalar_f32),
-                (Kernel::Simd, &mut simd_f32),
-            ] {
-                if frame.render_row(kernel, j, &mut linear).is_err() {
-                    hprintln!("case={} row={} render failed", case.name, j);
-                    return false;
-                }
-                sum.add_f32(&linear);
-            }
-            for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
-                let d = x.abs_diff(y);
-                if d != 0 && differ < MAX_DIFFS {
-                    // Enough for the host to rebuild this SIMD image from
-                    // the scalar one, which it reproduces bit for bit.
-                    hprintln!(
-                        "diff case={} x={} y={} scalar={} simd={}",
-                        case.name,
-                        i,
-                        j,
-                        x,
-                        y
-                    );
-                }
-                differ += u32::from(d != 0);
-                worst = worst.max(d);
-            }
-        }
-        hprintln!(
-            "case={} kernel=scalar fnv={:#010x} f32={:#010x}",
-            case.name,
-            scalar.0,
-            scalar_f32.0
-        );
-        hprintln!(
-            "case={} kernel=simd fnv={:#010x} f32={:#010x} differ={} worst={}",
-            case.name,
-            simd.0,
-            simd_f32.0,
-            differ,
-            worst
-        );
-        // MODEL.md's contract between the kernels: at most one level apart.
-        if worst > 1 {
-            hprintln!("case={} kernels differ by {} levels", case.name, worst);
-            ok = false;
-        }
-
-        // The same frame through embedded-graphics must arrive unchanged.
-        for kernel in Kernel::ALL {
-            let mut display = ChecksumDisplay::new(SIDE, SIDE);
-            let drawn = draw_frame(
-                &frame,
-                kernel,
-                embedded_graphics_core::geometry::Point::zero(),
-                &mut a,
-                &mut display,
-            );
-            let want = if kernel == Kernel::Scalar {
-                scalar
-            } else {
-                simd
-            };
-            let good = drawn.is_ok() && display.is_complete() && display.checksum() == want.0;
-            hprintln!(
-                "case={} kernel={} draw fnv={:#010x} calls={} {}",
-                case.name,
-                kernel.name(),
-                display.checksum(),
-                display.calls(),
-                if good { "same" } else { "DIFFERENT" }
-            );
-            ok &= good;
-        }
-
-        new_stack = new_stack.max(stack::used_by(|| {
-            let _ = core::hint::black_box(Frame::new(&case.scene, case.hit));
-        }));
-        for kernel in Kernel::ALL {
-            row_stack = row_stack.max(stack::used_by(|| {
-                let _ = frame.render_row_u8(kernel, SIDE / 2, &mut a);
-            }));
+    let mut stacks = Stacks::default();
+    for index in 0..NAMES.len() {
+        match check_case(index, &mut stacks) {
+            Some(good) => ok &= good,
+            None => return false,
         }
     }
     hprintln!(
         "memory row_buffer={} row_render_stack={} frame_new_stack={} stack_high_water={} ram_static={}",
         ROW,
-        row_stack,
-        new_stack,
+        stacks.row,
+        stacks.frame_new,
         stack::high_water(),
         stack::statics()
     );
@@ -221,4 +125,139 @@ fn check() -> bool {
         core::mem::size_of::<Frame<32>>(),
     );
     ok
+}
+
+/// One case: its `Frame`, then the comparisons. `Frame::new` is the
+/// deepest call of the run, so it runs here, where none of the row buffers
+/// of `compare` and `draw` is on the stack: on the micro:bit's 16 KiB the
+/// two together would not fit. `None` when something could not render.
+#[inline(never)]
+fn check_case(index: usize, stacks: &mut Stacks) -> Option<bool> {
+    let case = scenes::case(index)?;
+    let frame = match Frame::new(&case.scene, case.hit) {
+        Ok(frame) => frame,
+        Err(e) => {
+            hprintln!("case={} error={}", case.name, e);
+            return None;
+        }
+    };
+    stacks.frame_new = stacks.frame_new.max(stack::used_by(|| {
+        let _ = core::hint::black_box(Frame::new(&case.scene, case.hit));
+    }));
+    let (scalar, simd, mut ok) = compare(&case, &frame, stacks)?;
+    // The same frame through embedded-graphics must arrive unchanged.
+    for (kernel, want) in [(Kernel::Scalar, scalar), (Kernel::Simd, simd)] {
+        ok &= draw(&case, &frame, kernel, want);
+    }
+    Some(ok)
+}
+
+/// Renders `frame` with both kernels, row by row, as 8-bit pixels and as
+/// `f32` brightness; prints the checksums and every pixel where the
+/// kernels differ. Returns the two 8-bit checksums and whether the kernels
+/// kept their contract.
+#[inline(never)]
+fn compare(
+    case: &Case,
+    frame: &Frame<CAPACITY>,
+    stacks: &mut Stacks,
+) -> Option<(Fnv1a, Fnv1a, bool)> {
+    let (mut scalar, mut simd) = (Fnv1a::new(), Fnv1a::new());
+    let (mut scalar_f32, mut simd_f32) = (Fnv1a::new(), Fnv1a::new());
+    // One row of linear brightness, reused for both kernels.
+    let mut linear = [0f32; ROW];
+    let (mut differ, mut worst) = (0u32, 0u8);
+    let mut a = [0u8; ROW];
+    let mut b = [0u8; ROW];
+    for j in 0..frame.height() {
+        let rendered = frame.render_row_u8(Kernel::Scalar, j, &mut a).is_ok()
+            && frame.render_row_u8(Kernel::Simd, j, &mut b).is_ok();
+        if !rendered {
+            hprintln!("case={} row={} render failed", case.name, j);
+            return None;
+        }
+        scalar.add(&a);
+        simd.add(&b);
+        // The unrounded brightness, which toning to 8 bits would hide.
+        for (kernel, sum) in [
+            (Kernel::Scalar, &mut scalar_f32),
+            (Kernel::Simd, &mut simd_f32),
+        ] {
+            if frame.render_row(kernel, j, &mut linear).is_err() {
+                hprintln!("case={} row={} render failed", case.name, j);
+                return None;
+            }
+            sum.add_f32(&linear);
+        }
+        for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
+            let d = x.abs_diff(y);
+            if d != 0 && differ < MAX_DIFFS {
+                // Enough for the host to rebuild this SIMD image from
+                // the scalar one, which it reproduces bit for bit.
+                hprintln!(
+                    "diff case={} x={} y={} scalar={} simd={}",
+                    case.name,
+                    i,
+                    j,
+                    x,
+                    y
+                );
+            }
+            differ += u32::from(d != 0);
+            worst = worst.max(d);
+        }
+    }
+    hprintln!(
+        "case={} kernel=scalar fnv={:#010x} f32={:#010x}",
+        case.name,
+        scalar.0,
+        scalar_f32.0
+    );
+    hprintln!(
+        "case={} kernel=simd fnv={:#010x} f32={:#010x} differ={} worst={}",
+        case.name,
+        simd.0,
+        simd_f32.0,
+        differ,
+        worst
+    );
+    // MODEL.md's contract between the kernels: at most one level apart.
+    let ok = worst <= 1;
+    if !ok {
+        hprintln!("case={} kernels differ by {} levels", case.name, worst);
+    }
+    for kernel in Kernel::ALL {
+        stacks.row = stacks.row.max(stack::used_by(|| {
+            let _ = frame.render_row_u8(kernel, SIDE / 2, &mut a);
+        }));
+    }
+    Some((scalar, simd, ok))
+}
+
+/// Draws `frame` with `kernel` through `draw_frame` into a checksumming
+/// display and says whether it received the 8-bit render (checksum
+/// `want`) in whole rows. `draw_frame` sends RGB888, which for these grey
+/// scenes (linear encoding) must be the 8-bit pixels in all three channels.
+#[inline(never)]
+fn draw(case: &Case, frame: &Frame<CAPACITY>, kernel: Kernel, want: Fnv1a) -> bool {
+    let mut rgb_row = [[0u8; 3]; ROW];
+    let mut display = ChecksumDisplay::new(SIDE, SIDE);
+    let drawn = draw_frame(
+        frame,
+        kernel,
+        Encoding::Linear,
+        embedded_graphics_core::geometry::Point::zero(),
+        &mut rgb_row,
+        &mut display,
+    );
+    let good = drawn.is_ok() && display.is_complete() && display.checksum() == want.0;
+    hprintln!(
+        "case={} kernel={} draw fnv={:#010x} calls={} {}",
+        case.name,
+        kernel.name(),
+        display.checksum(),
+        display.calls(),
+        if good { "same" } else { "DIFFERENT" }
+    );
+    good
 }
