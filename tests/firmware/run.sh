@@ -312,9 +312,9 @@ cost() { # table (m4 or m0) < plugin output
 marker() { # elf symbol: its address, from the symbol table
     arm-none-eabi-nm "$1" | awk -v s="$2" '$3 == s { print "0x" $1 }'
 }
-# Colours measured; "rgb565" joins when spherecast-core has colour rows
-# (and src/bin/bench.rs renders them).
-colours="grey"
+# Pixel formats measured: 8-bit grey rows and RGB565 display words (of
+# the same scenes; src/bin/bench.rs).
+colours="grey rgb565"
 summary=()
 echo "| board | scene | colour | kernel | instr/px | est. cycles/px (low - high) | fps at 168 MHz | single ld/st | LDM/STM words | FP | VMLA | VSQRT/VDIV | br taken | br not | IT |"
 echo "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
@@ -328,10 +328,17 @@ for b in "${boards[@]}"; do
     for case in fig8 shadows; do
         for colour in $colours; do
             for kernel in scalar simd; do
-                read -r instr low high ls words fp fmac sqrt taken not it < <(
-                    qemu "$machine" "$f" fw bench "$case" "$kernel" "$colour" 1 -- \
-                        -plugin "$plugin,start=$start,stop=$stop" -d plugin 2>&1 >/dev/null | cost "$table"
-                )
+                # The plugin reports on stderr (-d plugin), the bench on
+                # stdout; a bench that fails or faults fails the run.
+                if ! qemu "$machine" "$f" fw bench "$case" "$kernel" "$colour" 1 -- \
+                    -plugin "$plugin,start=$start,stop=$stop" -d plugin \
+                    >"$out/bench.txt" 2>"$out/bench-counts.txt" ||
+                    ! grep -q '^result=ok' "$out/bench.txt"; then
+                    cat "$out/bench.txt" "$out/bench-counts.txt"
+                    echo "run.sh: bench $case $kernel $colour failed on $machine" >&2
+                    exit 1
+                fi
+                read -r instr low high ls words fp fmac sqrt taken not it < <(cost "$table" <"$out/bench-counts.txt")
                 fps=$(awk -v l="$low" -v h="$high" 'BEGIN { printf "%.1f - %.1f", 168e6 / h / 57600, 168e6 / l / 57600 }')
                 echo "| $board | $case | $colour | $kernel | $instr | $low - $high | $fps | $ls | $words | $fp | $fmac | $sqrt | $taken | $not | $it |"
                 summary+=("$board $case $colour $kernel: $instr instr/px, $low-$high cycles/px")

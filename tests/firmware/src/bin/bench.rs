@@ -9,12 +9,13 @@
 //!   generated here (with LTO, another caller of a core function can change
 //!   what gets inlined where: this is how an unrelated edit once moved
 //!   fig 8 by 15%);
-//! - the loop is one `#[inline(never)]` function, [`measured`], in a link
-//!   section of its own, called between [`spherecast_measure_start`] and
+//! - the loop is three `#[inline(never)]` functions, [`measured`] (the
+//!   frames), [`new_frame`] and [`rows`], in a link section of their own,
+//!   called between [`spherecast_measure_start`] and
 //!   [`spherecast_measure_stop`], whose addresses the plugin is given: the
 //!   start-up, the argument parsing and the exit are not counted, so no
 //!   frame-count subtraction is needed;
-//! - the measured function is the only caller of the row render, with the
+//! - the measured functions are the only callers of the row render, with the
 //!   kernel and colour passed in as values.
 #![no_std]
 #![no_main]
@@ -22,8 +23,8 @@
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use panic_semihosting as _;
-use spherecast_core::{Frame, Kernel};
-use spherecast_firmware::scenes::{self, Case, SIDE};
+use spherecast_core::{Encoding, Frame, Kernel};
+use spherecast_firmware::scenes::{self, CAPACITY, Case, SIDE};
 use spherecast_firmware::semihost;
 
 /// The only pixel memory: one row of the display.
@@ -34,13 +35,13 @@ const ROW: usize = SIDE as usize;
 enum Colour {
     /// 8-bit grey, `Frame::render_row_u8`.
     Grey,
-    // The hook for colour displays: when spherecast-core gains its RGB565
-    // rows, add `Rgb565` here (name "rgb565"), render it in `measured` into
-    // a `[u16; ROW]` row, and add "rgb565" to run.sh's list of colours.
+    /// RGB565 display words, `Frame::render_row_rgb565`, linear encoding
+    /// (what a small colour display takes).
+    Rgb565,
 }
 
 impl Colour {
-    const ALL: [(&'static str, Colour); 1] = [("grey", Colour::Grey)];
+    const ALL: [(&'static str, Colour); 2] = [("grey", Colour::Grey), ("rgb565", Colour::Rgb565)];
 }
 
 #[entry]
@@ -55,7 +56,7 @@ fn main() -> ! {
         }
         None => {
             semihost::print(&[
-                b"usage: bench fig1|fig8|fig8-far|shadows scalar|simd grey FRAMES\n",
+                b"usage: bench fig1|fig8|fig8-far|shadows scalar|simd grey|rgb565 FRAMES\n",
             ]);
             false
         }
@@ -115,23 +116,47 @@ pub extern "C" fn spherecast_measure_stop() {
 #[inline(never)]
 #[unsafe(link_section = ".text.spherecast_measured")]
 fn measured(case: &Case, kernel: Kernel, colour: Colour, frames: u32) -> bool {
-    let mut row = [0u8; ROW];
     for _ in 0..frames {
         // A moving camera needs a new Frame every frame; count it.
-        let Ok(frame) = Frame::new(&case.scene, case.hit) else {
+        let Some(frame) = new_frame(case) else {
             return false;
         };
-        for j in 0..frame.height() {
-            let rendered = match colour {
-                Colour::Grey => frame.render_row_u8(kernel, j, &mut row),
-            };
-            if rendered.is_err() {
-                return false;
-            }
-            // Where a driver would send the row to the display; only the
-            // render is counted.
-            core::hint::black_box(&mut row);
+        if !rows(&frame, kernel, colour) {
+            return false;
         }
+    }
+    true
+}
+
+/// `Frame::new`, kept out of line: inlined into `measured`, its 9 KiB of
+/// locals would stay on the stack under `rows` and the render, which
+/// overflows the micro:bit's 16 KiB with the shadows scene.
+#[inline(never)]
+#[unsafe(link_section = ".text.spherecast_measured")]
+fn new_frame(case: &Case) -> Option<Frame<CAPACITY>> {
+    Frame::new(&case.scene, case.hit).ok()
+}
+
+/// The rows of one frame. A function of its own so that its row buffers
+/// are not on the stack while `Frame::new` runs (the deepest call): on the
+/// micro:bit's 16 KiB the two together overflow with the shadows scene.
+#[inline(never)]
+#[unsafe(link_section = ".text.spherecast_measured")]
+fn rows(frame: &Frame<CAPACITY>, kernel: Kernel, colour: Colour) -> bool {
+    let mut row = [0u8; ROW];
+    let mut row565 = [0u16; ROW];
+    for j in 0..frame.height() {
+        let rendered = match colour {
+            Colour::Grey => frame.render_row_u8(kernel, j, &mut row),
+            Colour::Rgb565 => frame.render_row_rgb565(kernel, j, Encoding::Linear, &mut row565),
+        };
+        if rendered.is_err() {
+            return false;
+        }
+        // Where a driver would send the row to the display; only the
+        // render is counted.
+        core::hint::black_box(&mut row);
+        core::hint::black_box(&mut row565);
     }
     true
 }
