@@ -1,7 +1,7 @@
 //! The smallest useful spherecast firmware: one 240 x 240 frame of the
-//! report's fig 8, streamed row by row as 16-bit pixels (a 480-byte row,
-//! the size of an RGB565 row) to a display (here a stand-in that checksums
-//! them), then exit.
+//! report's fig 8, streamed row by row as RGB565 display words (a 480-byte
+//! row) to a colour display (here a stand-in that checksums them), then
+//! exit.
 //!
 //! It measures two floors: the `.text` that linking the kernel costs a
 //! program (run.sh --measure prints it; the target is 32 KiB on the M4F),
@@ -17,7 +17,8 @@
 //!
 //! Prints the fingerprint of its sources (`build source=...`) and
 //! `minimal fnv=0x........ stack=N`, which the host test compares
-//! with its own render (and, on the micro:bit, holds `N` to half its RAM).
+//! with its own render (and, on the micro:bit, checks
+//! that `N` leaves at least 4 KiB of its RAM).
 #![no_std]
 #![no_main]
 
@@ -25,7 +26,7 @@ use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
-use spherecast_core::{Frame, HitMode, Kernel, figure};
+use spherecast_core::{Encoding, Frame, HitMode, Kernel, figure};
 use spherecast_firmware::scenes::Fnv1a;
 use spherecast_firmware::{semihost, stack};
 
@@ -48,13 +49,14 @@ fn main() -> ! {
         fail()
     };
 
-    // The only pixel memory: one row. (16-bit grey today; the same size as
-    // the RGB565 row a colour display takes, which is what core's colour
-    // rows will fill.)
+    // The only pixel memory: one row of RGB565 display words.
     let mut row = [0u16; SIDE as usize];
     let mut sum = Fnv1a::new();
     for j in 0..frame.height() {
-        if frame.render_row_u16(Kernel::Scalar, j, &mut row).is_err() {
+        if frame
+            .render_row_rgb565(Kernel::Scalar, j, Encoding::Linear, &mut row)
+            .is_err()
+        {
             fail();
         }
         send_to_display(&row, &mut sum);
