@@ -57,6 +57,12 @@ pub(crate) struct Ball {
     /// Whether any ray of the image can have such an anchor; when not, the
     /// kernels skip the check.
     pub may_be_far: bool,
+    /// Whether `r^2 - |e|^2 + (q.e)^2 / a2` can lose more than a few `eps`
+    /// of `r^2` at the silhouette, so that the kernels must form `perp` as
+    /// a vector there: with the eye as anchor, or through a lens so wide
+    /// that `|q|^2 / f^2` exceeds [`WIDE`] (the error is at most that
+    /// factor times a few `eps r^2` otherwise, `e` lying across the view).
+    pub needs_perp: bool,
     /// The anchor's depth scale `s` (0 for a sphere with no anchor).
     pub depth: f32,
     /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
@@ -116,6 +122,10 @@ pub(crate) const SLOP_REL: f32 = (128.0 * EPS * EPS) as f32;
 /// Spheres smaller than this, relative to the scene's extent, are not
 /// drawn: their `r^2` would underflow `f32` in frame units.
 const MIN_RELATIVE_RADIUS: f64 = 1.0 / (1u64 << 40) as f64;
+
+/// `|q|^2 / f^2` above which a view counts as wide (a field of view of
+/// about 150 degrees across the diagonal).
+const WIDE: f64 = 16.0;
 
 /// A sphere whose centre lies less than this far in front of the eye
 /// plane, relative to its distance, is not anchored on a retina point
@@ -179,6 +189,8 @@ impl<const N: usize> Prepared<N> {
         );
         let retina = [(-hw, -hh), (hw, -hh), (-hw, hh), (hw, hh)]
             .map(|(x, y)| DVec3::new(x, y, f64::from(focal)));
+        let focal2 = f64::from(focal) * f64::from(focal);
+        let wide = retina[0].length_squared() > WIDE * focal2;
 
         let mut spheres = Vec::new();
         for s in &scene.spheres {
@@ -191,11 +203,13 @@ impl<const N: usize> Prepared<N> {
             let reach = 1.0 + distance;
             let (depth, resid_z) = anchor(center, f64::from(focal));
             let may_be_far = may_be_far(center, f64::from(depth), &retina);
+            let needs_perp = depth == 0.0 || may_be_far || wide;
             let ball = Ball {
                 center: center.as_vec3(),
                 center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
                 center2: center.length_squared() as f32,
                 may_be_far,
+                needs_perp,
                 depth,
                 resid_z,
                 r2: (r * r) as f32,

@@ -120,7 +120,7 @@ pub(crate) fn camera_ray<R: Real>(
         z: R::splat(terms.ez),
     };
     let unsure = quick.abs().le(slack);
-    let disc = if R::any(unsure) {
+    let disc = if ball.needs_perp && R::any(unsure) {
         let perp = e - q * (b * inv_a2);
         R::select(unsure, r2 - perp.dot(perp), quick)
     } else {
