@@ -416,8 +416,10 @@ impl Reference {
             }
         }
         let k = f64::from(n * n);
-        // The kernels add n^2 samples in f32 and scale by 1 / n^2.
-        let rounding = K * EPS * k * hi.abs() / k;
+        // The kernels add the n^2 samples' differences from the background
+        // in f32 and scale the sum by 1 / n^2: a few roundings of the
+        // values and of the background each.
+        let rounding = K * EPS * (hi.abs() / k + f64::from(self.background).abs());
         (lo / k - rounding, hi / k + rounding, edge)
     }
 
