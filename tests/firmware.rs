@@ -35,7 +35,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use spherecast_core::{Encoding, Frame, HitMode, Kernel, figure};
+use spherecast_core::{Encoding, Frame, HitMode, Kernel};
 
 #[path = "firmware/src/scenes.rs"]
 mod scenes;
@@ -281,18 +281,16 @@ fn simd_f32(firmware: &str, host: &str, firmware_scalar: &str) -> &'static str {
     }
 }
 
-/// The minimal program (`src/bin/minimal.rs`): fig 8 in the `far` look,
-/// scalar kernel, RGB565 rows (linear encoding).
+/// The minimal program (`src/bin/minimal.rs`): fig 8 in colour in the
+/// `far` look, scalar kernel, RGB565 rows (linear encoding).
 fn compare_minimal(machine: &str) {
     // Read whole again for its text; `board_output` checks its build.
     let file = format!("{machine}-minimal");
     board_output(machine, &file);
     let text = std::fs::read_to_string(output_dir().join(format!("{file}.txt")))
         .expect("board_output read it");
-    let mut scene = figure::<16>(8).expect("fig 8 exists");
-    scene.camera.focal_length *= SIDE as f32 / scene.camera.width as f32;
-    scene.camera.width = SIDE;
-    scene.camera.height = SIDE;
+    let scene = scenes::minimal().expect("fig 8 exists");
+    assert!(!scene.is_grey(), "the minimal program renders colour");
     let frame = Frame::new(&scene, HitMode::Far).expect("fig 8 is valid");
     let mut row = vec![0u16; SIDE as usize];
     let mut sum = Fnv1a::new();

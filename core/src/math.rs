@@ -27,7 +27,7 @@ pub fn sqrt(x: f32) -> f32 {
 pub fn sqrt8(x: wide::f32x8) -> wide::f32x8 {
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
     {
-        wide::f32x8::new(x.to_array().map(vsqrt))
+        wide::f32x8::from_array(x.to_array().map(vsqrt))
     }
     #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
     {

@@ -3,7 +3,7 @@
 //! (`tests/firmware.rs`, through `#[path]`) compile, so that the two sides
 //! cannot drift apart. `no_std`-clean: only `core` and `spherecast-core`.
 
-use spherecast_core::{HitMode, Material, Scene, Sphere, Vec3, figure};
+use spherecast_core::{HitMode, Material, Rgb, Scene, Sphere, Vec3, figure};
 
 /// Sphere capacity of every scene: the size the issue asks to fit in the
 /// microbit's RAM.
@@ -39,6 +39,29 @@ pub fn case(index: usize) -> Option<Case> {
         scene,
         hit,
     })
+}
+
+/// The colour twin of a scene: its spheres tinted from a palette, a dark
+/// blue background. What the colour (RGB565) runs render.
+pub fn tint(scene: &mut Scene<CAPACITY>) {
+    const PALETTE: [Rgb; 4] = [
+        Rgb::new(0.9, 0.3, 0.1),
+        Rgb::new(0.2, 0.5, 0.95),
+        Rgb::new(0.3, 0.8, 0.35),
+        Rgb::new(0.95, 0.7, 0.2),
+    ];
+    for (k, sphere) in scene.spheres.iter_mut().enumerate() {
+        sphere.material.color = PALETTE[k % PALETTE.len()];
+    }
+    scene.background = Some(Rgb::new(0.05, 0.08, 0.25));
+}
+
+/// The minimal program's scene: fig 8 at `SIDE` x `SIDE`, in colour (seen
+/// in the report's `far` look, which lights it).
+pub fn minimal() -> Option<Scene<CAPACITY>> {
+    let mut scene = at_side(figure(8));
+    tint(&mut scene);
+    Some(scene)
 }
 
 /// A report figure (200 x 200) re-framed for `SIDE` x `SIDE`: the focal

@@ -31,11 +31,12 @@ use spherecast_firmware::semihost;
 const ROW: usize = SIDE as usize;
 
 /// The pixel format of the rows rendered.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 enum Colour {
     /// 8-bit grey, `Frame::render_row_u8`.
     Grey,
-    /// RGB565 display words, `Frame::render_row_rgb565`, linear encoding
+    /// RGB565 display words of the scene's colour twin (`scenes::tint`),
+    /// `Frame::render_row_rgb565`, linear encoding
     /// (what a small colour display takes).
     Rgb565,
 }
@@ -84,11 +85,15 @@ fn parse(cmdline: &str) -> Option<(Case, Kernel, Colour, u32)> {
         return None;
     }
     let name = words.next()?;
-    let case = scenes::case(scenes::NAMES.iter().position(|&n| n == name)?)?;
+    let mut case = scenes::case(scenes::NAMES.iter().position(|&n| n == name)?)?;
     let kernel_name = words.next()?;
     let kernel = Kernel::ALL.into_iter().find(|k| k.name() == kernel_name)?;
     let colour_name = words.next()?;
     let colour = Colour::ALL.iter().find(|(n, _)| *n == colour_name)?.1;
+    if colour == Colour::Rgb565 {
+        // The colour runs render the scene's colour twin.
+        scenes::tint(&mut case.scene);
+    }
     let frames = words.next()?.parse().ok()?;
     Some((case, kernel, colour, frames))
 }

@@ -1,7 +1,7 @@
 //! The smallest useful spherecast firmware: one 240 x 240 frame of the
-//! report's fig 8, streamed row by row as RGB565 display words (a 480-byte
-//! row) to a colour display (here a stand-in that checksums them), then
-//! exit.
+//! report's fig 8 in colour (`scenes::minimal`), streamed row by row as
+//! RGB565 display words (a 480-byte row) to a colour display (here a
+//! stand-in that checksums them), then exit.
 //!
 //! It measures two floors: the `.text` that linking the kernel costs a
 //! program (run.sh --measure prints it; the target is 32 KiB on the M4F),
@@ -26,12 +26,9 @@ use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
-use spherecast_core::{Encoding, Frame, HitMode, Kernel, figure};
-use spherecast_firmware::scenes::Fnv1a;
+use spherecast_core::{Encoding, Frame, HitMode, Kernel};
+use spherecast_firmware::scenes::{self, Fnv1a};
 use spherecast_firmware::{semihost, stack};
-
-/// Room for 16 spheres, stored inline: the capacity whose RAM is measured.
-const CAPACITY: usize = 16;
 
 /// The row width; the report's 200 x 200 figure is re-framed for it.
 const SIDE: u32 = 240;
@@ -39,12 +36,9 @@ const SIDE: u32 = 240;
 #[entry]
 fn main() -> ! {
     stack::paint();
-    let Some(mut scene) = figure::<CAPACITY>(8) else {
+    let Some(scene) = scenes::minimal() else {
         fail()
     };
-    scene.camera.focal_length *= SIDE as f32 / scene.camera.width as f32;
-    scene.camera.width = SIDE;
-    scene.camera.height = SIDE;
     let Ok(frame) = Frame::new(&scene, HitMode::Far) else {
         fail()
     };
