@@ -63,6 +63,12 @@ pub(crate) struct Ball {
     /// that `|q|^2 / f^2` exceeds [`WIDE`] (the error is at most that
     /// factor times a few `eps r^2` otherwise, `e` lying across the view).
     pub needs_perp: bool,
+    /// A sphere the eye is near (within [`NEAR`] radii of its centre): its
+    /// camera rays take the plain `disc = b^2 - a2 c`, whose rounding is
+    /// below `NEAR^2 eps` of `r^2` there, with the eye as anchor.
+    pub plain: bool,
+    /// `|C|^2 - r^2`, rounded once from `f64`.
+    pub c: f32,
     /// The anchor's depth scale `s` (0 for a sphere with no anchor).
     pub depth: f32,
     /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
@@ -122,6 +128,10 @@ pub(crate) const SLOP_REL: f32 = (128.0 * EPS * EPS) as f32;
 /// Spheres smaller than this, relative to the scene's extent, are not
 /// drawn: their `r^2` would underflow `f32` in frame units.
 const MIN_RELATIVE_RADIUS: f64 = 1.0 / (1u64 << 40) as f64;
+
+/// How many radii from a sphere's centre the eye may be for the plain hit
+/// test (its `disc` then loses at most `NEAR^2 eps = 1.5e-5` of `r^2`).
+const NEAR: f64 = 16.0;
 
 /// `|q|^2 / f^2` above which a view counts as wide (a field of view of
 /// about 150 degrees across the diagonal).
@@ -201,7 +211,14 @@ impl<const N: usize> Prepared<N> {
             }
             let distance = center.length();
             let reach = 1.0 + distance;
-            let (depth, resid_z) = anchor(center, f64::from(focal));
+            // Near a sphere, the plain form is as good as the anchored one
+            // and cheaper: the eye as anchor.
+            let near = distance <= NEAR * r;
+            let (depth, resid_z) = if near {
+                (0.0, center.z as f32)
+            } else {
+                anchor(center, f64::from(focal))
+            };
             let may_be_far = may_be_far(center, f64::from(depth), &retina);
             let needs_perp = depth == 0.0 || may_be_far || wide;
             let ball = Ball {
@@ -210,6 +227,8 @@ impl<const N: usize> Prepared<N> {
                 center2: center.length_squared() as f32,
                 may_be_far,
                 needs_perp,
+                plain: near,
+                c: (center.length_squared() - r * r) as f32,
                 depth,
                 resid_z,
                 r2: (r * r) as f32,

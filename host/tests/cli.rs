@@ -1489,7 +1489,12 @@ fn the_showcase_scenes_render() {
         ];
         let run = spherecast(dir.path(), args);
         assert_eq!(run.code, Some(0), "{}: {}", path.display(), run.stderr);
-        let (_, _, _, pixels) = decode_png(&out);
+        // The showcase scenes are in colour: any colour type.
+        let decoder = png::Decoder::new(std::io::BufReader::new(fs::File::open(&out).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut pixels).unwrap();
+        pixels.truncate(info.buffer_size());
         let levels: BTreeSet<u8> = pixels.into_iter().collect();
         assert!(levels.len() > 20, "{} is nearly flat", path.display());
     }

@@ -16,6 +16,10 @@ use crate::prepared::{Ball, SLOP_REL};
 /// rounding.
 #[inline]
 pub(crate) fn offset<R: Real>(ball: &Ball, q: V3<R>) -> (V3<R>, R) {
+    if ball.depth == 0.0 {
+        // The eye as anchor: e = C (its z is `resid_z`).
+        return (V3::splat(ball.center), R::splat(0.0));
+    }
     let s = R::splat(ball.depth);
     let e = V3 {
         x: R::splat(ball.center.x) - s * q.x,
@@ -96,9 +100,20 @@ pub(crate) fn camera_ray<R: Real>(
     ball: &Ball,
     terms: &RowTerms,
     q: V3<R>,
+    a2: R,
     inv_a2: R,
     mode: HitMode,
 ) -> Option<CameraHit<R>> {
+    if ball.plain {
+        // The eye as anchor (e = C, s = 0), and the textbook discriminant,
+        // exact enough this near the sphere.
+        let b = q.x * R::splat(ball.center.x) + R::splat(terms.k1);
+        let d = b * b - a2 * R::splat(ball.c);
+        if R::none(d.ge(R::splat(0.0))) {
+            return None;
+        }
+        return roots(d * inv_a2, b, R::splat(0.0), inv_a2, mode);
+    }
     let ex = R::splat(ball.center.x) - R::splat(ball.depth) * q.x;
     let ee = ex * ex + R::splat(terms.k2);
     let b = q.x * ex + R::splat(terms.k1);
@@ -236,20 +251,12 @@ pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Ve
         return zero.lt(zero);
     }
     let (b, c, disc, on_surface) = if R::any(unsure) {
-        let at = |k: usize| &balls[R::index_lane(o.index, k)];
-        let base = V3::from_fn(|k| at(k).center);
-        let lo = V3::from_fn(|k| at(k).center_lo);
-        let oc = (base - center) + ((lo - V3::splat(ball.center_lo)) + o.from_centre);
-        let oc2 = oc.dot(oc);
-        let b_split = oc.dot_one(l);
-        let perp = oc - V3::splat(l) * b_split;
-        let c_split = oc2 - R::splat(ball.r2);
-        let on_surface = (c_split * c_split).le(R::splat(ball.surface_tol2) * oc2);
+        let split = shadow_split(balls, ball, o, l);
         (
-            R::select(unsure, b_split, b),
-            R::select(unsure, c_split, c),
-            R::select(unsure, R::splat(ball.r2) - perp.dot(perp), plain),
-            unsure & on_surface,
+            R::select(unsure, split.0, b),
+            R::select(unsure, split.1, c),
+            R::select(unsure, split.2, plain),
+            unsure & split.3,
         )
     } else {
         (b, c, plain, zero.lt(zero))
@@ -257,4 +264,27 @@ pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Ve
     let inward = b.lt(zero);
     let crosses = disc.ge(zero) & (inward | c.lt(zero));
     ((on_surface & inward) | (!on_surface & crosses)) & other
+}
+
+/// `(b, c, disc, on_surface)` of a shadow ray from the split origin: the
+/// rare case, out of line so that the common one stays small enough to
+/// inline into the shadow search.
+#[cold]
+#[inline(never)]
+fn shadow_split<R: Real>(
+    balls: &[Ball],
+    ball: &Ball,
+    o: &Origin<R>,
+    l: Vec3,
+) -> (R, R, R, R::Mask) {
+    let at = |k: usize| &balls[R::index_lane(o.index, k)];
+    let base: V3<R> = V3::from_fn(|k| at(k).center);
+    let lo: V3<R> = V3::from_fn(|k| at(k).center_lo);
+    let oc = (base - V3::splat(ball.center)) + ((lo - V3::splat(ball.center_lo)) + o.from_centre);
+    let oc2 = oc.dot(oc);
+    let b = oc.dot_one(l);
+    let perp = oc - V3::splat(l) * b;
+    let c = oc2 - R::splat(ball.r2);
+    let on_surface = (c * c).le(R::splat(ball.surface_tol2) * oc2);
+    (b, c, R::splat(ball.r2) - perp.dot(perp), on_surface)
 }

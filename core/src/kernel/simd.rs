@@ -158,8 +158,8 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             // A last, partial group: the lanes past the end are real rays
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
-            for (g, (group, acc)) in chunk.chunks_mut(LANES).zip(acc.iter_mut()).enumerate() {
-                let x = chunk_x + (g * LANES) as u32;
+            let mut x = chunk_x;
+            for (g, group) in chunk.chunks_mut(LANES).enumerate() {
                 let group_last = x + LANES as u32 - 1;
                 let candidates = local
                     .iter()
@@ -172,8 +172,9 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                     // One sample: straight to the output, as it is.
                     P::store(v, group);
                 } else {
-                    *acc = samples.add::<P, f32x8>(k, *acc, v, bg);
+                    acc[g] = samples.add::<P, f32x8>(k, acc[g], v, bg);
                 }
+                x += LANES as u32;
             }
         }
         if !samples.single() {

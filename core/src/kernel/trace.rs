@@ -17,6 +17,7 @@ use crate::shade::{self, Geometry, Lanes, Surface};
 pub(crate) fn nearest<R: Real, const N: usize>(
     pre: &Prepared<N>,
     q: V3<R>,
+    a2: R,
     inv_a2: R,
     candidates: impl Iterator<Item = (usize, RowTerms)>,
 ) -> (R::Index, R, R) {
@@ -24,7 +25,7 @@ pub(crate) fn nearest<R: Real, const N: usize>(
     let mut best_tau = R::splat(0.0);
     let mut best_index = R::splat_index(0);
     for (index, terms) in candidates {
-        let Some(h) = hit::camera_ray(&pre.spheres[index], &terms, q, inv_a2, pre.hit) else {
+        let Some(h) = hit::camera_ray(&pre.spheres[index], &terms, q, a2, inv_a2, pre.hit) else {
             continue;
         };
         let closer = h.mask & h.t.lt(best_t);
@@ -50,7 +51,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
     let zero = R::splat(0.0);
     let a2 = q.dot(q);
     let inv_a2 = R::splat(1.0) / a2;
-    let (index, t, tau) = nearest(pre, q, inv_a2, candidates);
+    let (index, t, tau) = nearest(pre, q, a2, inv_a2, candidates);
     let hit = t.lt(R::splat(f32::INFINITY));
     if R::none(hit) {
         return Surface::miss();
