@@ -86,19 +86,34 @@ impl Field {
         }
     }
 
-    /// The range MODEL.md allows, in words.
-    pub const fn rule(self) -> &'static str {
-        match self {
-            Field::Width | Field::Height => "must be in 1..=16384",
-            Field::Ambient | Field::Albedo => "must be in [0, 1e30]",
-            Field::Background => "each channel must be in [0, 1e30]",
-            Field::Samples => "must be in 1..=16",
-            Field::Color => "each channel must be in [0, 1]",
-            Field::Shininess => "must be >= 0",
-            Field::SurfaceAmbient | Field::Specular => "must be in [0, 1]",
-            Field::FocalLength | Field::Radius => "must be > 0",
-            Field::LightDirection => "must be a non-zero vector",
-            Field::Eye | Field::Pan | Field::Tilt | Field::Center => "must be finite",
+    /// The range the model allows, in words (written from the constants
+    /// that define it: [`Camera::MAX_SIZE`](crate::Camera::MAX_SIZE),
+    /// [`MAX_BRIGHTNESS`](crate::MAX_BRIGHTNESS),
+    /// [`MAX_SAMPLES`](crate::MAX_SAMPLES)).
+    pub const fn rule(self) -> Rule {
+        Rule(self)
+    }
+}
+
+/// The range a [`Field`] must lie in; its `Display` is the words of an
+/// error message, e.g. `must be in 1..=16384`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rule(Field);
+
+impl fmt::Display for Rule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use crate::{Camera, MAX_BRIGHTNESS, MAX_SAMPLES};
+        match self.0 {
+            Field::Width | Field::Height => write!(f, "must be in 1..={}", Camera::MAX_SIZE),
+            Field::Ambient | Field::Albedo => write!(f, "must be in [0, {MAX_BRIGHTNESS:e}]"),
+            Field::Background => write!(f, "each channel must be in [0, {MAX_BRIGHTNESS:e}]"),
+            Field::Samples => write!(f, "must be in 1..={MAX_SAMPLES}"),
+            Field::Color => f.write_str("each channel must be in [0, 1]"),
+            Field::Shininess => f.write_str("must be >= 0"),
+            Field::SurfaceAmbient | Field::Specular => f.write_str("must be in [0, 1]"),
+            Field::FocalLength | Field::Radius => f.write_str("must be > 0"),
+            Field::LightDirection => f.write_str("must be a non-zero vector"),
+            Field::Eye | Field::Pan | Field::Tilt | Field::Center => f.write_str("must be finite"),
         }
     }
 }

@@ -77,11 +77,11 @@ pub use camera::Camera;
 pub use color::{Encoding, Rgb};
 #[cfg(feature = "embedded-graphics")]
 pub use draw::{DrawError, draw_frame};
-pub use error::{Error, Field, Location};
+pub use error::{Error, Field, Location, Rule};
 pub use figures::{FIGURES, figure};
 pub use frame::{Frame, HitMode};
 pub use kernel::Kernel;
-pub use scene::{Ambient, MAX_BRIGHTNESS, Material, Scene, Sphere};
+pub use scene::{Ambient, MAX_BRIGHTNESS, MAX_SAMPLES, Material, Scene, Sphere};
 pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 
 /// The math types of the public API, re-exported so that users need not

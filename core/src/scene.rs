@@ -147,8 +147,9 @@ impl<const N: usize> Scene<N> {
         }
     }
 
-    /// The most samples per pixel axis a scene may ask for.
-    pub const MAX_SAMPLES: u32 = 16;
+    /// The most samples per pixel axis a scene may ask for
+    /// ([`MAX_SAMPLES`]).
+    pub const MAX_SAMPLES: u32 = MAX_SAMPLES;
 
     /// The background colour, `(A, A, A)` unless set.
     pub fn background(&self) -> Rgb {
@@ -239,6 +240,10 @@ impl<const N: usize> Scene<N> {
         self.background().max_channel().max(k * a + brightest)
     }
 }
+
+/// The most samples per pixel axis a scene may ask for (`16 x 16` rays per
+/// pixel).
+pub const MAX_SAMPLES: u32 = 16;
 
 /// The largest ambient or albedo accepted. MODEL.md only asks for `>= 0`;
 /// this bound keeps `k*A + a` (and so every brightness) a finite `f32`.

@@ -324,7 +324,8 @@ impl SceneFile {
                 .with_color(color(s.color));
             let sphere = Sphere::new(vec3(s.center), s.radius as f32, material);
             // Checked against the capacity above.
-            let _ = scene.spheres.push(sphere);
+            let pushed = scene.spheres.push(sphere);
+            debug_assert!(pushed.is_ok());
         }
         scene.validate()?;
         Ok(scene)
