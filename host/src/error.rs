@@ -128,6 +128,18 @@ pub enum Error {
     /// that went away, which is not an error).
     #[error("cannot write to standard output")]
     Stdout(#[source] io::Error),
+    /// A scene's `[camera_path]` breaks its rules, or an animation needs a
+    /// path the scene does not have.
+    #[error("{origin}: {message}")]
+    CameraPath {
+        /// Where the scene came from (a file path or a preset name).
+        origin: String,
+        /// Which field, and why (one line).
+        message: String,
+    },
+    /// An animation's options, or its preset name, cannot be used.
+    #[error("{0}")]
+    Animation(String),
 }
 
 impl Error {

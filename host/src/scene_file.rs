@@ -13,6 +13,7 @@ use std::path::Path;
 use serde::Deserialize;
 use spherecast_core::{Ambient, Camera, Field, Location, Material, Rgb, Sphere, Vec3};
 
+use crate::path::{CameraPath, PathTable};
 use crate::{Error, HostScene, MAX_SPHERES};
 
 /// Reads and checks the scene file at `path`.
@@ -34,6 +35,27 @@ pub fn load(path: &Path) -> Result<HostScene, Error> {
 /// [`Error::Syntax`] for text that is not TOML or not a scene's shape,
 /// [`Error::Scene`] for a value out of MODEL.md's ranges.
 pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
+    parse_animated(text, origin).map(|(scene, _)| scene)
+}
+
+/// Reads and checks the scene file at `path` with its camera path, if it
+/// has one (see [`crate::path`]).
+///
+/// # Errors
+/// As [`load`], and [`Error::CameraPath`] for a bad `[camera_path]`.
+pub fn load_animated(path: &Path) -> Result<(HostScene, Option<CameraPath>), Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse_animated(&text, &path.display().to_string())
+}
+
+/// Parses and checks scene text with its camera path, if it has one.
+///
+/// # Errors
+/// As [`parse`], and [`Error::CameraPath`] for a bad `[camera_path]`.
+pub fn parse_animated(text: &str, origin: &str) -> Result<(HostScene, Option<CameraPath>), Error> {
     let syntax = |error: toml::de::Error, path: Option<String>| {
         let position = error.span().map(|span| line_column(text, span.start));
         let key = error.span().and_then(|span| text.get(span));
@@ -49,14 +71,23 @@ pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
         }
     };
     let document = toml::Deserializer::parse(text).map_err(|e| syntax(e, None))?;
-    let file: SceneFile = serde_path_to_error::deserialize(document).map_err(|e| {
+    let mut file: SceneFile = serde_path_to_error::deserialize(document).map_err(|e| {
         let path = e.path().to_string();
         syntax(e.into_inner(), Some(path))
     })?;
-    file.into_scene().map_err(|error| Error::Scene {
+    let camera_path = file.camera_path.take();
+    let scene = file.into_scene().map_err(|error| Error::Scene {
         origin: origin.to_owned(),
         error,
-    })
+    })?;
+    let camera_path = camera_path
+        .map(|table| table.compile(&scene.camera))
+        .transpose()
+        .map_err(|message| Error::CameraPath {
+            origin: origin.to_owned(),
+            message,
+        })?;
+    Ok((scene, camera_path))
 }
 
 /// The scene as TOML text in MODEL.md's format, every field written, so
@@ -213,6 +244,8 @@ struct SceneFile {
     /// Missing means none; the kernel's check then says one is needed.
     #[serde(default)]
     sphere: Vec<SphereTable>,
+    /// How the camera moves, for `animate` and `view` (see [`crate::path`]).
+    camera_path: Option<PathTable>,
 }
 
 #[derive(Deserialize)]
