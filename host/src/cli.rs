@@ -18,6 +18,8 @@ use spherecast::view::View;
 use spherecast::{Error, HostFrame, HostScene, bench, preset, scene_file};
 use spherecast_core::{Encoding, HitMode, Kernel, Tone, ToneMap, Vec3};
 
+mod motion;
+
 /// The status of every failure: bad usage, bad input, or output that
 /// cannot be written.
 const FAILURE: u8 = 2;
@@ -194,6 +196,18 @@ enum Command {
     ///
     /// Example: spherecast bench fig8 --scale 5 --threads 1
     Bench(BenchArgs),
+    /// Render a scene's camera path (or a preset: report, orbit) as an
+    /// animated PNG, or as numbered PNG frames in a folder.
+    ///
+    /// Example: spherecast animate orbit -o orbit.png --fps 30
+    Animate(motion::AnimateArgs),
+    /// Open a window on a scene and move its camera with the keyboard
+    /// (W/A/S/D/R/F track, arrows pan and tilt, +/- focal length, K kernel,
+    /// N samples, T tone, P prints the camera, Space plays or pauses the
+    /// path, Esc quits).
+    ///
+    /// Example: spherecast view host/scenes/gallery.toml
+    View(motion::LiveArgs),
     /// Print a shell completion script to standard output.
     ///
     /// Example: spherecast completions bash > ~/.local/share/bash-completion/completions/spherecast
@@ -465,6 +479,8 @@ fn run(command: Command, given: &Given) -> Result<(), Error> {
             ))
         }
         Command::Bench(args) => bench_command(&args),
+        Command::Animate(args) => motion::animate_command(&args, given),
+        Command::View(args) => motion::view_command(&args),
         Command::Completions { shell } => {
             let mut script = Vec::new();
             clap_complete::generate(shell, &mut Cli::command(), "spherecast", &mut script);

@@ -30,10 +30,14 @@
 #![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
 
+pub mod animate;
 pub mod bench;
 mod error;
 pub mod image;
+#[cfg(feature = "view")]
+pub mod live;
 pub mod output;
+pub mod path;
 pub mod preset;
 pub mod render;
 pub mod scene_file;
