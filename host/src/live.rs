@@ -14,9 +14,10 @@
 //! and the frames per second.
 
 use std::io::Write;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use minifb::{Key, KeyRepeat, Window, WindowOptions};
+use minifb::{InputCallback, Key, Window, WindowOptions};
 use spherecast_core::{Camera, Encoding, HitMode, Kernel, Tone, Vec3};
 
 use crate::path::CameraPath;
@@ -136,6 +137,21 @@ pub fn camera_toml(scene: &HostScene) -> String {
     text[start..end].to_owned()
 }
 
+/// Every key press, in order, as the window reports it: a press and its
+/// release between two frames still counts (polling the keys that are
+/// down would miss it), and a held key repeats as the system repeats it.
+struct Presses(Arc<Mutex<Vec<Key>>>);
+
+impl InputCallback for Presses {
+    fn add_char(&mut self, _: u32) {}
+
+    fn set_key_state(&mut self, key: Key, down: bool) {
+        if down && let Ok(mut keys) = self.0.lock() {
+            keys.push(key);
+        }
+    }
+}
+
 /// `0x00RRGGBB` window pixels of a picture toned by `map`.
 fn window_pixels(picture: &Picture, map: &spherecast_core::ToneMap, out: &mut [u32]) {
     match picture {
@@ -177,6 +193,8 @@ pub fn run(
     )
     .map_err(|e| Error::Animation(format!("cannot open a window: {e}")))?;
     window.set_target_fps(options.max_fps);
+    let presses = Arc::new(Mutex::new(Vec::new()));
+    window.set_input_callback(Box::new(Presses(Arc::clone(&presses))));
     let base = scene.camera;
     let step = track_step(&scene);
     let mut view = scene;
@@ -205,7 +223,11 @@ pub fn run(
         }
         let mut print = false;
         let mut quit = false;
-        for key in window.get_keys_pressed(KeyRepeat::Yes) {
+        let keys: Vec<Key> = match presses.lock() {
+            Ok(mut keys) => keys.drain(..).collect(),
+            Err(_) => Vec::new(),
+        };
+        for key in keys {
             let Some(action) = Action::for_key(key) else {
                 continue;
             };
