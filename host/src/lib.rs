@@ -41,6 +41,8 @@ pub mod path;
 pub mod preset;
 pub mod render;
 pub mod scene_file;
+#[cfg(feature = "simulator")]
+pub mod simulator;
 pub mod view;
 
 pub use error::Error;
