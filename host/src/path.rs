@@ -154,7 +154,7 @@ fn lerp(a: f64, b: f64, s: f64) -> f64 {
 /// The value of one channel's keys at time `t`.
 fn sample<T: Copy>(keys: &[(f64, T)], t: f64, mix: impl Fn(T, T, f64) -> T) -> Option<T> {
     let (first, last) = (keys.first()?, keys.last()?);
-    if t <= first.0 {
+    if t.is_nan() || t <= first.0 {
         return Some(first.1);
     }
     if t >= last.0 {
@@ -417,6 +417,41 @@ fn move_path(moves: &[MoveTable], camera: &Camera) -> Result<Keys, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Any keys either fail with one line or give a finite camera with
+        /// a positive focal length at every time, holding at the ends.
+        #[test]
+        fn any_keys_give_a_finite_camera_or_one_line(
+            keys in proptest::collection::vec(
+                (-1.0f64..10.0, proptest::option::of(-1e3f64..1e3), proptest::option::of(-1.0f64..1e3)),
+                0..6,
+            ),
+            t in -2.0f64..12.0,
+        ) {
+            let mut text = String::new();
+            for (time, pan, f) in &keys {
+                text += &format!("[[key]]\ntime = {time:?}\n");
+                if let Some(pan) = pan {
+                    text += &format!("pan = {pan:?}\n");
+                }
+                if let Some(f) = f {
+                    text += &format!("focal_length = {f:?}\n");
+                }
+            }
+            match table(&text).unwrap().compile(&base()) {
+                Err(message) => prop_assert!(!message.contains('\n')),
+                Ok(path) => {
+                    let cam = path.camera_at(&base(), t);
+                    prop_assert!(cam.pan.is_finite() && cam.focal_length > 0.0);
+                    let end = path.camera_at(&base(), path.duration());
+                    prop_assert_eq!(path.camera_at(&base(), path.duration() + 1.0), end);
+                    let _ = path.camera_at(&base(), f64::NAN);
+                }
+            }
+        }
+    }
 
     fn table(text: &str) -> Result<PathTable, toml::de::Error> {
         toml::from_str(text)
