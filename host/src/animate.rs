@@ -436,8 +436,14 @@ impl Progress {
     fn new(frames: usize, allowed: bool) -> Self {
         let bar = ProgressBar::with_draw_target(Some(frames as u64), ProgressDrawTarget::hidden());
         if let Ok(style) =
-            ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {per_sec}, {eta} left")
+            ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {fps}, {eta} left")
         {
+            let style = style.with_key(
+                "fps",
+                |state: &indicatif::ProgressState, out: &mut dyn std::fmt::Write| {
+                    let _ = write!(out, "{:.1} frames/s", state.per_sec());
+                },
+            );
             bar.set_style(style);
         }
         Self {
