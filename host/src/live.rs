@@ -22,6 +22,7 @@ use spherecast_core::{Camera, Encoding, HitMode, Kernel, Tone, Vec3};
 
 use crate::path::CameraPath;
 use crate::render::{self, Picture, Threads};
+use crate::view::View;
 use crate::{Error, HostFrame, HostScene, scene_file};
 
 /// How the view renders, and when it stops.
@@ -42,6 +43,11 @@ pub struct Options {
     pub quit_after: Option<f64>,
     /// The window's frame-rate cap, 0 for none.
     pub max_fps: usize,
+    /// `--scale`, already applied to the scene; applied again to each
+    /// camera of the path.
+    pub scale: View,
+    /// The scene's camera before the scale: the base the path moves.
+    pub unscaled: Camera,
 }
 
 /// What a key does to the view.
@@ -195,7 +201,7 @@ pub fn run(
     window.set_target_fps(options.max_fps);
     let presses = Arc::new(Mutex::new(Vec::new()));
     window.set_input_callback(Box::new(Presses(Arc::clone(&presses))));
-    let base = scene.camera;
+    let base = options.unscaled;
     let step = track_step(&scene);
     let mut view = scene;
     let mut kernel = options.kernel;
@@ -279,15 +285,19 @@ pub fn run(
             clock += (now - last_tick).as_secs_f64();
             let length = path.duration();
             let t = if length > 0.0 { clock % length } else { 0.0 };
+            let before = view.camera;
             view.camera = path.camera_at(&base, t);
+            // A scale that fits the scene fits every camera of its path.
+            if options.scale.apply(&mut view).is_err() {
+                view.camera = before;
+            }
             dirty = true;
         }
         last_tick = now;
         if dirty {
             let began = Instant::now();
-            let mut scene = view.clone();
-            scene.samples = samples;
-            match HostFrame::new(&scene, options.hit) {
+            view.samples = samples;
+            match HostFrame::new(&view, options.hit) {
                 Ok(frame) => {
                     let picture = render::render_picture(&frame, kernel, &options.threads)?;
                     let map = render::picture_tone_map(&frame, tone, &picture)

@@ -231,11 +231,12 @@ pub(super) fn view_command(args: &LiveArgs) -> Result<(), Error> {
             args.scene
         )));
     };
-    View {
+    let scale = View {
         scale: args.scale.scale,
         ..View::default()
-    }
-    .apply(&mut scene)?;
+    };
+    let unscaled = scene.camera;
+    scale.apply(&mut scene)?;
     let options = live::Options {
         kernel: args.look.kernel(),
         hit: args.look.hit(),
@@ -245,6 +246,8 @@ pub(super) fn view_command(args: &LiveArgs) -> Result<(), Error> {
         threads: args.look.threads()?,
         quit_after: args.quit_after,
         max_fps: args.max_fps,
+        scale,
+        unscaled,
     };
     live::run(scene, path, &origin, options)
 }
@@ -260,6 +263,8 @@ mod live {
     use spherecast::{Error, HostScene};
     use spherecast_core::{Encoding, HitMode, Kernel, Tone};
 
+    use spherecast::view::View;
+
     #[allow(dead_code)]
     pub struct Options {
         pub kernel: Kernel,
@@ -270,6 +275,8 @@ mod live {
         pub threads: Threads,
         pub quit_after: Option<f64>,
         pub max_fps: usize,
+        pub scale: View,
+        pub unscaled: spherecast_core::Camera,
     }
 
     pub fn run(_: HostScene, _: Option<CameraPath>, _: &str, _: Options) -> Result<(), Error> {
