@@ -11,6 +11,7 @@ use std::fs;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
 use std::sync::mpsc::{Receiver, channel};
 use std::thread;
 use std::time::{Duration, Instant};
@@ -25,6 +26,10 @@ impl Drop for Killed {
         let _ = self.0.wait();
     }
 }
+
+/// One X server and window at a time: the tests would otherwise race for
+/// a display number and find each other's windows.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// Starts Xvfb on the first free display number from 90; returns it.
 fn start_xvfb() -> (Killed, String) {
@@ -73,6 +78,15 @@ fn run(program: &str, args: &[&str], display: &str) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Presses Escape: the window closes, so xdotool may fail to send the
+/// key's release to it; that is no failure.
+fn quit(window: &str, display: &str) {
+    let _ = Command::new("xdotool")
+        .args(["key", "--window", window, "Escape"])
+        .env("DISPLAY", display)
+        .output();
 }
 
 /// The lines the view prints, as they come.
@@ -151,6 +165,7 @@ fn keys_move_the_camera_and_the_window_shows_the_render_of_the_printed_camera() 
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     fs::write(d.join("scene.toml"), SCENE).unwrap();
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     let (_xvfb, display) = start_xvfb();
     let mut view = Command::new(env!("CARGO_BIN_EXE_spherecast"))
         .args([
@@ -262,5 +277,86 @@ fn keys_move_the_camera_and_the_window_shows_the_render_of_the_printed_camera() 
     assert!(!moved.contains("focal_length = 120.0\n"), "{moved}");
     let (_, y2) = check("moved", &moved);
     assert!(y2 - y1 > 10.0, "y {y1} -> {y2}");
-    key(&["Escape"]);
+    quit(&window, &display);
+}
+
+#[test]
+#[ignore = "needs Xvfb, xdotool and ImageMagick's import: run with --include-ignored"]
+fn a_scene_with_a_camera_path_plays_until_space_pauses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Pans from -20 to 20 degrees and back, over and over.
+    let path = "\n[[camera_path.key]]\ntime = 0.0\npan = -20.0\n\
+                [[camera_path.key]]\ntime = 1.0\npan = 20.0\n\
+                [[camera_path.key]]\ntime = 2.0\npan = -20.0\n";
+    fs::write(d.join("scene.toml"), format!("{SCENE}{path}")).unwrap();
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    let (_xvfb, display) = start_xvfb();
+    let mut view = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args([
+            "view",
+            "scene.toml",
+            "--threads",
+            "1",
+            "--quit-after",
+            "120",
+        ])
+        .current_dir(d)
+        .env("DISPLAY", &display)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = view.stdout.take().unwrap();
+    let _view = Killed(view);
+    let rx = lines(stdout);
+    let window = run(
+        "timeout",
+        &[
+            "30",
+            "xdotool",
+            "search",
+            "--sync",
+            "--name",
+            "^spherecast view",
+        ],
+        &display,
+    );
+    let window = window.lines().next().expect("the window opens").to_owned();
+    let key = |k: &str| run("xdotool", &["key", "--window", &window, k], &display);
+    let pan = |table: &str| -> f32 {
+        let line = table.lines().find(|l| l.starts_with("pan = ")).unwrap();
+        line["pan = ".len()..].parse().unwrap()
+    };
+    // Playing: the printed pan changes from one moment to the next, and
+    // stays within the keys' range.
+    key("p");
+    let first = pan(&printed_camera(&rx));
+    thread::sleep(Duration::from_millis(400));
+    key("p");
+    let second = pan(&printed_camera(&rx));
+    assert!(first != second, "the path does not play: pan {first} twice");
+    assert!((-20.0..=20.0).contains(&first) && (-20.0..=20.0).contains(&second));
+    // Paused: the camera stays, and the window with it.
+    key("space");
+    thread::sleep(Duration::from_millis(300));
+    key("p");
+    let paused = printed_camera(&rx);
+    let shot = |name: &str| {
+        let file = d.join(name);
+        run(
+            "import",
+            &["-window", &window, &format!("png24:{}", file.display())],
+            &display,
+        );
+        rgb_pixels(&file).2
+    };
+    thread::sleep(Duration::from_millis(300));
+    let a = shot("a.png");
+    thread::sleep(Duration::from_millis(400));
+    key("p");
+    assert_eq!(printed_camera(&rx), paused, "paused, yet the camera moved");
+    let b = shot("b.png");
+    assert!(a == b, "paused, yet the window changed");
+    quit(&window, &display);
 }
