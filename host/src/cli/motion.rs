@@ -54,9 +54,9 @@ enum CompressionArg {
     /// fdeflate, tuned for PNG: fast, decent size.
     #[default]
     Fast,
-    /// zlib level 6.
+    /// smaller files, slower to encode.
     Balanced,
-    /// zlib at its best, slowest.
+    /// the smallest files, the slowest (more than rendering).
     High,
 }
 
