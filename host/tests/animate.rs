@@ -79,6 +79,20 @@ fn fails(dir: &Path, args: &[&str], needles: &[&str]) -> String {
     message
 }
 
+/// An APNG's frame count, plays (0: for ever) and first frame delay.
+fn animation_control(path: &Path) -> (u32, u32, (u16, u16)) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(fs::File::open(path).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    let actl = info.animation_control().expect("an animated PNG");
+    let fctl = info.frame_control().expect("a frame control");
+    (
+        actl.num_frames,
+        actl.num_plays,
+        (fctl.delay_num, fctl.delay_den),
+    )
+}
+
 /// The frames of an (A)PNG file: `(width, height, channels, samples)`
 /// each.
 fn decode_frames(path: &Path) -> Vec<(u32, u32, usize, Vec<u8>)> {
@@ -173,6 +187,7 @@ fn every_frame_is_the_render_of_the_scene_at_its_time() {
                 );
                 let frames = decode_frames(&d.join("anim.png"));
                 assert_eq!(frames.len(), 5);
+                assert_eq!(animation_control(&d.join("anim.png")), (5, 0, (1, 4)));
                 for (k, frame) in frames.iter().enumerate() {
                     let t = k as f32 / 4.0;
                     let still = format!("{HEAD}{}{LIGHT}{spheres}", camera_at(t));
