@@ -139,7 +139,9 @@ proptest! {
     fn a_full_turn_leaves_the_colour_picture_identical(case in coloured(ordinary_case())) {
         let mut turned = case.scene.clone();
         turned.camera.pan(360.0);
-        prop_assume!(turned.camera.rotation() == case.scene.camera.rotation());
+        // The same angles modulo 360 (in f64, as the frame reduces them):
+        // the same frame.
+        prop_assume!(f64::from(turned.camera.pan) % 360.0 == f64::from(case.scene.camera.pan) % 360.0);
         for kernel in Kernel::ALL {
             prop_assert_eq!(
                 bits(&rgb(&case.scene, case.hit, kernel)),

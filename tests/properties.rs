@@ -388,7 +388,12 @@ proptest! {
             turned.camera.pan(d);
             turned.camera.pan(-d);
         }
-        let same_matrix = turned.camera.rotation() == case.scene.camera.rotation();
+        // The frame rotates the spheres with the rotation of the angles
+        // reduced modulo 360 in f64: the same angles there, the same frame.
+        let reduced = |c: &spherecast_core::Camera| {
+            (f64::from(c.pan) % 360.0, f64::from(c.tilt) % 360.0)
+        };
+        let same_matrix = reduced(&turned.camera) == reduced(&case.scene.camera);
         let slack = Slack { relative: rotation_slack(&case.scene, &turned), absolute: 0.0 };
         // The angles differ by the rounding of one or two f32 additions.
         let step = (f64::from(case.scene.camera.pan.abs()) + f64::from(d.abs())) * EPS * 4.0;
