@@ -55,13 +55,19 @@ fn the_simulators_frames_are_the_host_render_as_the_display_shows_it() {
         let shown = rgb(&dir.path().join(animate::frame_name(index, frames)));
         let host = animate::render_frame(&animation, &settings, index).unwrap();
         assert_eq!(host.size, (SIZE, SIZE));
-        // The gallery is a grey scene: one sample per pixel.
-        assert!(!host.rgb);
-        let expected: Vec<[u8; 3]> = host
-            .samples
-            .iter()
-            .map(|&g| simulator::as_displayed([g, g, g]))
-            .collect();
+        // The gallery is a colour scene: three samples per pixel (a grey
+        // one would have one).
+        let expected: Vec<[u8; 3]> = if host.rgb {
+            host.samples
+                .chunks_exact(3)
+                .map(|c| simulator::as_displayed([c[0], c[1], c[2]]))
+                .collect()
+        } else {
+            host.samples
+                .iter()
+                .map(|&g| simulator::as_displayed([g, g, g]))
+                .collect()
+        };
         let differing = shown.iter().zip(&expected).filter(|(a, b)| a != b).count();
         assert_eq!(differing, 0, "frame {index}: {differing} pixels differ");
         if let Some(previous) = &previous {
