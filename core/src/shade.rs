@@ -81,6 +81,8 @@ pub(crate) struct Surface<R: Real> {
     pub index: R::Index,
     /// Whether every lane sees the sphere `index` holds in its first lane.
     pub uniform: bool,
+    /// Whether any lane is lit (else `gloss` and `diffuse` are unset).
+    pub any_lit: bool,
     /// Albedo `a` per lane.
     pub albedo: R,
     /// `s Cgl^n` (0 where `Cgl <= 0`), where lit.
@@ -100,6 +102,7 @@ impl<R: Real> Surface<R> {
             lit: none,
             index: R::splat_index(0),
             uniform: true,
+            any_lit: false,
             albedo: zero,
             gloss: zero,
             diffuse: zero,
@@ -175,15 +178,15 @@ impl Paint for f32 {
 
     #[inline]
     fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> R {
+        let floor = R::splat(pre.floor);
+        let background = R::splat(pre.background.r);
+        if !s.any_lit {
+            return R::select(s.hit, floor, background);
+        }
         // `channel` with c = 1, whose multiplications by 1 are exact.
         let one = R::splat(1.0);
-        let floor = R::splat(pre.floor);
         let lit = floor + s.albedo * (s.gloss + s.diffuse).min(one);
-        R::select(
-            s.hit,
-            R::select(s.lit, lit, floor),
-            R::splat(pre.background.r),
-        )
+        R::select(s.hit, R::select(s.lit, lit, floor), background)
     }
 
     #[inline]

@@ -112,7 +112,7 @@ pub(crate) fn camera_ray<R: Real>(
         if R::none(d.ge(R::splat(0.0))) {
             return None;
         }
-        return roots(d * inv_a2, b, R::splat(0.0), inv_a2, mode);
+        return roots_from_eye(d, b, inv_a2, mode);
     }
     let ex = R::splat(ball.center.x) - R::splat(ball.depth) * q.x;
     let ee = ex * ex + R::splat(terms.k2);
@@ -142,6 +142,27 @@ pub(crate) fn camera_ray<R: Real>(
         quick
     };
     roots(disc, b, R::splat(ball.depth), inv_a2, mode)
+}
+
+/// [`roots`] for the eye as anchor (`s = 0`, so `tau = t`), from the plain
+/// `d = b^2 - a2 c`: `t = (b -/+ sqrt(d)) / a2`.
+#[inline]
+fn roots_from_eye<R: Real>(d: R, b: R, inv_a2: R, mode: HitMode) -> Option<CameraHit<R>> {
+    let zero = R::splat(0.0);
+    let inf = R::splat(f32::INFINITY);
+    let root = d.max(zero).sqrt();
+    let t0 = (b - root) * inv_a2;
+    let t1 = (b + root) * inv_a2;
+    let far_ok = t1.gt(zero);
+    let t = match mode {
+        HitMode::Near => R::select(t0.gt(zero), t0, R::select(far_ok, t1, inf)),
+        HitMode::Far => R::select(far_ok, t1, inf),
+    };
+    Some(CameraHit {
+        mask: d.ge(zero) & t.lt(inf),
+        t,
+        tau: t,
+    })
 }
 
 /// The hit of `t0`/`t1` from `disc' = r^2 - |perp|^2` and `b = q.e`

@@ -109,6 +109,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
         lit: facing,
         index,
         uniform,
+        any_lit: false,
         albedo: material.albedo,
         gloss: zero,
         diffuse: zero,
@@ -127,6 +128,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
         return surface;
     }
     (surface.gloss, surface.diffuse) = shade::reflectance(g, lit, &material);
+    surface.any_lit = true;
     surface
 }
 
