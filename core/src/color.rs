@@ -7,7 +7,8 @@ use crate::math;
 /// A sphere's [`color`](crate::Material::color) tints its ambient and
 /// diffuse light; a pixel of a colour render is one `Rgb` of brightness
 /// `B_x` per channel (see the crate's [model](crate::model)).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 pub struct Rgb {
     /// Red.
     pub r: f32,

@@ -277,15 +277,17 @@ impl Paint for Rgb {
 
     #[inline]
     fn fill(out: &mut [Rgb], v: Rgb) {
-        // Eight at a time: a block of three vectors' worth, not a store
-        // per channel per pixel.
-        let mut blocks = out.chunks_exact_mut(8);
-        for block in &mut blocks {
-            if let Ok(block) = <&mut [Rgb; 8]>::try_from(block) {
-                *block = [v; 8];
-            }
+        // As a flat run of channels, 24 at a time (eight colours): three
+        // vector stores, not three scalar ones per pixel.
+        let flat: &mut [f32] = bytemuck::cast_slice_mut(out);
+        let block: [f32; 24] = core::array::from_fn(|k| v.to_array()[k % 3]);
+        let mut blocks = flat.chunks_exact_mut(24);
+        for b in &mut blocks {
+            b.copy_from_slice(&block);
         }
-        blocks.into_remainder().fill(v);
+        for (k, x) in blocks.into_remainder().iter_mut().enumerate() {
+            *x = block[k];
+        }
     }
 }
 

@@ -347,5 +347,29 @@ for b in "${boards[@]}"; do
     done
 done
 
+# Frame::new alone, once per frame of a moving camera (the bench's
+# "prepare" runs render no rows): instructions and cycles per frame.
+for b in "${boards[@]}"; do
+    read -r board machine target <<<"$b"
+    f=$(elf "$target" bench)
+    table=m4
+    [ "$board" = m0 ] && table=m0
+    start=$(marker "$f" spherecast_measure_start)
+    stop=$(marker "$f" spherecast_measure_stop)
+    for case in fig8 shadows; do
+        if ! qemu "$machine" "$f" fw bench "$case" simd prepare 1 -- \
+            -plugin "$plugin,start=$start,stop=$stop" -d plugin \
+            >"$out/bench.txt" 2>"$out/bench-counts.txt" ||
+            ! grep -q '^result=ok' "$out/bench.txt"; then
+            cat "$out/bench.txt" "$out/bench-counts.txt"
+            echo "run.sh: bench $case prepare failed on $machine" >&2
+            exit 1
+        fi
+        # Per frame, not per pixel: the cost of one Frame::new.
+        read -r instr low high _ < <(pixels=1 && cost "$table" <"$out/bench-counts.txt")
+        summary+=("$board $case prepare: ${instr%.*} instr/frame, $low-$high cycles/frame")
+    done
+done
+
 echo "== summary"
 printf '%s\n' "${minimal_lines[@]}" "${summary[@]}"

@@ -310,17 +310,12 @@ impl Real for f32x8 {
             let (pr, pg, pb) = (permute(r, idx), permute(g, idx), permute(b, idx));
             channel(first, 0).select(pr, channel(first, 1).select(pg, pb))
         };
-        let a = interleave([0, 0, 0, 1, 1, 1, 2, 2], 0).to_array();
-        let b2 = interleave([2, 3, 3, 3, 4, 4, 4, 5], 2).to_array();
-        let c = interleave([5, 5, 6, 6, 6, 7, 7, 7], 1).to_array();
-        let flat = |k: usize| match k {
-            0..8 => a[k],
-            8..16 => b2[k - 8],
-            _ => c[k - 16],
-        };
-        *whole = core::array::from_fn(|p| {
-            crate::Rgb::new(flat(3 * p), flat(3 * p + 1), flat(3 * p + 2))
-        });
+        let flat: &mut [f32; 24] = bytemuck::cast_mut(whole);
+        let (a, rest) = flat.split_at_mut(8);
+        let (b2, c) = rest.split_at_mut(8);
+        a.copy_from_slice(interleave([0, 0, 0, 1, 1, 1, 2, 2], 0).as_array());
+        b2.copy_from_slice(interleave([2, 3, 3, 3, 4, 4, 4, 5], 2).as_array());
+        c.copy_from_slice(interleave([5, 5, 6, 6, 6, 7, 7, 7], 1).as_array());
     }
 
     #[inline]

@@ -144,8 +144,9 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
         }
         // Samples outside, groups inside: each sample position's row terms
         // are computed once per chunk, and the shadow cache follows the
-        // row as at one sample. A group's sum waits in `acc`.
-        let mut acc = [bg; CHUNK / LANES];
+        // row as at one sample. A group's sum waits in `acc` (empty, and
+        // free, with one sample).
+        let mut acc: Vec<P::Lanes<f32x8>, { CHUNK / LANES }> = Vec::new();
         for (k, sample) in samples.positions().enumerate() {
             let rays = Rays::new(pre, row, sample);
             let (qy, qz) = rays.yz();
@@ -171,6 +172,10 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                 if samples.single() {
                     // One sample: straight to the output, as it is.
                     P::store(v, group);
+                } else if k == 0 {
+                    // Room for every group of the chunk.
+                    let pushed = acc.push(samples.add::<P, f32x8>(0, bg, v, bg));
+                    debug_assert!(pushed.is_ok());
                 } else {
                     acc[g] = samples.add::<P, f32x8>(k, acc[g], v, bg);
                 }
@@ -178,7 +183,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             }
         }
         if !samples.single() {
-            for (group, acc) in chunk.chunks_mut(LANES).zip(acc) {
+            for (group, &acc) in chunk.chunks_mut(LANES).zip(&acc) {
                 P::store(samples.mean::<P, f32x8>(acc, bg), group);
             }
         }

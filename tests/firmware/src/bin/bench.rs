@@ -39,10 +39,16 @@ enum Colour {
     /// `Frame::render_row_rgb565`, linear encoding
     /// (what a small colour display takes).
     Rgb565,
+    /// No rows: `Frame::new` alone, the per-frame cost of a moving camera.
+    Prepare,
 }
 
 impl Colour {
-    const ALL: [(&'static str, Colour); 2] = [("grey", Colour::Grey), ("rgb565", Colour::Rgb565)];
+    const ALL: [(&'static str, Colour); 3] = [
+        ("grey", Colour::Grey),
+        ("rgb565", Colour::Rgb565),
+        ("prepare", Colour::Prepare),
+    ];
 }
 
 #[entry]
@@ -57,7 +63,7 @@ fn main() -> ! {
         }
         None => {
             semihost::print(&[
-                b"usage: bench fig1|fig8|fig8-far|shadows scalar|simd grey|rgb565 FRAMES\n",
+                b"usage: bench fig1|fig8|fig8-far|shadows scalar|simd grey|rgb565|prepare FRAMES\n",
             ]);
             false
         }
@@ -126,9 +132,10 @@ fn measured(case: &Case, kernel: Kernel, colour: Colour, frames: u32) -> bool {
         let Some(frame) = new_frame(case) else {
             return false;
         };
-        if !rows(&frame, kernel, colour) {
+        if colour != Colour::Prepare && !rows(&frame, kernel, colour) {
             return false;
         }
+        core::hint::black_box(&frame);
     }
     true
 }
@@ -154,6 +161,7 @@ fn rows(frame: &Frame<CAPACITY>, kernel: Kernel, colour: Colour) -> bool {
         let rendered = match colour {
             Colour::Grey => frame.render_row_u8(kernel, j, &mut row),
             Colour::Rgb565 => frame.render_row_rgb565(kernel, j, Encoding::Linear, &mut row565),
+            Colour::Prepare => Ok(()),
         };
         if rendered.is_err() {
             return false;
