@@ -89,12 +89,17 @@ def registers(operands):
 
 def main():
     disassembly = {}
-    line_re = re.compile(r"\s*([0-9a-f]+):\s+[0-9a-f]{4}(?: [0-9a-f]{4})?\s+(\S+)\s*([^;@]*)")
+    line_re = re.compile(r"\s*([0-9a-f]+):\s+([0-9a-f]{4}(?: [0-9a-f]{4})?)\s+(\S+)\s*([^;@]*)")
     with open(sys.argv[1]) as f:
         for line in f:
             m = line_re.match(line)
             if m:
-                disassembly[int(m.group(1), 16)] = (m.group(2), m.group(3).strip())
+                mnemonic = m.group(3)
+                # ARMv6-M's NOP idiom is `mov r8, r8` (0x46c0), which objdump
+                # names nop: the plugin decodes the move it is.
+                if mnemonic == "nop" and m.group(2) == "46c0":
+                    mnemonic = "mov"
+                disassembly[int(m.group(1), 16)] = (mnemonic, m.group(4).strip())
     seen = {}
     for path in sys.argv[2:]:
         with open(path) as f:
