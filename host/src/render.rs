@@ -100,6 +100,19 @@ pub fn render_brightness(
     threads: &Threads,
     out: &mut [f32],
 ) -> Result<(), Error> {
+    render_rows(frame, threads, out, |j, row| {
+        frame.render_row(kernel, j, row)
+    })
+}
+
+/// Fills `out` (row-major, `width * height` pixels) with `row(j, ..)` for
+/// every row `j`, rows spread over `threads`.
+fn render_rows<T: Send>(
+    frame: &HostFrame,
+    threads: &Threads,
+    out: &mut [T],
+    row: impl Fn(u32, &mut [T]) -> Result<(), spherecast_core::Error> + Sync,
+) -> Result<(), Error> {
     let width = frame.width() as usize;
     if out.len() != frame.pixel_count() {
         return Err(Error::Render(spherecast_core::Error::BufferSize {
@@ -107,7 +120,7 @@ pub fn render_brightness(
             actual: out.len(),
         }));
     }
-    let row = |(j, row): (usize, &mut [f32])| frame.render_row(kernel, j as u32, row);
+    let row = |(j, r): (usize, &mut [T])| row(j as u32, r);
     match &threads.pool {
         None => out.chunks_exact_mut(width).enumerate().try_for_each(row),
         Some(pool) => pool.install(|| {
@@ -165,23 +178,9 @@ pub fn render_colour(
     threads: &Threads,
     out: &mut [Rgb],
 ) -> Result<(), Error> {
-    let width = frame.width() as usize;
-    if out.len() != frame.pixel_count() {
-        return Err(Error::Render(spherecast_core::Error::BufferSize {
-            expected: frame.pixel_count(),
-            actual: out.len(),
-        }));
-    }
-    let row = |(j, row): (usize, &mut [Rgb])| frame.render_row_rgb(kernel, j as u32, row);
-    match &threads.pool {
-        None => out.chunks_exact_mut(width).enumerate().try_for_each(row),
-        Some(pool) => pool.install(|| {
-            out.par_chunks_exact_mut(width)
-                .enumerate()
-                .try_for_each(row)
-        }),
-    }
-    .map_err(Error::Render)
+    render_rows(frame, threads, out, |j, row| {
+        frame.render_row_rgb(kernel, j, row)
+    })
 }
 
 /// The tone map of a rendered picture: `bound` from the scene, `normalize`
