@@ -12,7 +12,7 @@ use embedded_graphics_core::geometry::{Point, Size};
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::{Encoding, Error, Frame, Kernel};
+use crate::{Encoding, Error, Kernel};
 
 /// Why [`draw_frame`] stopped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,8 +78,8 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 /// [`DrawError::Render`] with [`Error::BufferSize`] when `row` is not the
 /// frame's width (checked before anything is drawn); [`DrawError::Target`]
 /// with the first error the display returns.
-pub fn draw_frame<const N: usize, D>(
-    frame: &Frame<N>,
+pub fn draw_frame<S: crate::Storage, D>(
+    frame: &crate::FrameIn<S>,
     kernel: Kernel,
     encoding: Encoding,
     top_left: Point,

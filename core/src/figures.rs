@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::{Camera, Material, Scene, Sphere};
+use crate::{Camera, Material, Scene, SceneOf, Sphere, SphereList};
 
 /// Numbers of the report's figures, `1..=10`.
 pub const FIGURES: core::ops::RangeInclusive<u32> = 1..=10;
@@ -15,9 +15,15 @@ pub const FIGURES: core::ops::RangeInclusive<u32> = 1..=10;
 /// assert_eq!((fig3.camera.pan, fig3.camera.tilt), (15.0, -15.0));
 /// ```
 pub fn figure<const N: usize>(number: u32) -> Option<Scene<N>> {
+    figure_in(number)
+}
+
+/// [`figure`] for a scene whose spheres live in any [`SphereList`] (a
+/// host's growable list); `None` also when the list has no room.
+pub fn figure_in<S: SphereList + Default>(number: u32) -> Option<SceneOf<S>> {
     let mut scene = match number {
         1..=6 => {
-            let mut scene = Scene::new(
+            let mut scene = SceneOf::<S>::new(
                 Camera::new(Vec3::new(0.0, 0.0, -20.0), 20.0, 200, 200),
                 Vec3::new(1.0, 5.0, 0.0),
             );
@@ -31,7 +37,7 @@ pub fn figure<const N: usize>(number: u32) -> Option<Scene<N>> {
             scene
         }
         7..=10 => {
-            let mut scene = Scene::new(
+            let mut scene = SceneOf::<S>::new(
                 Camera::new(Vec3::new(0.0, 0.0, -50.0), 50.0, 200, 200),
                 Vec3::new(-1.0, 5.0, 10.0),
             );

@@ -1,11 +1,12 @@
 //! A scene prepared for rendering from one camera position, and the render
 //! calls that fill caller buffers.
 
-use crate::kernel::{self, Bins, Sample};
-use crate::prepared::Prepared;
+use crate::kernel::{self, Bins, Layout, Sample};
+use crate::prepared::{self, Params, Prepared};
 use crate::shade::Paint;
+use crate::storage::{Inline, MIN_WORDS_PER_SPHERE, Storage};
 use crate::tone::{Pixel, Rgb565, Tone, ToneMap};
-use crate::{Encoding, Error, Kernel, Rgb, Scene};
+use crate::{Encoding, Error, Kernel, Rgb, SceneOf, SphereList};
 
 /// Which intersection of a ray with a sphere is shaded.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -19,113 +20,194 @@ pub enum HitMode {
     Far,
 }
 
-/// A validated scene prepared for one camera position.
+/// A frame of at most `N` spheres in inline storage (see [`Inline`]):
+/// what firmware uses, with no heap.
+pub type Frame<const N: usize> = FrameIn<Inline<N>>;
+
+/// A validated scene prepared for one camera position, in the storage `S`
+/// (see [`Storage`]); [`Frame<N>`] is the inline one.
 ///
-/// Building one checks the scene ([`Scene::validate`]) and precomputes what
-/// the kernels need per frame: the spheres in camera space, relative to the
-/// eye (see the [model](crate::model)'s precision section), the unit light
-/// and the tone's white; and, for the SIMD kernel, its screen and light
-/// bins. After [`Frame::new`] succeeds, no render call panics; they return
-/// an error only for a buffer of the wrong length or a row outside the
-/// image.
+/// Building one checks the scene ([`SceneOf::validate`]) and precomputes
+/// what the kernels need per frame: the spheres in camera space, relative
+/// to the eye (see the [model](crate::model)'s precision section), the unit
+/// light and the tone's white; and, for the SIMD kernel, its screen tiles
+/// and light grid, all in `S`. [`FrameIn::update`] prepares a new camera
+/// position (or scene) in the same storage. After a prepare succeeds, no
+/// render call panics; they return an error only for a buffer of the wrong
+/// length or a row outside the image.
 ///
-/// A grey scene ([`Scene::is_grey`]) renders one channel, a colour scene
+/// A grey scene ([`SceneOf::is_grey`]) renders one channel, a colour scene
 /// three. Every call works for both: a grey output of a colour scene is its
 /// luminance, a colour output of a grey scene repeats the grey.
 #[derive(Clone, Debug)]
-pub struct Frame<const N: usize> {
-    pre: Prepared<N>,
-    /// The SIMD kernel's search structures; without them it tests every
-    /// sphere.
-    bins: Option<Bins<N>>,
+pub struct FrameIn<S> {
+    params: Params,
+    /// Prepared spheres in the storage.
+    len: usize,
+    /// The SIMD kernel's search data in the storage's words; without it
+    /// the kernel tests every sphere.
+    layout: Option<Layout>,
+    storage: S,
 }
 
-impl<const N: usize> Frame<N> {
+impl<S: Storage + Default> FrameIn<S> {
     /// Checks `scene` and prepares it for rendering with hit mode `hit`,
-    /// for every kernel.
+    /// for every kernel, in new storage of the scene's kind.
     ///
     /// # Errors
-    /// The first invalid field of the scene (see [`Scene::validate`]).
-    pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
+    /// The first invalid field of the scene (see [`SceneOf::validate`]),
+    /// or [`Error::TooManySpheres`] when the storage cannot hold them.
+    pub fn new(scene: &SceneOf<S::Spheres>, hit: HitMode) -> Result<Self, Error> {
         Self::for_kernel(scene, hit, Kernel::Simd)
     }
 
-    /// Like [`Frame::new`], but builds only what `kernel` needs: for
-    /// [`Kernel::Scalar`] no bins (the SIMD kernel still renders such a
-    /// frame, testing every sphere).
+    /// Like [`FrameIn::new`], but builds only what `kernel` needs: for
+    /// [`Kernel::Scalar`] no search data (the SIMD kernel still renders
+    /// such a frame, testing every sphere).
     ///
     /// # Errors
-    /// As [`Frame::new`].
-    pub fn for_kernel(scene: &Scene<N>, hit: HitMode, kernel: Kernel) -> Result<Self, Error> {
-        let pre = Prepared::new(scene, hit)?;
-        let bins = match kernel {
-            Kernel::Simd => Some(Bins::new(&pre)),
-            Kernel::Scalar => None,
+    /// As [`FrameIn::new`].
+    pub fn for_kernel(
+        scene: &SceneOf<S::Spheres>,
+        hit: HitMode,
+        kernel: Kernel,
+    ) -> Result<Self, Error> {
+        Self::new_in(S::default(), scene, hit, kernel)
+    }
+}
+
+impl<S: Storage> FrameIn<S> {
+    /// Prepares `scene` in `storage` (of any scene's sphere list) for
+    /// `kernel`.
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn new_in<L: SphereList>(
+        storage: S,
+        scene: &SceneOf<L>,
+        hit: HitMode,
+        kernel: Kernel,
+    ) -> Result<Self, Error> {
+        let mut frame = Self {
+            params: Params::EMPTY,
+            len: 0,
+            layout: None,
+            storage,
         };
-        Ok(Self { pre, bins })
+        frame.update(scene, hit, kernel)?;
+        Ok(frame)
+    }
+
+    /// Prepares `scene` (a moved camera, changed spheres) in this frame's
+    /// storage, for `kernel`: nothing is allocated when the storage has
+    /// room already. On an error the frame renders nothing until the next
+    /// successful update (its old content is gone).
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn update<L: SphereList>(
+        &mut self,
+        scene: &SceneOf<L>,
+        hit: HitMode,
+        kernel: Kernel,
+    ) -> Result<(), Error> {
+        self.len = 0;
+        self.layout = None;
+        let count = scene.spheres.as_slice().len();
+        self.storage.make_room(count)?;
+        let (balls, words) = self.storage.parts_mut();
+        let capacity = balls.len().min(words.len() / MIN_WORDS_PER_SPHERE);
+        if count > capacity {
+            return Err(Error::TooManySpheres { capacity });
+        }
+        let (params, len) = prepared::prepare(scene, hit, balls)?;
+        self.params = params;
+        self.len = len;
+        if kernel == Kernel::Simd {
+            self.layout = Some(kernel::build_bins(&self.params, &mut balls[..len], words));
+        }
+        Ok(())
+    }
+
+    /// The storage, given back.
+    pub fn into_storage(self) -> S {
+        self.storage
+    }
+
+    fn pre(&self) -> Prepared<'_> {
+        let (balls, _) = self.storage.parts();
+        Prepared {
+            params: &self.params,
+            spheres: &balls[..self.len],
+        }
+    }
+
+    fn search(&self) -> Option<Bins<'_>> {
+        let (_, words) = self.storage.parts();
+        self.layout.as_ref().map(|layout| Bins { layout, words })
     }
 
     /// The prepared scene, for the kernels' tests.
     #[cfg(test)]
-    pub(crate) fn prepared(&self) -> &Prepared<N> {
-        &self.pre
+    pub(crate) fn prepared(&self) -> Prepared<'_> {
+        self.pre()
     }
 
     /// The SIMD kernel's bins, for its tests.
     #[cfg(test)]
-    pub(crate) fn bins(&self) -> Option<&Bins<N>> {
-        self.bins.as_ref()
+    pub(crate) fn bins(&self) -> Option<Bins<'_>> {
+        self.search()
     }
 
     /// Image width in pixels.
     pub fn width(&self) -> u32 {
-        self.pre.width
+        self.params.width
     }
 
     /// Image height in pixels.
     pub fn height(&self) -> u32 {
-        self.pre.height
+        self.params.height
     }
 
     /// Number of pixels.
     pub fn pixel_count(&self) -> usize {
-        self.pre.width as usize * self.pre.height as usize
+        self.params.width as usize * self.params.height as usize
     }
 
     /// The hit mode this frame renders with.
     pub fn hit_mode(&self) -> HitMode {
-        self.pre.hit
+        self.params.hit
     }
 
     /// Rays per pixel along each axis (`samples^2` per pixel).
     pub fn samples(&self) -> u32 {
-        self.pre.samples
+        self.params.samples
     }
 
     /// Whether the scene renders as one channel (see [`Scene::is_grey`]).
     pub fn is_grey(&self) -> bool {
-        self.pre.grey
+        self.params.grey
     }
 
     /// The brightest value the scene can produce (the `bound` tone's white).
     pub fn white(&self) -> f32 {
-        self.pre.white
+        self.params.white
     }
 
     /// The brightness of a miss: the background's luminance (for a grey
     /// scene the ambient `A` unless the scene sets another grey).
     pub fn background(&self) -> f32 {
-        grey_of(self.pre.grey, self.pre.background)
+        grey_of(self.params.grey, self.params.background)
     }
 
     /// The colour of a miss.
     pub fn background_rgb(&self) -> Rgb {
-        self.pre.background
+        self.params.background
     }
 
     /// The `bound` tone map of this frame, linear.
     pub fn bound_tone(&self) -> ToneMap {
-        ToneMap::bound(self.pre.white)
+        ToneMap::bound(self.params.white)
     }
 
     /// Renders row `row` as linear brightness into `out` (one value per
@@ -245,7 +327,7 @@ impl<const N: usize> Frame<N> {
     /// [`Error::BufferSize`] unless `out.len()` is `width * height`.
     pub fn render(&self, kernel: Kernel, out: &mut [f32]) -> Result<(), Error> {
         self.check_frame(out.len())?;
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.params.width as usize).enumerate() {
             self.row_into(kernel, j as u32, row);
         }
         Ok(())
@@ -257,7 +339,7 @@ impl<const N: usize> Frame<N> {
     /// [`Error::BufferSize`] unless `out.len()` is `width * height`.
     pub fn render_rgb(&self, kernel: Kernel, out: &mut [Rgb]) -> Result<(), Error> {
         self.check_frame(out.len())?;
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.params.width as usize).enumerate() {
             self.row_into(kernel, j as u32, row);
         }
         Ok(())
@@ -287,7 +369,7 @@ impl<const N: usize> Frame<N> {
             Tone::Normalize => self.normalize_tone(kernel),
         }
         .with_encoding(encoding);
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.params.width as usize).enumerate() {
             self.toned_row(kernel, j as u32, row, &map);
         }
         Ok(())
@@ -314,7 +396,7 @@ impl<const N: usize> Frame<N> {
     /// colour scene), found by rendering it once without storing it.
     pub fn normalize_tone(&self, kernel: Kernel) -> ToneMap {
         let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for j in 0..self.pre.height {
+        for j in 0..self.params.height {
             self.for_each_chunk(kernel, j, |_, chunk| match chunk {
                 Chunk::Grey(values) => {
                     for &b in values {
@@ -337,7 +419,7 @@ impl<const N: usize> Frame<N> {
     /// when the scene has them, through a chunk of the scene's own kind
     /// otherwise.
     fn row_into<P: Output>(&self, kernel: Kernel, row: u32, out: &mut [P]) {
-        if P::GREY == self.pre.grey {
+        if P::GREY == self.params.grey {
             self.span(kernel, row, 0, out);
             return;
         }
@@ -380,8 +462,8 @@ impl<const N: usize> Frame<N> {
     /// stack, in the scene's own channels, handing each to `f` with its
     /// first column.
     fn for_each_chunk(&self, kernel: Kernel, row: u32, mut f: impl FnMut(usize, Chunk<'_>)) {
-        let width = self.pre.width as usize;
-        if self.pre.grey {
+        let width = self.params.width as usize;
+        if self.params.grey {
             let mut chunk = [0.0f32; CHUNK];
             for x0 in (0..width).step_by(CHUNK) {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
@@ -401,7 +483,7 @@ impl<const N: usize> Frame<N> {
     /// Pixels `x0 .. x0 + out.len()` of row `row`: one ray per pixel, or
     /// the mean of the `n x n` samples.
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        let (pre, bins) = (&self.pre, self.bins.as_ref());
+        let (pre, bins) = (&self.pre(), self.search());
         let n = pre.samples;
         if n <= 1 {
             kernel::render_span(kernel, pre, bins, row, x0, Sample::CENTRE, out);
@@ -432,15 +514,15 @@ impl<const N: usize> Frame<N> {
     }
 
     fn check_row(&self, row: u32, len: usize) -> Result<(), Error> {
-        if row >= self.pre.height {
+        if row >= self.params.height {
             return Err(Error::RowOutOfRange {
                 row,
-                height: self.pre.height,
+                height: self.params.height,
             });
         }
-        if len != self.pre.width as usize {
+        if len != self.params.width as usize {
             return Err(Error::BufferSize {
-                expected: self.pre.width as usize,
+                expected: self.params.width as usize,
                 actual: len,
             });
         }

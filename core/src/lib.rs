@@ -58,6 +58,7 @@ mod math;
 mod prepared;
 mod scene;
 mod shade;
+mod storage;
 mod tone;
 
 #[doc = include_str!("../MODEL.md")]
@@ -68,10 +69,16 @@ pub use color::{Encoding, Rgb};
 #[cfg(feature = "embedded-graphics")]
 pub use draw::{DrawError, draw_frame};
 pub use error::{Error, Field, Location};
-pub use figures::{FIGURES, figure};
-pub use frame::{Frame, HitMode};
+pub use figures::{FIGURES, figure, figure_in};
+pub use frame::{Frame, FrameIn, HitMode};
 pub use kernel::Kernel;
-pub use scene::{Ambient, MAX_BRIGHTNESS, Material, Scene, Sphere};
+pub use prepared::MAX_FRAME_SPHERES;
+pub use scene::{
+    Ambient, MAX_BRIGHTNESS, MAX_SAMPLES, Material, Scene, SceneOf, Sphere, SphereList,
+};
+pub use storage::{
+    Borrowed, Inline, MIN_WORDS_PER_SPHERE, PreparedSphere, Storage, WORDS_PER_SPHERE, storage_len,
+};
 pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 
 /// The math types of the public API, re-exported so that users need not

@@ -90,16 +90,6 @@ pub fn ceil64(x: f64) -> f64 {
     libm::ceil(x)
 }
 
-/// `atan2(y, x)`, sine and cosine in `f64`, for per-frame set-up.
-pub fn atan2_64(y: f64, x: f64) -> f64 {
-    libm::atan2(y, x)
-}
-
-/// See [`atan2_64`].
-pub fn sin_cos64(x: f64) -> (f64, f64) {
-    (libm::sin(x), libm::cos(x))
-}
-
 /// Sine and cosine of an angle given in degrees, computed in `f64`.
 ///
 /// Degrees are reduced modulo 360 before the conversion so that a pan of

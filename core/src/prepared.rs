@@ -35,53 +35,85 @@
 //! not of `|oc|^2`. A sphere with no useful projection (beside or behind
 //! the eye plane) has `s = 0` and `d = C`: the plain Haines form.
 
+use core::ops::Deref;
+
 use glam::{DVec3, Vec3};
-use heapless::Vec;
 
-use crate::{Error, HitMode, Rgb, Scene};
+use crate::{Error, HitMode, Rgb, SceneOf, SphereList};
 
-/// One sphere as the kernels see it, in the frame's camera-space units.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Ball {
+/// One sphere prepared for one camera position: what the kernels read of
+/// it, in the frame's camera-space units. Opaque: the public API only
+/// hands out storage for it (see [`FrameIn`](crate::FrameIn)).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ball {
     /// `C - E`, rotated into camera space and scaled.
-    pub center: Vec3,
+    pub(crate) center: Vec3,
     /// What `center` leaves out of the exact centre (its rounding error),
     /// so that the offset between two spheres' centres is accurate even
     /// where both are far from the eye.
-    pub center_lo: Vec3,
+    pub(crate) center_lo: Vec3,
     /// `|center|^2`: a ray whose anchor lies farther than this from the
     /// centre (far off to the side of a very wide lens) uses the eye as its
     /// anchor instead.
-    pub center2: f32,
+    pub(crate) center2: f32,
     /// The anchor's depth scale `s` (0 for a sphere with no projection).
-    pub depth: f32,
+    pub(crate) depth: f32,
     /// The centre's retina point, `(C.x, C.y) / s` (0 when `s = 0`).
-    pub proj: [f32; 2],
+    pub(crate) proj: [f32; 2],
     /// `C - s (proj, f)`: zero across, a residual along z; `C` when `s = 0`.
-    pub resid: Vec3,
+    pub(crate) resid: Vec3,
     /// `r^2`.
-    pub r2: f32,
+    pub(crate) r2: f32,
     /// `1 / r`.
-    pub inv_r: f32,
+    pub(crate) inv_r: f32,
     /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
     /// may start on the surface: the split origin decides (see
-    /// [`ON_SURFACE`]).
-    pub surface_tol: f32,
-    /// `(ON_SURFACE r)^2`: from the split origin, a start with
-    /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
-    pub surface_tol2: f32,
+    /// [`ON_SURFACE`]); there the band is `ON_SURFACE^2 r^2`.
+    pub(crate) surface_tol: f32,
+    /// The sphere's place in the scene, as an `f32` (exact below 2^24):
+    /// the tie rule's "first listed", whatever order the frame keeps its
+    /// spheres in.
+    pub(crate) order: f32,
     /// The rounding error bound of a shadow ray's plain `b^2 - c` for
     /// this sphere: within it, the well-conditioned form decides.
-    pub shadow_slop: f32,
+    pub(crate) shadow_slop: f32,
     /// Albedo `a`.
-    pub albedo: f32,
+    pub(crate) albedo: f32,
     /// Specular proportion `s`.
-    pub specular: f32,
+    pub(crate) specular: f32,
     /// Shininess `n`.
-    pub shininess: f32,
+    pub(crate) shininess: f32,
     /// Colour of the ambient and diffuse terms.
-    pub color: Rgb,
+    pub(crate) color: Rgb,
 }
+
+impl Ball {
+    /// An unused slot.
+    pub(crate) const EMPTY: Ball = Ball {
+        center: Vec3::ZERO,
+        center_lo: Vec3::ZERO,
+        center2: 0.0,
+        depth: 0.0,
+        proj: [0.0; 2],
+        resid: Vec3::ZERO,
+        r2: 0.0,
+        inv_r: 0.0,
+        surface_tol: 0.0,
+        order: 0.0,
+        shadow_slop: 0.0,
+        albedo: 0.0,
+        specular: 0.0,
+        shininess: 0.0,
+        color: Rgb::new(0.0, 0.0, 0.0),
+    };
+}
+
+/// `ON_SURFACE^2` in `f32`: a start with `c^2 <= ON_SURFACE2 r^2 |P - C|^2`
+/// is on the surface.
+pub(crate) const ON_SURFACE2: f32 = (ON_SURFACE * ON_SURFACE) as f32;
+
+/// The most spheres a frame takes: their places are kept exactly in `f32`.
+pub const MAX_FRAME_SPHERES: usize = 1 << 24;
 
 /// How close to a sphere's surface, relative to its radius, a shadow ray's
 /// start counts as on it.
@@ -114,9 +146,9 @@ const MIN_RELATIVE_RADIUS: f64 = 1.0 / (1u64 << 40) as f64;
 /// (its projection would be huge): it keeps `s = 0`.
 const MIN_ANCHOR_DEPTH: f64 = 1.0 / (1u64 << 20) as f64;
 
-/// A validated scene prepared for one camera position.
-#[derive(Clone, Debug)]
-pub(crate) struct Prepared<const N: usize> {
+/// The per-frame numbers of a prepared scene (everything but the spheres).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Params {
     pub width: u32,
     pub height: u32,
     /// Retina points are scaled by this (a power of two).
@@ -133,89 +165,130 @@ pub(crate) struct Prepared<const N: usize> {
     /// `k * A`: the ambient part of a surface point.
     pub floor: f32,
     pub white: f32,
-    /// Whether every channel renders the same (see [`Scene::is_grey`]).
+    /// Whether every channel renders the same (see [`SceneOf::is_grey`]).
     pub grey: bool,
-    /// The spheres in scene order (the too-small ones left out).
-    pub spheres: Vec<Ball, N>,
 }
 
-impl<const N: usize> Prepared<N> {
-    /// Checks `scene` and prepares it for hit mode `hit`.
-    pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
-        scene.validate()?;
-        let cam = &scene.camera;
-        let eye = cam.eye.as_dvec3();
-        // Camera space: the transpose of the camera-to-world rotation.
-        let to_camera = cam.rotation_f64().transpose();
+impl Params {
+    /// A placeholder before the first prepare.
+    pub const EMPTY: Params = Params {
+        width: 1,
+        height: 1,
+        retina_scale: 1.0,
+        focal: 1.0,
+        samples: 1,
+        hit: HitMode::Near,
+        light: Vec3::Z,
+        background: Rgb::new(0.0, 0.0, 0.0),
+        floor: 0.0,
+        white: 1.0,
+        grey: true,
+    };
+}
 
-        // Scene extent seen from the eye, rounded up to a power of two.
-        let extent = scene
-            .spheres
-            .iter()
-            .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
-            .fold(f64::MIN_POSITIVE, f64::max);
-        let inv_scale = 1.0 / pow2_at_least(extent);
+/// A validated scene prepared for one camera position, as the kernels
+/// read it: the numbers and the spheres (in the frame's order, see
+/// [`Ball::order`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prepared<'a> {
+    pub params: &'a Params,
+    pub spheres: &'a [Ball],
+}
 
-        // The retina: scale q so its largest component is at most 1. A
-        // focal length far below the image size would underflow the centre
-        // ray's z, so f is held at 1e-6 of the half-size (a 179.9999 degree
-        // view; the difference is below f32's resolution of a direction).
-        let half = f64::from(cam.width.max(cam.height)) / 2.0;
-        let f = f64::from(cam.focal_length).max(half * 1e-6);
-        let retina_scale = 1.0 / pow2_at_least(f.max(half));
-        let focal = (f * retina_scale) as f32;
-
-        let mut spheres = Vec::new();
-        for s in &scene.spheres {
-            let center: DVec3 = to_camera * (s.center.as_dvec3() - eye) * inv_scale;
-            let r = f64::from(s.radius) * inv_scale;
-            if r < MIN_RELATIVE_RADIUS {
-                continue;
-            }
-            let distance = center.length();
-            let reach = 1.0 + distance;
-            let (depth, proj, resid) = anchor(center, f64::from(focal));
-            let ball = Ball {
-                center: center.as_vec3(),
-                center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
-                center2: center.length_squared() as f32,
-                depth,
-                proj,
-                resid,
-                r2: (r * r) as f32,
-                inv_r: (1.0 / r) as f32,
-                surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
-                surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
-                shadow_slop: (SHADOW_SLOP * reach * reach) as f32,
-                albedo: s.material.albedo,
-                specular: s.material.specular,
-                shininess: s.material.shininess,
-                color: s.material.color,
-            };
-            // Cannot fail: at most one ball per sphere of the scene, whose
-            // storage has the same capacity.
-            let pushed = spheres.push(ball);
-            debug_assert!(pushed.is_ok());
-        }
-
-        let light = to_camera * scene.light.as_dvec3();
-        let light = (light / light.length()).as_vec3();
-
-        Ok(Self {
-            width: cam.width,
-            height: cam.height,
-            retina_scale: retina_scale as f32,
-            focal,
-            samples: scene.samples,
-            hit,
-            light,
-            background: scene.background(),
-            floor: scene.ambient.surface_ambient * scene.ambient.ambient,
-            white: scene.white(),
-            grey: scene.is_grey(),
-            spheres,
-        })
+impl Deref for Prepared<'_> {
+    type Target = Params;
+    fn deref(&self) -> &Params {
+        self.params
     }
+}
+
+/// Checks `scene` and prepares it for hit mode `hit` into `balls` (in
+/// scene order, the too-small spheres left out); returns the numbers and
+/// how many balls were written.
+///
+/// # Errors
+/// The scene's first invalid field, or [`Error::TooManySpheres`] when
+/// `balls` is too short.
+pub(crate) fn prepare<L: SphereList>(
+    scene: &SceneOf<L>,
+    hit: HitMode,
+    balls: &mut [Ball],
+) -> Result<(Params, usize), Error> {
+    scene.validate()?;
+    let list = scene.spheres.as_slice();
+    if list.len() > balls.len() || list.len() > MAX_FRAME_SPHERES {
+        return Err(Error::TooManySpheres {
+            capacity: balls.len().min(MAX_FRAME_SPHERES),
+        });
+    }
+    let cam = &scene.camera;
+    let eye = cam.eye.as_dvec3();
+    // Camera space: the transpose of the camera-to-world rotation.
+    let to_camera = cam.rotation_f64().transpose();
+
+    // Scene extent seen from the eye, rounded up to a power of two.
+    let extent = list
+        .iter()
+        .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
+        .fold(f64::MIN_POSITIVE, f64::max);
+    let inv_scale = 1.0 / pow2_at_least(extent);
+
+    // The retina: scale q so its largest component is at most 1. A
+    // focal length far below the image size would underflow the centre
+    // ray's z, so f is held at 1e-6 of the half-size (a 179.9999 degree
+    // view; the difference is below f32's resolution of a direction).
+    let half = f64::from(cam.width.max(cam.height)) / 2.0;
+    let f = f64::from(cam.focal_length).max(half * 1e-6);
+    let retina_scale = 1.0 / pow2_at_least(f.max(half));
+    let focal = (f * retina_scale) as f32;
+
+    let mut len = 0;
+    for (order, s) in list.iter().enumerate() {
+        let center: DVec3 = to_camera * (s.center.as_dvec3() - eye) * inv_scale;
+        let r = f64::from(s.radius) * inv_scale;
+        if r < MIN_RELATIVE_RADIUS {
+            continue;
+        }
+        let distance = center.length();
+        let reach = 1.0 + distance;
+        let (depth, proj, resid) = anchor(center, f64::from(focal));
+        balls[len] = Ball {
+            center: center.as_vec3(),
+            center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
+            center2: center.length_squared() as f32,
+            depth,
+            proj,
+            resid,
+            r2: (r * r) as f32,
+            inv_r: (1.0 / r) as f32,
+            surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
+            order: order as f32,
+            shadow_slop: (SHADOW_SLOP * reach * reach) as f32,
+            albedo: s.material.albedo,
+            specular: s.material.specular,
+            shininess: s.material.shininess,
+            color: s.material.color,
+        };
+        len += 1;
+    }
+
+    let light = to_camera * scene.light.as_dvec3();
+    let light = (light / light.length()).as_vec3();
+
+    let params = Params {
+        width: cam.width,
+        height: cam.height,
+        retina_scale: retina_scale as f32,
+        focal,
+        samples: scene.samples,
+        hit,
+        light,
+        background: scene.background(),
+        floor: scene.ambient.surface_ambient * scene.ambient.ambient,
+        white: scene.white(),
+        grey: scene.is_grey(),
+    };
+    Ok((params, len))
 }
 
 /// The anchor form `C = s (proj, f) + resid` of a camera-space centre.

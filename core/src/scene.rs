@@ -107,14 +107,49 @@ impl Default for Ambient {
     }
 }
 
-/// A scene of at most `N` spheres: the capacity is part of the type, so
-/// the storage is inline and no heap is needed.
+/// Where a scene keeps its spheres: any list that can show them as a
+/// slice and may take one more.
+///
+/// The core implements it for `heapless::Vec<Sphere, N>` (the inline,
+/// fixed-capacity [`Scene`]); a host implements it for its own growable
+/// list (the `spherecast` crate wraps a `Vec`), so that a scene holds as
+/// many spheres as the caller's memory allows.
+pub trait SphereList {
+    /// The spheres, in scene order.
+    fn as_slice(&self) -> &[Sphere];
+    /// Appends `sphere`, or hands it back when the list is full.
+    ///
+    /// # Errors
+    /// The sphere itself when there is no room.
+    fn try_push(&mut self, sphere: Sphere) -> Result<(), Sphere>;
+    /// The most spheres the list can hold (`usize::MAX` when it grows).
+    fn capacity(&self) -> usize;
+}
+
+impl<const N: usize> SphereList for Vec<Sphere, N> {
+    fn as_slice(&self) -> &[Sphere] {
+        self
+    }
+    fn try_push(&mut self, sphere: Sphere) -> Result<(), Sphere> {
+        self.push(sphere)
+    }
+    fn capacity(&self) -> usize {
+        N
+    }
+}
+
+/// A scene of at most `N` spheres stored inline: the capacity is part of
+/// the type and no heap is needed (what firmware uses).
+pub type Scene<const N: usize> = SceneOf<Vec<Sphere, N>>;
+
+/// A scene whose spheres live in the list `S` (see [`SphereList`]);
+/// [`Scene<N>`] is the inline one.
 ///
 /// Fields are public plain data. Nothing is checked until
-/// [`Scene::validate`] (which [`Frame::new`](crate::Frame::new) calls), except
-/// that [`Scene::push`] checks each sphere as it is added.
+/// [`SceneOf::validate`] (which [`Frame::new`](crate::FrameIn::new) calls), except
+/// that [`SceneOf::push`] checks each sphere as it is added.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Scene<const N: usize> {
+pub struct SceneOf<S> {
     /// The camera.
     pub camera: Camera,
     /// Direction toward the light at infinity (any non-zero vector).
@@ -122,7 +157,7 @@ pub struct Scene<const N: usize> {
     /// Ambient light.
     pub ambient: Ambient,
     /// The spheres, in order: on an exact depth tie the first one wins.
-    pub spheres: Vec<Sphere, N>,
+    pub spheres: S,
     /// The colour a ray that misses shows, each channel `>= 0`; `None`
     /// is the ambient grey `(A, A, A)`.
     pub background: Option<Rgb>,
@@ -131,9 +166,16 @@ pub struct Scene<const N: usize> {
     pub samples: u32,
 }
 
-impl<const N: usize> Scene<N> {
+impl<S: SphereList + Default> SceneOf<S> {
     /// A scene with no spheres yet and the default ambient light.
-    pub const fn new(camera: Camera, light: Vec3) -> Self {
+    pub fn new(camera: Camera, light: Vec3) -> Self {
+        Self::with_spheres(camera, light, S::default())
+    }
+}
+
+impl<S: SphereList> SceneOf<S> {
+    /// A scene of the spheres in `spheres` and the default ambient light.
+    pub fn with_spheres(camera: Camera, light: Vec3, spheres: S) -> Self {
         Self {
             camera,
             light,
@@ -141,14 +183,19 @@ impl<const N: usize> Scene<N> {
                 ambient: 0.9,
                 surface_ambient: 0.5,
             },
-            spheres: Vec::new(),
+            spheres,
             background: None,
             samples: 1,
         }
     }
 
     /// The most samples per pixel axis a scene may ask for.
-    pub const MAX_SAMPLES: u32 = 16;
+    pub const MAX_SAMPLES: u32 = MAX_SAMPLES;
+
+    /// The spheres, in scene order.
+    pub fn sphere_slice(&self) -> &[Sphere] {
+        self.spheres.as_slice()
+    }
 
     /// The background colour, `(A, A, A)` unless set.
     pub fn background(&self) -> Rgb {
@@ -159,7 +206,12 @@ impl<const N: usize> Scene<N> {
     /// than white and the background is grey. Such a scene renders as one
     /// channel, exactly as its colour twin would in each of three.
     pub fn is_grey(&self) -> bool {
-        self.background().is_grey() && self.spheres.iter().all(|s| s.material.color == Rgb::WHITE)
+        self.background().is_grey()
+            && self
+                .spheres
+                .as_slice()
+                .iter()
+                .all(|s| s.material.color == Rgb::WHITE)
     }
 
     /// Checks and appends a sphere.
@@ -168,10 +220,12 @@ impl<const N: usize> Scene<N> {
     /// The sphere's first bad field (with its index), or
     /// [`Error::TooManySpheres`] when the storage is full.
     pub fn push(&mut self, sphere: Sphere) -> Result<(), Error> {
-        sphere.validate(self.spheres.len())?;
-        self.spheres
-            .push(sphere)
-            .map_err(|_| Error::TooManySpheres { capacity: N })
+        let spheres = &mut self.spheres;
+        sphere.validate(spheres.as_slice().len())?;
+        let capacity = spheres.capacity();
+        spheres
+            .try_push(sphere)
+            .map_err(|_| Error::TooManySpheres { capacity })
     }
 
     /// Checks every field against MODEL.md: finite numbers, the ranges,
@@ -214,10 +268,11 @@ impl<const N: usize> Scene<N> {
                 value: 0.0,
             });
         }
-        if self.spheres.is_empty() {
+        let spheres = self.spheres.as_slice();
+        if spheres.is_empty() {
             return Err(Error::NoSpheres);
         }
-        for (i, s) in self.spheres.iter().enumerate() {
+        for (i, s) in spheres.iter().enumerate() {
             s.validate(i)?;
         }
         Ok(())
@@ -233,12 +288,16 @@ impl<const N: usize> Scene<N> {
         } = self.ambient;
         let brightest = self
             .spheres
+            .as_slice()
             .iter()
             .map(|s| s.material.albedo)
             .fold(0.0f32, f32::max);
         self.background().max_channel().max(k * a + brightest)
     }
 }
+
+/// The most samples per pixel axis a scene may ask for.
+pub const MAX_SAMPLES: u32 = 16;
 
 /// The largest ambient or albedo accepted. MODEL.md only asks for `>= 0`;
 /// this bound keeps `k*A + a` (and so every brightness) a finite `f32`.

@@ -133,9 +133,9 @@ pub(crate) fn reflectance<R: Real>(g: Geometry<R>, lit: R::Mask, m: &Lanes<R>) -
 /// for grey scenes) or three ([`Rgb`]).
 pub(crate) trait Paint: Copy + Default {
     /// Paints the `out.len()` (at most `R::LANES`) first lanes of `s`.
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [Self]);
+    fn paint<R: Real>(pre: &Prepared<'_>, s: &Surface<R>, out: &mut [Self]);
     /// The pixel of a ray that hits nothing.
-    fn background<const N: usize>(pre: &Prepared<N>) -> Self;
+    fn background(pre: &Prepared<'_>) -> Self;
     /// `self += o`, channel by channel.
     fn add(&mut self, o: Self);
     /// `self *= k`, channel by channel.
@@ -153,7 +153,7 @@ fn channel<R: Real>(s: &Surface<R>, floor: R, c: R, bg: f32) -> R {
 
 impl Paint for f32 {
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [f32]) {
+    fn paint<R: Real>(pre: &Prepared<'_>, s: &Surface<R>, out: &mut [f32]) {
         // `channel` with c = 1, whose multiplications by 1 are exact.
         let one = R::splat(1.0);
         let floor = R::splat(pre.floor);
@@ -166,7 +166,7 @@ impl Paint for f32 {
         b.store(out);
     }
 
-    fn background<const N: usize>(pre: &Prepared<N>) -> f32 {
+    fn background(pre: &Prepared<'_>) -> f32 {
         pre.background.r
     }
 
@@ -183,7 +183,7 @@ impl Paint for f32 {
 
 impl Paint for Rgb {
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>, out: &mut [Rgb]) {
+    fn paint<R: Real>(pre: &Prepared<'_>, s: &Surface<R>, out: &mut [Rgb]) {
         let balls = &pre.spheres;
         let color = |pick: fn(&Rgb) -> f32| {
             if s.uniform {
@@ -202,7 +202,7 @@ impl Paint for Rgb {
         }
     }
 
-    fn background<const N: usize>(pre: &Prepared<N>) -> Rgb {
+    fn background(pre: &Prepared<'_>) -> Rgb {
         pre.background
     }
 

@@ -182,7 +182,10 @@ fn samples_average_the_sub_pixel_rays() {
         }
         // The pixel is cut by the silhouette: some samples hit, some miss.
         let all = (n * n) as usize;
-        assert!(0 < misses && misses < all, "n = {n}: {misses} of {all} samples miss");
+        assert!(
+            0 < misses && misses < all,
+            "n = {n}: {misses} of {all} samples miss"
+        );
     }
 }
 

@@ -1,44 +1,35 @@
-//! What must not compile, checked with `trybuild` (`core/tests/ui/`).
+//! What must (and what may) compile, checked with `trybuild`
+//! (`core/tests/ui/`).
 //!
-//! The SIMD kernel's screen bins store sphere indices as `u16`, so a
-//! `Frame<N>` with `N > 1 << 16` is rejected at compile time, when
-//! `Frame::<N>::new` is instantiated, and `N = 1 << 16` is accepted.
-//! The rejection is a post-monomorphization error that `cargo check`
-//! does not see; trybuild builds (instead of checking) every case when
-//! one of them is a `pass` case, which the boundary case is.
+//! A `Frame<N>` keeps its spheres in inline storage whose type follows
+//! from the scene's (`Storage::Spheres`), so a frame of another capacity
+//! than its scene's is a type error; indices are `u32`, so a capacity
+//! above `1 << 16` (once refused) compiles.
 //!
-//! The `.stderr` snapshot is the compiler's report of the assertion. Its
-//! first line, the assertion's message, is the contract; the location
-//! inside spherecast-core that follows is not, and moves when the kernel
-//! does: after such a move, check that the message is unchanged and
-//! refresh the snapshot with
-//! `TRYBUILD=overwrite cargo test -p spherecast-core --test compile_fail`.
+//! The `.stderr` snapshot is the compiler's report; refresh it with
+//! `TRYBUILD=overwrite cargo test -p spherecast-core --test compile_fail`
+//! after checking that its first line is still the mismatch.
 
 #[test]
-fn a_capacity_above_u16_indices_does_not_compile() {
+fn capacities_follow_the_scene() {
     let t = trybuild::TestCases::new();
-    t.pass("tests/ui/capacity_at_u16_limit.rs");
-    t.compile_fail("tests/ui/capacity_above_u16.rs");
+    t.pass("tests/ui/capacity_above_u16.rs");
+    t.compile_fail("tests/ui/frame_of_another_capacity.rs");
 }
 
-/// The snapshot is refreshed by hand when the kernel moves; this keeps a
-/// refresh from accepting some other error (a renamed type, a missing
-/// import) in place of the capacity assertion.
+/// A refreshed snapshot must still be the capacity mismatch, not some
+/// other error (a renamed type, a missing import).
 #[test]
-fn the_snapshot_is_the_capacity_assertion() {
+fn the_snapshot_is_the_capacity_mismatch() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/tests/ui/capacity_above_u16.stderr"
+        "/tests/ui/frame_of_another_capacity.stderr"
     );
     let stderr = std::fs::read_to_string(path).unwrap();
     let first = stderr.lines().next().unwrap_or_default();
-    assert_eq!(
-        first, "error[E0080]: evaluation panicked: sphere indices are stored as u16",
-        "{path}"
+    assert!(
+        first.starts_with("error[E0308]: mismatched types"),
+        "{path}: {first}"
     );
-    assert_eq!(
-        stderr.matches("error[").count(),
-        1,
-        "{path}: one error, the assertion"
-    );
+    assert_eq!(stderr.matches("error[").count(), 1, "{path}: one error");
 }

@@ -1,6 +1,6 @@
 //! The report's figures by name (`fig1` .. `fig10`), as host scenes.
 
-use spherecast_core::{FIGURES, figure};
+use spherecast_core::{FIGURES, figure_in as figure};
 
 use crate::{Error, HostScene};
 

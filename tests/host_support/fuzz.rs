@@ -7,7 +7,10 @@
 //! rendering has a NaN, an infinity or a value outside the model's range,
 //! an error message that is empty or longer than one line.
 
-use spherecast_core::{Error, Frame, HitMode, Kernel, Material, Scene, Sphere, Tone, Vec3};
+use spherecast_core::{
+    Borrowed, Error, Frame, FrameIn, HitMode, Kernel, Material, PreparedSphere, Scene, SceneOf,
+    Sphere, SphereList, Tone, Vec3, storage_len,
+};
 
 /// Largest image the fuzz targets render: validation is checked at the
 /// scene's own size, rendering at most this size so a run stays fast.
@@ -64,18 +67,24 @@ fn one_line(e: &impl std::fmt::Display) {
 ///
 /// # Panics
 /// When `Frame::new` rejects the scene or a check fails.
-pub fn render_checked<const N: usize>(scene: &Scene<N>, hit: HitMode) {
+pub fn render_checked<L: SphereList + Clone>(scene: &SceneOf<L>, hit: HitMode) {
     let mut scene = scene.clone();
     scene.camera.width = scene.camera.width.min(MAX_RENDER);
     scene.camera.height = scene.camera.height.min(MAX_RENDER);
-    let frame = Frame::new(&scene, hit).expect("a validated scene prepares");
+    // Storage the caller lends, sized for the scene: any sphere list.
+    let n = scene.sphere_slice().len();
+    let mut balls = vec![PreparedSphere::default(); n];
+    let mut words = vec![0u32; storage_len(n)];
+    let storage = Borrowed::<L>::new(&mut balls, &mut words);
+    let frame =
+        FrameIn::new_in(storage, &scene, hit, Kernel::Simd).expect("a validated scene prepares");
     let (w, h) = (frame.width() as usize, frame.height() as usize);
     let a = scene.ambient.ambient;
     let floor = scene.ambient.surface_ambient * a;
     let allowed = |b: f32| {
         b == a
             || scene
-                .spheres
+                .sphere_slice()
                 .iter()
                 .any(|s| b >= floor && b <= floor + s.material.albedo)
     };

@@ -19,7 +19,8 @@ pub(crate) mod simd;
 pub(crate) mod trace;
 
 pub(crate) use ray::Sample;
-pub(crate) use simd::Bins;
+pub(crate) use simd::bins::{EXTRA_TABLE, build as build_bins};
+pub(crate) use simd::{Bins, Layout};
 
 use crate::prepared::Prepared;
 use crate::shade::Paint;
@@ -51,10 +52,10 @@ impl Kernel {
 /// Renders pixels `x0 .. x0 + out.len()` of row `row`, one ray per pixel
 /// through `sample`. The caller has checked that the span lies inside the
 /// image.
-pub(crate) fn render_span<const N: usize, P: Paint>(
+pub(crate) fn render_span<P: Paint>(
     kernel: Kernel,
-    pre: &Prepared<N>,
-    bins: Option<&Bins<N>>,
+    pre: &Prepared<'_>,
+    bins: Option<Bins<'_>>,
     row: u32,
     x0: u32,
     sample: Sample,

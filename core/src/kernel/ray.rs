@@ -41,7 +41,7 @@ pub(crate) struct Rays {
 }
 
 impl Rays {
-    pub fn new<const N: usize>(pre: &Prepared<N>, row: u32, sample: Sample) -> Self {
+    pub fn new(pre: &Prepared<'_>, row: u32, sample: Sample) -> Self {
         let scale = pre.retina_scale;
         Self {
             x_origin: sample.x - pre.width as f32 / 2.0,

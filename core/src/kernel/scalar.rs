@@ -4,12 +4,12 @@
 use super::hit::{self, Origin};
 use super::lanes::Real;
 use super::ray::{Rays, Sample};
-use super::trace::trace;
+use super::trace::{Nearest, trace};
 use crate::prepared::Prepared;
 use crate::shade::Paint;
 
-pub(crate) fn render_span<const N: usize, P: Paint>(
-    pre: &Prepared<N>,
+pub(crate) fn render_span<P: Paint>(
+    pre: &Prepared<'_>,
     row: u32,
     x0: u32,
     sample: Sample,
@@ -17,16 +17,19 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
 ) {
     let rays = Rays::new(pre, row, sample);
     for (i, px) in (x0..).zip(out.iter_mut()) {
-        let surface = trace::<f32, N>(pre, rays.at(i), 0..pre.spheres.len(), |skip, o, _| {
-            occluded(pre, skip, o)
-        });
+        let every = |n: &mut Nearest<f32>| {
+            for index in 0..pre.spheres.len() {
+                n.test(pre, index);
+            }
+        };
+        let surface = trace::<f32>(pre, rays.at(i), every, |skip, o, _| occluded(pre, skip, o));
         P::paint(pre, &surface, core::slice::from_mut(px));
     }
 }
 
 /// Whether the shadow ray from `o` toward the light meets a sphere other
 /// than the one hit, `skip`.
-fn occluded<const N: usize>(pre: &Prepared<N>, skip: u32, o: &Origin<f32>) -> bool {
+fn occluded(pre: &Prepared<'_>, skip: u32, o: &Origin<f32>) -> bool {
     let l = pre.light;
     pre.spheres
         .iter()

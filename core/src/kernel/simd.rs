@@ -28,130 +28,161 @@
 //! frame prepared for the scalar kernel) the SIMD kernel tests every
 //! sphere.
 
-pub(crate) mod light_bins;
-pub(crate) mod screen_bins;
+pub(crate) mod bins;
 #[cfg(test)]
 mod tests;
 
-use heapless::Vec;
 use wide::{f32x8, u32x8};
 
-use self::light_bins::{LightBins, Query};
-use self::screen_bins::{RowSphere, ScreenBins};
+pub(crate) use self::bins::{Bins, Layout};
 use super::hit::{self, Origin};
 use super::lanes::{Real, V3};
 use super::ray::{Rays, Sample};
-use super::trace::trace;
+use super::trace::{Nearest, trace};
 use crate::prepared::Prepared;
 use crate::shade::{Paint, Surface};
 
 const LANES: usize = 8;
 
 /// Up to this many spheres, a group's shadow rays test every sphere
-/// instead of querying the light bins (measured: with 1 to 4 spheres that
+/// instead of querying the light grid (measured: with 1 to 4 spheres that
 /// is 30 to 50% faster, at 5 even, beyond slower; see the benches' README).
 const SHADOW_EVERY_MAX: usize = 4;
-
-/// Pixels of a row that share one candidate list: the row's list is
-/// filtered once per chunk, then each group filters the short result.
-const CHUNK: usize = 64;
-
-/// The SIMD kernel's search structures for one prepared frame.
-#[derive(Clone, Debug)]
-pub(crate) struct Bins<const N: usize> {
-    /// Which spheres each pixel's ray may hit.
-    pub screen: ScreenBins<N>,
-    /// Which spheres a shadow ray may meet.
-    pub shadow: LightBins<N>,
-}
-
-impl<const N: usize> Bins<N> {
-    pub fn new(pre: &Prepared<N>) -> Self {
-        Self {
-            screen: ScreenBins::new(pre),
-            shadow: LightBins::new(&pre.spheres, pre.light),
-        }
-    }
-}
 
 /// How a group finds the spheres to test.
 #[cfg(test)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Search {
-    /// Through the screen and light bins.
+    /// Through the screen tiles and the light grid.
     Binned,
     /// Every sphere of the frame, in order: the plain search, kept for
     /// checking the bins against and for frames without bins.
     Every,
 }
 
-pub(crate) fn render_span<const N: usize, P: Paint>(
-    pre: &Prepared<N>,
-    bins: Option<&Bins<N>>,
+pub(crate) fn render_span<P: Paint>(
+    pre: &Prepared<'_>,
+    bins: Option<Bins<'_>>,
     row: u32,
     x0: u32,
     sample: Sample,
     out: &mut [P],
 ) {
     let rays = Rays::new(pre, row, sample);
-    let mut cache = ShadowCache::new();
     let Some(bins) = bins else {
         for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
-            let s = trace_group(pre, None, rays.at(x), 0..pre.spheres.len(), &mut cache);
+            let every = |n: &mut Nearest<f32x8>| {
+                for index in 0..pre.spheres.len() {
+                    n.test(pre, index);
+                }
+            };
+            let s = trace_group(pre, None, rays.at(x), every);
             P::paint(pre, &s, group);
         }
         return;
     };
+    let ty = bins.tile_y(row);
     let background = P::background(pre);
-    let last = x0 + out.len() as u32 - 1;
-    // Both lists are filled in place: a `heapless::Vec` of capacity N is
-    // large, and returning one by value copies all of it.
-    let mut row_spheres: Vec<RowSphere, N> = Vec::new();
-    bins.screen.row(row, x0, last, &mut row_spheres);
-    if row_spheres.is_empty() {
-        out.fill(background);
-        return;
-    }
-    let mut local: Vec<RowSphere, N> = Vec::new();
-    let mut chunk_x = x0;
-    for chunk in out.chunks_mut(CHUNK) {
-        let chunk_last = chunk_x + chunk.len() as u32 - 1;
-        local.clear();
-        // A subset of the row's list, which has room for every sphere.
-        local.extend(
-            row_spheres
-                .iter()
-                .filter(|s| u32::from(s.x0) <= chunk_last && chunk_x <= u32::from(s.x1))
-                .copied(),
+    let prefix = bins.layout.prefix;
+    // A last, partial group: the lanes past the end are real rays just off
+    // the span (harmless to trace), and only the lanes inside are stored.
+    for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
+        let last = x + LANES as u32 - 1;
+        let (tx0, tx1) = (bins.tile_x(x), bins.tile_x(last));
+        let (a, b) = (
+            bins.tile(tx0, ty),
+            if tx1 != tx0 {
+                bins.tile(tx1, ty)
+            } else {
+                &[][..]
+            },
         );
-        if local.is_empty() {
-            chunk.fill(background);
-        } else {
-            let mut x = chunk_x;
-            // A last, partial group: the lanes past the end are real rays
-            // just off the span (harmless to trace), and only the lanes
-            // inside are stored.
-            for group in chunk.chunks_mut(LANES) {
-                let group_last = x + LANES as u32 - 1;
-                let candidates = local
-                    .iter()
-                    .filter(move |s| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
-                    .map(|s| usize::from(s.index));
-                let s = trace_group(pre, Some(bins), rays.at(x), candidates, &mut cache);
-                P::paint(pre, &s, group);
-                x += LANES as u32;
-            }
+        let mut merged = Merged { a, b, i: 0, j: 0 };
+        let covers = |pos: usize| {
+            let (bx, _) = bins.record(pos);
+            u32::from(bx.y0) <= row
+                && row <= u32::from(bx.y1)
+                && u32::from(bx.x0) <= last
+                && x <= u32::from(bx.x1)
+        };
+        // The first sphere whose box covers the group; none (and nothing
+        // tested by every group): background, without a single test.
+        let first = merged.by_ref().find(|&p| covers(p));
+        if prefix == 0 && first.is_none() {
+            group.fill(background);
+            continue;
         }
-        chunk_x += chunk.len() as u32;
+        let search = |n: &mut Nearest<f32x8>| {
+            for index in 0..prefix {
+                n.test(pre, index);
+            }
+            let Some(first) = first else { return };
+            n.test(pre, first);
+            let mut limit = highest(n.t);
+            for pos in merged {
+                let (bx, t_near) = bins.record(pos);
+                if t_near > limit {
+                    break;
+                }
+                let covers = u32::from(bx.y0) <= row
+                    && row <= u32::from(bx.y1)
+                    && u32::from(bx.x0) <= last
+                    && x <= u32::from(bx.x1);
+                if covers && n.test(pre, pos) {
+                    limit = highest(n.t);
+                }
+            }
+        };
+        let s = trace_group(pre, Some(bins), rays.at(x), search);
+        P::paint(pre, &s, group);
+    }
+}
+
+/// Two depth-sorted tile lists merged (positions are in depth order), a
+/// sphere in both given once.
+struct Merged<'a> {
+    a: &'a [u32],
+    b: &'a [u32],
+    i: usize,
+    j: usize,
+}
+
+impl Iterator for Merged<'_> {
+    type Item = usize;
+
+    #[inline]
+    fn next(&mut self) -> Option<usize> {
+        let pos = match (self.a.get(self.i), self.b.get(self.j)) {
+            (Some(&p), Some(&q)) => {
+                if p <= q {
+                    self.i += 1;
+                    self.j += usize::from(p == q);
+                    p
+                } else {
+                    self.j += 1;
+                    q
+                }
+            }
+            (Some(&p), None) => {
+                self.i += 1;
+                p
+            }
+            (None, Some(&q)) => {
+                self.j += 1;
+                q
+            }
+            (None, None) => return None,
+        };
+        Some(pos as usize)
     }
 }
 
 /// Renders with `search` regardless of the frame's bins, for the tests
 /// that compare the two searches.
 #[cfg(test)]
-pub(crate) fn render_span_with<const N: usize, P: Paint>(
-    pre: &Prepared<N>,
-    bins: &Bins<N>,
+pub(crate) fn render_span_with<P: Paint>(
+    pre: &Prepared<'_>,
+    bins: Bins<'_>,
     row: u32,
     x0: u32,
     out: &mut [P],
@@ -165,120 +196,98 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
 
 /// The shared trace, with this kernel's shadow search.
 #[inline]
-fn trace_group<const N: usize>(
-    pre: &Prepared<N>,
-    bins: Option<&Bins<N>>,
+fn trace_group(
+    pre: &Prepared<'_>,
+    bins: Option<Bins<'_>>,
     q: V3<f32x8>,
-    candidates: impl Iterator<Item = usize>,
-    cache: &mut ShadowCache,
+    search: impl FnOnce(&mut Nearest<f32x8>),
 ) -> Surface<f32x8> {
-    trace(pre, q, candidates, |skip, o, active| {
-        occluded(pre, bins, skip, o, active, cache)
+    trace(pre, q, search, |skip, o, active| {
+        occluded(pre, bins, skip, o, active)
     })
 }
 
 /// Per lane of `active`: whether the shadow ray from `o` toward the light
 /// meets a sphere other than the lane's own (`skip`).
 #[inline]
-fn occluded<const N: usize>(
-    pre: &Prepared<N>,
-    bins: Option<&Bins<N>>,
+fn occluded(
+    pre: &Prepared<'_>,
+    bins: Option<Bins<'_>>,
     skip: u32x8,
     o: &Origin<f32x8>,
     active: f32x8,
-    cache: &mut ShadowCache,
 ) -> f32x8 {
     let l = pre.light;
     let mut blocked = f32x8::ZERO;
-    let test = |index: usize| {
-        let meets = hit::shadow_ray(&pre.spheres[index], o, l)
-            & f32x8::index_ne(skip, f32x8::splat_index(index));
-        blocked |= meets;
-        (active & !blocked).none()
-    };
     // Below the crossover, testing every sphere beats finding the few.
     let bins = bins.filter(|_| pre.spheres.len() > SHADOW_EVERY_MAX);
     let Some(bins) = bins else {
-        let _ = (0..pre.spheres.len()).any(test);
+        for index in 0..pre.spheres.len() {
+            let meets = hit::shadow_ray(&pre.spheres[index], o, l)
+                & f32x8::index_ne(skip, f32x8::splat_index(index));
+            blocked |= meets;
+            if (active & !blocked).none() {
+                break;
+            }
+        }
         return blocked;
     };
-    let bins = &bins.shadow;
-    let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
     let p = o.p;
-    let pu = p.dot_one(bins.u);
-    let pw = p.dot_one(bins.w);
-    let query = Query {
-        u_lo: lowest(active.select(pu, inf)),
-        u_hi: highest(active.select(pu, neg_inf)),
-        w_lo: lowest(active.select(pw, inf)),
-        w_hi: highest(active.select(pw, neg_inf)),
-        l_lo: lowest(active.select(p.dot_one(l), inf)),
-    };
-    if !cache.covers(query) {
-        cache.refill(bins, query);
+    let (valid, cu, cw) = bins.cells(p.dot_one(bins.layout.u), p.dot_one(bins.layout.w));
+    let valid = valid & active;
+    if valid.none() {
+        return blocked;
     }
-    if cache.overflowed {
-        bins.any(query, test);
+    let pl = p.dot_one(l);
+    let (cu, cw) = (cu.to_array(), cw.to_array());
+    let bits = valid.to_bitmask();
+    let first = bits.trailing_zeros() as usize;
+    // Most groups' shadow rays all start in one cell: one walk. Otherwise
+    // one walk per cell, for the lanes starting in it.
+    let same = valid
+        & f32x8::from_array(cu).simd_eq(f32x8::splat(cu[first]))
+        & f32x8::from_array(cw).simd_eq(f32x8::splat(cw[first]));
+    let mut todo = bits;
+    let mut mask = if same.to_bitmask() == bits {
+        valid
     } else {
-        let _ = cache.list.iter().map(|&i| i as usize).any(test);
-    }
-    blocked
-}
-/// Most candidates a [`ShadowCache`] keeps.
-const CACHED: usize = 16;
-
-/// The shadow candidates of a region of the light's plane, reused by the
-/// next groups of a row: neighbouring pixels' shadow rays start close
-/// together, so a query a little wider than one group's serves several.
-/// A superset of each group's own candidates, so nothing is lost.
-struct ShadowCache {
-    /// The region (and depth) the list is complete for; empty at first.
-    bounds: Query,
-    list: Vec<u32, CACHED>,
-    /// More than `CACHED` candidates: query the bins for each group while
-    /// inside `bounds`.
-    overflowed: bool,
-}
-
-impl ShadowCache {
-    fn new() -> Self {
-        Self {
-            bounds: Query {
-                u_lo: f32::INFINITY,
-                u_hi: f32::NEG_INFINITY,
-                w_lo: f32::INFINITY,
-                w_hi: f32::NEG_INFINITY,
-                l_lo: f32::INFINITY,
-            },
-            list: Vec::new(),
-            overflowed: false,
+        f32x8::ZERO
+    };
+    let mut k = first;
+    loop {
+        if mask.none() {
+            // The lanes of lane k's cell.
+            let lanes: [f32; LANES] = core::array::from_fn(|m| {
+                let in_cell = todo & (1 << m) != 0 && cu[m] == cu[k] && cw[m] == cw[k];
+                if in_cell {
+                    f32::from_bits(u32::MAX)
+                } else {
+                    0.0
+                }
+            });
+            mask = f32x8::from_array(lanes);
         }
-    }
-
-    #[inline]
-    fn covers(&self, q: Query) -> bool {
-        let b = &self.bounds;
-        b.u_lo <= q.u_lo
-            && q.u_hi <= b.u_hi
-            && b.w_lo <= q.w_lo
-            && q.w_hi <= b.w_hi
-            && b.l_lo <= q.l_lo
-    }
-
-    /// Fills the list for `q` widened by the bins' margin.
-    #[inline(never)]
-    fn refill<const N: usize>(&mut self, bins: &LightBins<N>, q: Query) {
-        let m = bins.margin();
-        self.bounds = Query {
-            u_lo: q.u_lo - m,
-            u_hi: q.u_hi + m,
-            w_lo: q.w_lo - m,
-            w_hi: q.w_hi + m,
-            l_lo: q.l_lo - m,
-        };
-        self.list.clear();
-        let list = &mut self.list;
-        self.overflowed = bins.any(self.bounds, |i| list.push(i as u32).is_err());
+        todo &= !mask.to_bitmask();
+        let cell = bins.cell_of(cu[k], cw[k]);
+        let l_lo = lowest(mask.select(pl, f32x8::splat(f32::INFINITY)));
+        for &pos in bins.light_cell(cell) {
+            let pos = pos as usize;
+            if bins.l_hi(pos) < l_lo {
+                break;
+            }
+            let meets = hit::shadow_ray(&pre.spheres[pos], o, l)
+                & f32x8::index_ne(skip, f32x8::splat_index(pos))
+                & mask;
+            blocked |= meets;
+            if (mask & !blocked).none() {
+                break;
+            }
+        }
+        if todo == 0 {
+            return blocked;
+        }
+        k = todo.trailing_zeros() as usize;
+        mask = f32x8::ZERO;
     }
 }
 

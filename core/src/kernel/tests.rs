@@ -4,16 +4,16 @@ use glam::Vec3;
 
 use super::ray::{Rays, Sample};
 use super::trace;
-use crate::prepared::Prepared;
-use crate::{Camera, HitMode, Material, Scene, Sphere};
+use crate::{Camera, Frame, HitMode, Kernel, Material, Scene, Sphere};
 
 /// The centre ray of a 1x1 image: its direction, and the sphere and `t` it
 /// hits, through the kernels' own search.
 fn centre_ray(scene: &Scene<2>, hit: HitMode) -> (Vec3, Option<(usize, f32)>) {
-    let pre = Prepared::new(scene, hit).unwrap();
+    let frame = Frame::for_kernel(scene, hit, Kernel::Scalar).unwrap();
+    let pre = frame.prepared();
     let q = Rays::new(&pre, 0, Sample::CENTRE).at::<f32>(0);
     let d = Vec3::new(q.x, q.y, q.z);
-    let (index, t, _) = trace::nearest(&pre, q, 1.0 / q.dot(q), 0..pre.spheres.len());
+    let (index, t) = trace::nearest_every(&pre, q);
     (d, t.is_finite().then_some((index as usize, t)))
 }
 

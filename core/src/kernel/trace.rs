@@ -9,47 +9,87 @@ use crate::HitMode;
 use crate::prepared::Prepared;
 use crate::shade::{self, Geometry, Lanes, Surface};
 
-/// Per lane: the sphere with the smallest hit `t` among `candidates` (in
-/// sphere order, so that an exact tie goes to the first listed), its `t`
-/// and its `tau` (see [`hit::CameraHit`]); `t` is infinity for a miss.
-#[inline]
-pub(crate) fn nearest<R: Real, const N: usize>(
-    pre: &Prepared<N>,
-    q: V3<R>,
-    inv_a2: R,
-    candidates: impl Iterator<Item = usize>,
-) -> (R::Index, R, R) {
-    let mut best_t = R::splat(f32::INFINITY);
-    let mut best_tau = R::splat(0.0);
-    let mut best_index = R::splat_index(0);
-    for index in candidates {
-        let Some(h) = hit::camera_ray(&pre.spheres[index], q, inv_a2, pre.hit) else {
-            continue;
-        };
-        let closer = h.mask & h.t.lt(best_t);
-        best_t = R::select(closer, h.t, best_t);
-        best_tau = R::select(closer, h.tau, best_tau);
-        best_index = R::select_index(closer, R::splat_index(index), best_index);
-    }
-    (best_index, best_t, best_tau)
+/// Per lane, the nearest hit so far: the sphere with the smallest hit `t`
+/// and, on an exact tie in `t`, the one listed first in the scene (the
+/// smallest [`order`](crate::prepared::Ball)). The result does not depend
+/// on the order the candidates are offered in, so a search may visit them
+/// in any order (the SIMD kernel's go by depth).
+pub(crate) struct Nearest<R: Real> {
+    /// `1 / q.q` of the rays.
+    pub inv_a2: R,
+    /// The rays.
+    pub q: V3<R>,
+    /// Per lane the hit `t` (infinity while nothing is hit).
+    pub t: R,
+    tau: R,
+    order: R,
+    index: R::Index,
 }
 
-/// Shades what rays `q` see among `candidates`.
+impl<R: Real> Nearest<R> {
+    fn new(q: V3<R>, inv_a2: R) -> Self {
+        Self {
+            inv_a2,
+            q,
+            t: R::splat(f32::INFINITY),
+            tau: R::splat(0.0),
+            order: R::splat(f32::INFINITY),
+            index: R::splat_index(0),
+        }
+    }
+
+    /// Tests sphere `index` of `pre`; says whether any lane's nearest hit
+    /// changed.
+    #[inline]
+    pub fn test(&mut self, pre: &Prepared<'_>, index: usize) -> bool {
+        let ball = &pre.spheres[index];
+        let Some(h) = hit::camera_ray(ball, self.q, self.inv_a2, pre.hit) else {
+            return false;
+        };
+        let order = R::splat(ball.order);
+        let tie = h.t.le(self.t) & h.t.ge(self.t) & order.lt(self.order);
+        let closer = h.mask & (h.t.lt(self.t) | tie);
+        if R::none(closer) {
+            return false;
+        }
+        self.t = R::select(closer, h.t, self.t);
+        self.tau = R::select(closer, h.tau, self.tau);
+        self.order = R::select(closer, order, self.order);
+        self.index = R::select_index(closer, R::splat_index(index), self.index);
+        true
+    }
+}
+
+/// The sphere (its position in the frame) and the `t` that rays `q` see,
+/// testing every sphere: for the tests of `t` itself.
+#[cfg(test)]
+pub(crate) fn nearest_every<R: Real>(pre: &Prepared<'_>, q: V3<R>) -> (R::Index, R) {
+    let mut n = Nearest::new(q, R::splat(1.0) / q.dot(q));
+    for index in 0..pre.spheres.len() {
+        n.test(pre, index);
+    }
+    (n.index, n.t)
+}
+
+/// Shades what rays `q` see among the spheres `search` offers to a
+/// [`Nearest`] (it calls [`Nearest::test`] on each candidate).
 ///
 /// `occluded(index, origin, active)` says, for the lanes of `active`,
 /// whether the shadow ray from the hit point `origin` (on sphere `index`)
 /// toward the light meets another sphere.
 #[inline]
-pub(crate) fn trace<R: Real, const N: usize>(
-    pre: &Prepared<N>,
+pub(crate) fn trace<R: Real>(
+    pre: &Prepared<'_>,
     q: V3<R>,
-    candidates: impl Iterator<Item = usize>,
+    search: impl FnOnce(&mut Nearest<R>),
     occluded: impl FnOnce(R::Index, &Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
     let a2 = q.dot(q);
     let inv_a2 = R::splat(1.0) / a2;
-    let (index, t, tau) = nearest(pre, q, inv_a2, candidates);
+    let mut nearest = Nearest::new(q, inv_a2);
+    search(&mut nearest);
+    let (index, t, tau) = (nearest.index, nearest.t, nearest.tau);
     let hit = t.lt(R::splat(f32::INFINITY));
     if R::none(hit) {
         return Surface::miss();
@@ -59,7 +99,7 @@ pub(crate) fn trace<R: Real, const N: usize>(
     let first = R::first_index(index, hit);
     let index = R::select_index(hit, index, R::splat_index(first));
     let uniform = R::none(R::index_ne(index, R::splat_index(first)));
-    let balls = &pre.spheres[..];
+    let balls = pre.spheres;
     let (material, e, inv_r, base, lo) = if uniform {
         let ball = &balls[first];
         (

@@ -1,7 +1,5 @@
-//! A frame of more spheres than a `u16` can index must not compile: the
-//! SIMD kernel's bins store sphere indices as `u16`, and the capacity `N`
-//! is checked when `Frame::<N>::new` is instantiated (here by taking it
-//! as a function pointer; it is never called).
+//! Indices are `u32` now: a frame of more spheres than a `u16` can index
+//! compiles (the old `1 << 16` cap is gone).
 
 use spherecast_core::{Error, Frame, HitMode, Scene};
 

@@ -28,7 +28,7 @@
 //! the set of outcomes it may show (each one within `[k*A, k*A + a]` of a
 //! candidate sphere, or `A`).
 
-use spherecast_core::{HitMode, Scene, ToneMap};
+use spherecast_core::{HitMode, SceneOf, SphereList, ToneMap};
 
 /// Unit roundoff of `f32`.
 pub const EPS: f64 = f32::EPSILON as f64 / 2.0;
@@ -191,17 +191,16 @@ struct Candidate {
 
 impl Reference {
     /// Prepares `scene` (which must be valid) for hit mode `hit`.
-    pub fn new<const N: usize>(scene: &Scene<N>, hit: HitMode, slack: Slack) -> Self {
+    pub fn new<L: SphereList>(scene: &SceneOf<L>, hit: HitMode, slack: Slack) -> Self {
         let cam = &scene.camera;
+        let list = scene.sphere_slice();
         let eye = v64(cam.eye);
-        let extent = scene
-            .spheres
+        let extent = list
             .iter()
             .map(|s| len(add(v64(s.center), mul(eye, -1.0))) + f64::from(s.radius))
             .fold(f64::MIN_POSITIVE, f64::max);
         let scale = pow2_at_least(extent);
-        let spheres = scene
-            .spheres
+        let spheres = list
             .iter()
             .enumerate()
             .filter(|(_, s)| f64::from(s.radius) / scale >= MIN_RELATIVE_RADIUS)
@@ -228,7 +227,7 @@ impl Reference {
             spheres,
             background: scene.ambient.ambient,
             floor: scene.ambient.surface_ambient * scene.ambient.ambient,
-            albedo: scene.spheres.iter().map(|s| s.material.albedo).collect(),
+            albedo: list.iter().map(|s| s.material.albedo).collect(),
             rel: EPS + slack.relative,
             abs: slack.absolute / scale,
         }

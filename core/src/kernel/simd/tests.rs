@@ -7,7 +7,13 @@
 use glam::{DVec3, Vec3};
 
 use super::{Search, render_span_with};
-use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
+use crate::{
+    Borrowed, Camera, Frame, FrameIn, HitMode, Kernel, Material, PreparedSphere, Scene, SceneOf,
+    Sphere, Storage, storage_len,
+};
+
+extern crate std;
+use std::vec::Vec;
 
 const N: usize = 48;
 const MAX_WIDTH: usize = 64;
@@ -72,7 +78,7 @@ struct Seen {
 }
 
 /// Renders every row both ways and asserts equal bits.
-fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen) {
+fn assert_same<S: Storage>(frame: &FrameIn<S>, what: impl core::fmt::Display, seen: &mut Seen) {
     let w = frame.width() as usize;
     let mut binned = [0.0f32; MAX_WIDTH];
     let mut every = [0.0f32; MAX_WIDTH];
@@ -82,8 +88,8 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
         for x0 in [0, w / 3] {
             let (b, e) = (&mut binned[x0..w], &mut every[x0..w]);
             let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
-            render_span_with(pre, bins, j, x0 as u32, b, Search::Binned);
-            render_span_with(pre, bins, j, x0 as u32, e, Search::Every);
+            render_span_with(&pre, bins, j, x0 as u32, b, Search::Binned);
+            render_span_with(&pre, bins, j, x0 as u32, e, Search::Every);
             for (i, (b, e)) in b.iter().zip(e.iter()).enumerate() {
                 assert!(
                     b.to_bits() == e.to_bits(),
@@ -320,19 +326,144 @@ fn bins_cull_most_spheres_of_a_grid() {
             .unwrap();
     }
     let frame = Frame::new(&scene, HitMode::Near).unwrap();
-    let mut row = heapless::Vec::new();
-    let mut listed = 0;
+    let bins = frame.bins().unwrap();
+    let (mut listed, mut groups) = (0, 0);
     for j in 0..frame.height() {
-        frame
-            .bins()
-            .unwrap()
-            .screen
-            .row(j, 0, frame.width() - 1, &mut row);
-        listed += row.len();
+        for x in (0..frame.width()).step_by(8) {
+            groups += 1;
+            let tile = bins.tile(bins.tile_x(x), bins.tile_y(j));
+            listed += tile
+                .iter()
+                .filter(|&&p| {
+                    let (b, _) = bins.record(p as usize);
+                    u32::from(b.y0) <= j
+                        && j <= u32::from(b.y1)
+                        && u32::from(b.x0) <= x + 7
+                        && x <= u32::from(b.x1)
+                })
+                .count();
+        }
     }
     assert!(listed > 0);
-    assert!(listed * 4 < 36 * frame.height() as usize, "{listed}");
+    assert!(listed * 4 < 36 * groups, "{listed}");
     assert_same(&frame, Label("grid", 0), &mut Seen::default());
+}
+
+/// Clouds of up to 4096 spheres, big and small, around and behind the
+/// eye and across the image's border, through storage the test lends:
+/// the tiles, the depth cut-off and the light grid against every sphere.
+/// Half the frames get only the least storage ([`MIN_WORDS_PER_SPHERE`]),
+/// which forces coarse tiles and cells.
+#[test]
+fn large_clouds_binned_equals_every_sphere() {
+    let mut rng = Rng(0xc10d);
+    let mut seen = Seen::default();
+    let (mut inside, mut prefixed) = (0, 0);
+    for case in 0..120 {
+        let count = [64u32, 512, 4096][case % 3] as usize;
+        let cloud = rng.range(20.0, 200.0);
+        // From far outside the cloud to its middle.
+        let distance = [3.0, 1.2, 0.4, 0.0][(case / 3) % 4] * cloud;
+        let w = 8 + rng.below(MAX_WIDTH as u32 - 8);
+        let h = 4 + rng.below(28);
+        let f = rng.log_range(0.3, 3.0) * w.max(h) as f32;
+        let mut camera = Camera::new(Vec3::new(0.0, 0.0, -distance), f, w, h);
+        camera.pan(rng.range(-20.0, 20.0));
+        camera.tilt(rng.range(-20.0, 20.0));
+        let mut list: Vec<Sphere> = Vec::new();
+        let fill = rng.range(0.05, 0.4);
+        let mean_r = cloud * libm::cbrtf(fill / count as f32);
+        for k in 0..count {
+            let centre = loop {
+                let v = rng.vec(cloud);
+                if v.length() <= cloud {
+                    break v;
+                }
+            };
+            // Every few a giant one, else around the mean radius.
+            let radius = if k % 97 == 5 {
+                mean_r * rng.range(5.0, 30.0)
+            } else {
+                mean_r * rng.range(0.3, 1.7)
+            };
+            list.push(Sphere::new(centre, radius, rng.material()));
+        }
+        let scene = SceneOf::with_spheres(camera, random_light(&mut rng), VecList(list));
+        let words = if case % 2 == 0 {
+            storage_len(count)
+        } else {
+            crate::MIN_WORDS_PER_SPHERE * count
+        };
+        let mut balls = std::vec![PreparedSphere::default(); count];
+        let mut words = std::vec![0u32; words];
+        for hit in [HitMode::Near, HitMode::Far] {
+            let storage = Borrowed::<VecList>::new(&mut balls, &mut words);
+            let frame = FrameIn::new_in(storage, &scene, hit, Kernel::Simd).unwrap();
+            prefixed += frame.bins().unwrap().layout.prefix;
+            inside += usize::from(distance < cloud);
+            assert_same(&frame, Label("cloud", case), &mut seen);
+        }
+    }
+    assert!(inside > 0 && prefixed > 0, "{inside} {prefixed}");
+    assert!(
+        seen.hit * 4 > seen.pixels,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
+    assert!(
+        seen.lit * 50 > seen.pixels,
+        "{} of {}",
+        seen.lit,
+        seen.pixels
+    );
+    assert!(seen.hit < seen.pixels);
+}
+
+/// A frame re-prepared for a moved camera in the same storage renders as
+/// a frame prepared afresh.
+#[test]
+fn an_updated_frame_equals_a_new_one() {
+    let mut rng = Rng(0x0dd);
+    let mut scene: Scene<N> = Scene::new(random_camera(&mut rng), random_light(&mut rng));
+    for _ in 0..N {
+        let sphere = Sphere::new(rng.vec(40.0), rng.log_range(0.5, 10.0), rng.material());
+        scene.push(sphere).unwrap();
+    }
+    let mut frame = Frame::new(&scene, HitMode::Near).unwrap();
+    for case in 0..20 {
+        scene.camera = random_camera(&mut rng);
+        frame.update(&scene, HitMode::Near, Kernel::Simd).unwrap();
+        let fresh = Frame::new(&scene, HitMode::Near).unwrap();
+        let w = frame.width() as usize;
+        let (mut a, mut b) = ([0.0f32; MAX_WIDTH], [0.0f32; MAX_WIDTH]);
+        for j in 0..frame.height() {
+            frame.render_row(Kernel::Simd, j, &mut a[..w]).unwrap();
+            fresh.render_row(Kernel::Simd, j, &mut b[..w]).unwrap();
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "case {case}"
+            );
+        }
+        assert_same(&frame, Label("update", case), &mut Seen::default());
+    }
+}
+
+/// A growable sphere list for the tests (the core implements none).
+#[derive(Clone, Debug, PartialEq, Default)]
+struct VecList(Vec<Sphere>);
+
+impl crate::SphereList for VecList {
+    fn as_slice(&self) -> &[Sphere] {
+        &self.0
+    }
+    fn try_push(&mut self, sphere: Sphere) -> Result<(), Sphere> {
+        self.0.push(sphere);
+        Ok(())
+    }
+    fn capacity(&self) -> usize {
+        usize::MAX
+    }
 }
 
 /// An assertion label without allocation (core has no `format!`).
