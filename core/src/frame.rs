@@ -120,7 +120,8 @@ impl<S: Storage> FrameIn<S> {
         if count > capacity {
             return Err(Error::TooManySpheres { capacity });
         }
-        let (params, len) = prepared::prepare(scene, hit, balls)?;
+        let order = (kernel == Kernel::Simd).then_some(&mut *words);
+        let (params, len) = prepared::prepare(scene, hit, balls, order)?;
         self.params = params;
         self.len = len;
         if kernel == Kernel::Simd {

@@ -202,9 +202,11 @@ impl Deref for Prepared<'_> {
     }
 }
 
-/// Checks `scene` and prepares it for hit mode `hit` into `balls` (in
-/// scene order, the too-small spheres left out); returns the numbers and
-/// how many balls were written.
+/// Checks `scene` and prepares it for hit mode `hit` into `balls` (the
+/// too-small spheres left out), in scene order, or with `order` (scratch
+/// words, at least two per sphere) in the SIMD search's order
+/// ([`order_key`](crate::kernel::order_key)); returns the numbers and how
+/// many balls were written.
 ///
 /// # Errors
 /// The scene's first invalid field, or [`Error::TooManySpheres`] when
@@ -213,6 +215,7 @@ pub(crate) fn prepare<L: SphereList>(
     scene: &SceneOf<L>,
     hit: HitMode,
     balls: &mut [Ball],
+    order: Option<&mut [u32]>,
 ) -> Result<(Params, usize), Error> {
     scene.validate()?;
     let list = scene.spheres.as_slice();
@@ -242,17 +245,17 @@ pub(crate) fn prepare<L: SphereList>(
     let retina_scale = 1.0 / pow2_at_least(f.max(half));
     let focal = (f * retina_scale) as f32;
 
-    let mut len = 0;
-    for (order, s) in list.iter().enumerate() {
+    let make = |order: usize| -> Option<Ball> {
+        let s = &list[order];
         let center: DVec3 = to_camera * (s.center.as_dvec3() - eye) * inv_scale;
         let r = f64::from(s.radius) * inv_scale;
         if r < MIN_RELATIVE_RADIUS {
-            continue;
+            return None;
         }
         let distance = center.length();
         let reach = 1.0 + distance;
         let (depth, proj, resid) = anchor(center, f64::from(focal));
-        balls[len] = Ball {
+        Some(Ball {
             center: center.as_vec3(),
             center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
             center2: center.length_squared() as f32,
@@ -268,10 +271,8 @@ pub(crate) fn prepare<L: SphereList>(
             specular: s.material.specular,
             shininess: s.material.shininess,
             color: s.material.color,
-        };
-        len += 1;
-    }
-
+        })
+    };
     let light = to_camera * scene.light.as_dvec3();
     let light = (light / light.length()).as_vec3();
 
@@ -288,6 +289,38 @@ pub(crate) fn prepare<L: SphereList>(
         white: scene.white(),
         grey: scene.is_grey(),
     };
+
+    let mut len = 0;
+    match order {
+        // Scene order.
+        None => {
+            for k in 0..list.len() {
+                if let Some(ball) = make(k) {
+                    balls[len] = ball;
+                    len += 1;
+                }
+            }
+        }
+        // The search's order: keys of the balls made once, sorted, then
+        // the balls made again in that order (reading the scene's spheres
+        // out of order costs less than moving the made balls).
+        Some(words) => {
+            let (keys, _) = words[..2 * list.len()].as_chunks_mut::<2>();
+            let key = crate::kernel::order_key(&params);
+            for k in 0..list.len() {
+                if let Some(ball) = make(k) {
+                    keys[len] = [key(&ball), k as u32];
+                    len += 1;
+                }
+            }
+            let keys = &mut keys[..len];
+            keys.sort_unstable();
+            for (slot, k) in balls.iter_mut().zip(keys.iter()) {
+                // Made before, so made again.
+                *slot = make(k[1] as usize).unwrap_or_default();
+            }
+        }
+    }
     Ok((params, len))
 }
 

@@ -19,7 +19,7 @@ pub(crate) mod simd;
 pub(crate) mod trace;
 
 pub(crate) use ray::Sample;
-pub(crate) use simd::bins::{EXTRA_TABLE, build as build_bins};
+pub(crate) use simd::bins::{EXTRA_TABLE, build as build_bins, order_key};
 pub(crate) use simd::{Bins, Layout};
 
 use crate::prepared::Prepared;

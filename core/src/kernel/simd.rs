@@ -34,7 +34,7 @@ mod tests;
 
 use wide::{f32x8, u32x8};
 
-pub(crate) use self::bins::{Bins, Layout};
+pub(crate) use self::bins::{Bins, Layout, PixelBox};
 use super::hit::{self, Origin};
 use super::lanes::{Real, V3};
 use super::ray::{Rays, Sample};
@@ -97,9 +97,14 @@ pub(crate) fn render_span<P: Paint>(
                 &[][..]
             },
         );
-        let mut merged = Merged { a, b, i: 0, j: 0 };
-        let covers = |pos: usize| {
-            let (bx, _) = bins.record(pos);
+        let mut merged = Merged {
+            bins,
+            a,
+            b,
+            i: 0,
+            j: 0,
+        };
+        let covers = |bx: PixelBox| {
             u32::from(bx.y0) <= row
                 && row <= u32::from(bx.y1)
                 && u32::from(bx.x0) <= last
@@ -107,7 +112,7 @@ pub(crate) fn render_span<P: Paint>(
         };
         // The first sphere whose box covers the group; none (and nothing
         // tested by every group): background, without a single test.
-        let first = merged.by_ref().find(|&p| covers(p));
+        let first = merged.by_ref().find(|&(_, bx, _)| covers(bx));
         if prefix == 0 && first.is_none() {
             group.fill(background);
             continue;
@@ -116,19 +121,14 @@ pub(crate) fn render_span<P: Paint>(
             for index in 0..prefix {
                 n.test(pre, index);
             }
-            let Some(first) = first else { return };
+            let Some((first, _, _)) = first else { return };
             n.test(pre, first);
             let mut limit = highest(n.t);
-            for pos in merged {
-                let (bx, t_near) = bins.record(pos);
+            for (pos, bx, t_near) in merged {
                 if t_near > limit {
                     break;
                 }
-                let covers = u32::from(bx.y0) <= row
-                    && row <= u32::from(bx.y1)
-                    && u32::from(bx.x0) <= last
-                    && x <= u32::from(bx.x1);
-                if covers && n.test(pre, pos) {
+                if covers(bx) && n.test(pre, pos) {
                     limit = highest(n.t);
                 }
             }
@@ -138,9 +138,11 @@ pub(crate) fn render_span<P: Paint>(
     }
 }
 
-/// Two depth-sorted tile lists merged (positions are in depth order), a
-/// sphere in both given once.
+/// Two tile lists merged by depth bound (each is sorted by it): the
+/// spheres with their boxes and bounds, in order of `t_near`. A sphere in
+/// both lists may come twice (testing it again changes nothing).
 struct Merged<'a> {
+    bins: Bins<'a>,
     a: &'a [u32],
     b: &'a [u32],
     i: usize,
@@ -148,32 +150,36 @@ struct Merged<'a> {
 }
 
 impl Iterator for Merged<'_> {
-    type Item = usize;
+    type Item = (usize, PixelBox, f32);
 
     #[inline]
-    fn next(&mut self) -> Option<usize> {
-        let pos = match (self.a.get(self.i), self.b.get(self.j)) {
-            (Some(&p), Some(&q)) => {
-                if p <= q {
+    fn next(&mut self) -> Option<Self::Item> {
+        let at = |list: &[u32], k: usize| {
+            list.get(k).map(|&p| {
+                let (bx, t) = self.bins.record(p as usize);
+                (p as usize, bx, t)
+            })
+        };
+        match (at(self.a, self.i), at(self.b, self.j)) {
+            (Some(p), Some(q)) => {
+                if p.2 <= q.2 {
                     self.i += 1;
-                    self.j += usize::from(p == q);
-                    p
+                    Some(p)
                 } else {
                     self.j += 1;
-                    q
+                    Some(q)
                 }
             }
-            (Some(&p), None) => {
+            (Some(p), None) => {
                 self.i += 1;
-                p
+                Some(p)
             }
-            (None, Some(&q)) => {
+            (None, Some(q)) => {
                 self.j += 1;
-                q
+                Some(q)
             }
-            (None, None) => return None,
-        };
-        Some(pos as usize)
+            (None, None) => None,
+        }
     }
 }
 

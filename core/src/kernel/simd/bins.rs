@@ -1,17 +1,19 @@
 //! The SIMD kernel's search structures, built per frame in the caller's
 //! `u32` words, in time linear in the spheres plus two sorts.
 //!
-//! **Depth order.** The frame keeps its spheres sorted by a lower bound
-//! `t_near` of the hit `t` any camera ray can have on them (their `order`
-//! field remembers the scene's order for the tie rule). A ray's search can
-//! then stop at the first candidate whose `t_near` exceeds the ray's best
-//! hit so far: no later candidate can be nearer, nor tie.
+//! **Depth bounds.** Each sphere has a lower bound `t_near` of the hit `t`
+//! any camera ray can have on it. A ray's search walks candidates by
+//! `t_near` and stops at the first one beyond the ray's best hit so far:
+//! no later candidate can be nearer, nor tie. The frame keeps its spheres
+//! along a Morton curve of their image (their `order` field remembers the
+//! scene's order for the tie rule), so that the spheres one group tests
+//! lie close together in memory.
 //!
 //! **Screen tiles.** The image is cut into square tiles of `2^shift`
 //! pixels (the smallest power of two, from 8, whose tiles and entries fit
 //! the words given). Each sphere's conservative pixel box (see
 //! [`pixel_box`]) is entered into every tile it meets, by a counting sort
-//! over the depth-sorted spheres, so every tile's list is in depth order.
+//! over the spheres, and each tile's list is then sorted by `t_near`.
 //! A group of eight pixels walks its tile's list (two, merged, where it
 //! straddles tiles), tests the spheres whose box covers it and stops at the
 //! depth bound. Spheres whose image is unbounded (they reach the eye
@@ -21,7 +23,7 @@
 //! **Light grid.** Every shadow ray runs along the light `l`: in the plane
 //! perpendicular to it a shadow ray is a point and a sphere a disc. The
 //! discs' padded bounding squares are entered into a uniform grid of that
-//! plane, each cell's list sorted by the largest `x . l` over the sphere
+//! plane, each cell's list then sorted by the largest `x . l` over the sphere
 //! (`l_hi`), descending: a shadow ray starting beyond it (`P . l > l_hi`)
 //! cannot meet the sphere, so the walk stops there.
 //!
@@ -238,13 +240,37 @@ fn cell_index(x: f32, lo: f32, inv: f32, count: u32) -> u32 {
     c.clamp(0.0, (count - 1) as f32) as u32
 }
 
+/// Where a ball goes in the frame's order, for the camera of `params`:
+/// the spheres with an unbounded image first (they are the prefix every
+/// group tests), then the others along a Morton curve of their box
+/// centres (so that the spheres a group tests lie close together in
+/// memory), the unseen last.
+pub(crate) fn order_key(params: &Params) -> impl Fn(&Ball) -> u32 {
+    let view = View {
+        focal: f64::from(params.focal) / f64::from(params.retina_scale),
+        scaled_focal: f64::from(params.focal),
+        width: params.width,
+        height: params.height,
+    };
+    move |ball| {
+        let (b, _, whole) = classify(ball, &view);
+        if b.is_none() {
+            3 << 30
+        } else if whole {
+            0
+        } else {
+            let cx = (u32::from(b.x0) + u32::from(b.x1)) >> 2;
+            let cy = (u32::from(b.y0) + u32::from(b.y1)) >> 2;
+            1 << 30 | morton(cx) | morton(cy) << 1
+        }
+    }
+}
+
 /// The order-preserving `u32` of an `f32` (negative below positive).
 fn ordered(x: f32) -> u32 {
     let b = x.to_bits();
     if b >> 31 == 1 { !b } else { b | 0x8000_0000 }
 }
-
-const VISITED: u32 = 1 << 31;
 
 /// Sorts the first `len` balls of a frame into depth order and builds the
 /// search data in `words` (`words.len() >= 8 len`). The balls' `order`
@@ -285,55 +311,15 @@ pub(crate) fn build(params: &Params, balls: &mut [Ball], words: &mut [u32]) -> L
         height: params.height,
     };
 
-    // Depth order: records and keys by scene order, sorted, and the balls
-    // and records permuted along.
-    {
-        let (records, rest) = words.split_at_mut(3 * n);
-        let scratch = &mut rest[n + table..][..2 * n];
-        let (keys, _) = scratch.as_chunks_mut::<2>();
-        for (i, ball) in balls.iter().enumerate() {
-            let (b, t_near, whole) = classify(ball, &view);
-            let key = if b.is_none() {
-                f32::INFINITY
-            } else if whole {
-                f32::NEG_INFINITY
-            } else {
-                t_near
-            };
-            records[3 * i] = u32::from(b.x0) | u32::from(b.x1) << 16;
-            records[3 * i + 1] = u32::from(b.y0) | u32::from(b.y1) << 16;
-            records[3 * i + 2] = if whole { f32::NEG_INFINITY } else { t_near }.to_bits();
-            keys[i] = [ordered(key), i as u32];
-            if whole && !b.is_none() {
-                layout.prefix += 1;
-            }
-        }
-        keys.sort_unstable();
-        // Apply the permutation (position p takes scene-ordered item
-        // keys[p][1]) in place, cycle by cycle.
-        for start in 0..n {
-            if keys[start][1] & VISITED != 0 {
-                continue;
-            }
-            let ball = balls[start];
-            let rec = [
-                records[3 * start],
-                records[3 * start + 1],
-                records[3 * start + 2],
-            ];
-            let mut j = start;
-            loop {
-                let k = (keys[j][1] & !VISITED) as usize;
-                keys[j][1] |= VISITED;
-                if k == start {
-                    balls[j] = ball;
-                    records[3 * j..3 * j + 3].copy_from_slice(&rec);
-                    break;
-                }
-                balls[j] = balls[k];
-                records.copy_within(3 * k..3 * k + 3, 3 * j);
-                j = k;
-            }
+    // The records, in the order `order_key` gave the balls: the spheres
+    // with an unbounded image first (the prefix).
+    for (i, ball) in balls.iter().enumerate() {
+        let (b, t_near, whole) = classify(ball, &view);
+        words[3 * i] = u32::from(b.x0) | u32::from(b.x1) << 16;
+        words[3 * i + 1] = u32::from(b.y0) | u32::from(b.y1) << 16;
+        words[3 * i + 2] = if whole { f32::NEG_INFINITY } else { t_near }.to_bits();
+        if whole {
+            layout.prefix += 1;
         }
     }
 
@@ -406,6 +392,22 @@ fn build_tiles(layout: &mut Layout, words: &mut [u32], width: u32, height: u32) 
             ends[k] += 1;
         });
     }
+    // Each tile's list by depth bound: a group walks it front to back.
+    let mut start = 0;
+    for &end in &ends[..tiles] {
+        let list = &mut entries[start as usize..end as usize];
+        list.sort_unstable_by_key(|&p| ordered(f32::from_bits(records[3 * p as usize + 2])));
+        start = end;
+    }
+}
+
+/// The bits of `x` (below 2^15) spread to the even bit positions.
+fn morton(x: u32) -> u32 {
+    let mut x = x & 0x7fff;
+    x = (x | x << 8) & 0x00ff_00ff;
+    x = (x | x << 4) & 0x0f0f_0f0f;
+    x = (x | x << 2) & 0x3333_3333;
+    (x | x << 1) & 0x5555_5555
 }
 
 /// The light grid.
@@ -543,15 +545,23 @@ struct Disc {
     l_hi: f32,
 }
 
-/// The shadow test's `disc = b^2 - c` has a rounding error below
-/// `13 eps |P - C|^2` with `|P - C| <= 1 + |C|` (hit points lie in the
-/// frame's unit ball), so each disc is padded to
-/// `sqrt(r^2 + 32 eps (1 + |C|)^2)`, and every bound gets `SLACK` more for
-/// the rounding of the projections themselves.
+/// How far beyond `r` a shadow ray the kernel counts as meeting a sphere
+/// can pass from its centre, in units of `eps (1 + |C|)`.
+///
+/// The kernel decides with the plain `disc = b^2 - c` only where that is
+/// clear of its rounding bound (`SHADOW_SLOP`): there a meeting ray truly
+/// meets. Elsewhere the offset form decides, `r^2 - |perp|^2` with `perp`
+/// formed from the split origin, whose error is a few `eps |P - C|` in
+/// distance, `|P - C| <= 1 + |C|`; and a start on the surface (within
+/// `2 ON_SURFACE r` of it) that heads inside lies within `r (1 + 1e-5)` of
+/// the centre. So the disc `r (1 + 1e-5) + 64 eps (1 + |C|)`, plus `SLACK`
+/// for the projections, holds every ray that can be blocked.
+const DISC_PAD: f64 = 64.0 / (1u64 << 24) as f64;
+
 fn disc(ball: &Ball, u: DVec3, w: DVec3, l: DVec3) -> Disc {
     let centre = ball.center.as_dvec3();
     let reach = 1.0 + centre.length();
-    let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * reach * reach) + SLACK;
+    let r = math::sqrt64(f64::from(ball.r2)) * (1.0 + 1e-5) + DISC_PAD * reach + SLACK;
     let (cu, cw, cl) = (centre.dot(u), centre.dot(w), centre.dot(l));
     Disc {
         u_lo: (cu - r) as f32,
