@@ -12,7 +12,13 @@
 //!   length scaled with the image, so the picture is the same);
 //! - `threads/<name>`: each kernel on 1 thread (the caller's) and 2 threads
 //!   (a rayon pool, bands of rows);
-//! - `prepare/<name>`: building the `Frame` (validation, culling data).
+//! - `prepare/<name>`: building the `Frame` (validation, culling data);
+//! - `cloud/<N>` for N = 2^10, 2^14, 2^17, 2^20 (the clouds,
+//!   `benches/cloud.rs`): `prepare` (re-preparing the frame in its own
+//!   storage, as a moving camera does), `render` (the SIMD kernel, one
+//!   thread) and `frame` (both: the time to an image);
+//! - `cloud-threads/131072`: prepare and render of the 2^17 cloud on one
+//!   and on two threads.
 //!
 //! The machine these run on is shared: compare figures of one run, and
 //! filter to what is needed, e.g. `cargo bench --bench throughput -- scene/grid16`.
@@ -152,12 +158,74 @@ fn prepare(c: &mut Criterion) {
     }
 }
 
+/// The clouds' sizes.
+const CLOUDS: [usize; 4] = [1 << 10, 1 << 14, 1 << 17, 1 << 20];
+
+fn clouds(c: &mut Criterion) {
+    for n in CLOUDS {
+        let scene = spherecast_tests::cloud::scene(n, spherecast_tests::cloud::SEED);
+        let mut frame = frame(&scene);
+        let mut out = vec![0.0f32; frame.pixel_count()];
+        let mut group = c.benchmark_group(format!("cloud/{n}"));
+        // The 2^20 cloud takes a fraction of a second a frame.
+        group.sample_size(10);
+        group.measurement_time(Duration::from_secs(if n >= 1 << 20 { 6 } else { 3 }));
+        group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+        group.bench_function("prepare", |b| {
+            b.iter(|| {
+                frame
+                    .update(&scene, HitMode::Near, Kernel::Simd)
+                    .expect("valid")
+            });
+        });
+        group.bench_function("render", |b| {
+            b.iter(|| render(&frame, Kernel::Simd, None, &mut out));
+        });
+        group.bench_function("frame", |b| {
+            b.iter(|| {
+                frame
+                    .update(&scene, HitMode::Near, Kernel::Simd)
+                    .expect("valid");
+                render(&frame, Kernel::Simd, None, &mut out);
+            });
+        });
+        group.finish();
+    }
+}
+
+fn cloud_threads(c: &mut Criterion) {
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a pool of two threads");
+    let n = 1 << 17;
+    let scene = spherecast_tests::cloud::scene(n, spherecast_tests::cloud::SEED);
+    let mut frame = frame(&scene);
+    let mut out = vec![0.0f32; frame.pixel_count()];
+    let mut group = c.benchmark_group(format!("cloud-threads/{n}"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+    for (threads, pool) in [(1, None), (2, Some(&two))] {
+        group.bench_with_input(BenchmarkId::new("frame", threads), &threads, |b, _| {
+            b.iter(|| {
+                frame
+                    .update(&scene, HitMode::Near, Kernel::Simd)
+                    .expect("valid");
+                render(&frame, Kernel::Simd, pool, &mut out);
+            });
+        });
+    }
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let mut c = configure(c);
     scenes(&mut c);
     resolution(&mut c);
     threads(&mut c);
     prepare(&mut c);
+    clouds(&mut c);
+    cloud_threads(&mut c);
 }
 
 criterion_group!(throughput, benches);

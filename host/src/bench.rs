@@ -3,10 +3,10 @@
 
 use std::time::{Duration, Instant};
 
-use spherecast_core::Kernel;
+use spherecast_core::{HitMode, Kernel};
 
 use crate::render::{Threads, render_brightness, render_picture};
-use crate::{Error, HostFrame};
+use crate::{Error, HostFrame, HostScene};
 
 /// Times of the frames of one benchmark run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,16 +95,47 @@ pub fn isa() -> &'static str {
     }
 }
 
+/// Re-prepares `frame` for `scene` `repeat` times in its own storage (as
+/// a moving camera does each frame) and returns the median time: the
+/// prepare step alone (validation, camera space, depth sort, tiles and
+/// light grid), with no allocation.
+///
+/// # Errors
+/// [`Error::Scene`] (not expected: `frame` was prepared from `scene`).
+pub fn time_prepare(
+    frame: &mut HostFrame,
+    scene: &HostScene,
+    hit: HitMode,
+    kernel: Kernel,
+    repeat: usize,
+) -> Result<Duration, Error> {
+    let mut times = Vec::with_capacity(repeat.max(1));
+    for _ in 0..repeat.max(1) {
+        let start = Instant::now();
+        frame
+            .update(scene, hit, kernel)
+            .map_err(|error| Error::Scene {
+                origin: "bench".to_owned(),
+                error,
+            })?;
+        times.push(start.elapsed());
+    }
+    times.sort_unstable();
+    Ok(times[times.len() / 2])
+}
+
 /// The one-line summary `bench` ends with, e.g.
 /// `spherecast simd 1024x1024 spheres=16 samples=1 grey threads=1: median
-/// 3.210 ms, 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s) [x86-64-v3]`
-/// (`samples^2` rays per pixel; `grey` or `rgb`).
+/// 3.210 ms, 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s); prepare 0.052 ms
+/// [x86-64-v3]` (`samples^2` rays per pixel; `grey` or `rgb`; the prepare
+/// time is [`time_prepare`]'s median).
 pub fn summary(
     frame: &HostFrame,
     spheres: usize,
     kernel: Kernel,
     threads: usize,
     t: &Timing,
+    prepare: Duration,
 ) -> String {
     let n = frame.samples();
     let rays = frame.pixel_count() as f64 * f64::from(n * n);
@@ -113,7 +144,7 @@ pub fn summary(
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     format!(
         "spherecast {} {}x{} spheres={spheres} samples={n} {kind} threads={threads}: \
-         median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s) [{}]",
+         median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s); prepare {:.3} ms [{}]",
         kernel.name(),
         frame.width(),
         frame.height(),
@@ -121,6 +152,7 @@ pub fn summary(
         mrays(t.median),
         ms(t.best),
         mrays(t.best),
+        ms(prepare),
         isa()
     )
 }

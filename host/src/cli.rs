@@ -772,11 +772,13 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     if let Some(n) = args.look.samples() {
         scene.samples = n;
     }
-    let frame = prepare(&scene, &origin, args.look.hit())?;
+    let mut frame = prepare(&scene, &origin, args.look.hit())?;
     let channels = if frame.is_grey() { 1 } else { 3 };
     render::check_memory(frame.width(), frame.height(), 4 * channels)?;
     let threads = args.look.threads()?;
     let kernel = args.look.kernel();
+    let prepare_time =
+        bench::time_prepare(&mut frame, &scene, args.look.hit(), kernel, args.repeat)?;
     say(format_args!(
         "timing {} frames of {origin} ({}x{}) after one warm-up frame\n",
         args.repeat,
@@ -790,6 +792,7 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
         kernel,
         threads.count(),
         &timing,
+        prepare_time,
     );
     say(format_args!("{summary}\n"))
 }

@@ -53,6 +53,19 @@ pub enum Error {
         /// Which field, and why.
         error: spherecast_core::Error,
     },
+    /// A `[[sphere_table]]` CSV that cannot be read, or a header or row
+    /// that breaks the table rules (MODEL.md, Scene files).
+    #[error("{}: {}{message}", path.display(), table_at(*line, column.as_deref()))]
+    Table {
+        /// The CSV file.
+        path: PathBuf,
+        /// 1-based line of the file, when the error has one.
+        line: Option<u64>,
+        /// The column's name, when the error has one.
+        column: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
     /// A preset name that is not one of `fig1` .. `fig10`.
     #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),
@@ -194,6 +207,15 @@ fn gib(bytes: u64) -> f64 {
 }
 
 /// `line L, column C: ` when known.
+fn table_at(line: Option<u64>, column: Option<&str>) -> String {
+    match (line, column) {
+        (Some(l), Some(c)) => format!("line {l}, column `{c}`: "),
+        (Some(l), None) => format!("line {l}: "),
+        (None, Some(c)) => format!("column `{c}`: "),
+        (None, None) => String::new(),
+    }
+}
+
 fn at(position: Option<(usize, usize)>) -> String {
     match position {
         Some((line, column)) => format!("line {line}, column {column}: "),

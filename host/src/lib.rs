@@ -153,3 +153,30 @@ pub type HostFrame = FrameIn<HostStorage>;
 use spherecast_core::{
     Error as CoreError, FrameIn, PreparedSphere, SceneOf, Sphere, SphereList, Storage,
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sphere_limit_fits_the_memory_cap() {
+        const { assert!(MAX_SPHERES >= 1 << 22) };
+        assert!(frame_bytes(MAX_SPHERES) <= MEMORY_CAP);
+    }
+
+    #[test]
+    fn storage_beyond_the_limit_is_refused_before_allocating() {
+        let mut storage = HostStorage::default();
+        let error = storage.make_room(MAX_SPHERES + 1).unwrap_err();
+        assert_eq!(
+            error,
+            CoreError::TooManySpheres {
+                capacity: MAX_SPHERES
+            }
+        );
+        assert!(storage.balls.capacity() == 0 && storage.words.capacity() == 0);
+        storage.make_room(3).unwrap();
+        assert_eq!(storage.parts().0.len(), 3);
+        assert_eq!(storage.parts().1.len(), spherecast_core::storage_len(3));
+    }
+}

@@ -8,12 +8,12 @@
 //! already name the field and the sphere's index.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use spherecast_core::{Ambient, Camera, Field, Location, Material, Rgb, Sphere, Vec3};
+use spherecast_core::{Ambient, Camera, Field, Location, Material, Rgb, Sphere, SphereList, Vec3};
 
-use crate::{Error, HostScene, MAX_SPHERES};
+use crate::{Error, HostScene, HostSpheres, MAX_SPHERES};
 
 /// Reads and checks the scene file at `path`.
 ///
@@ -24,7 +24,8 @@ pub fn load(path: &Path) -> Result<HostScene, Error> {
         path: path.to_owned(),
         source,
     })?;
-    parse(&text, &path.display().to_string())
+    let dir = path.parent().unwrap_or(Path::new(""));
+    parse_in(&text, &path.display().to_string(), dir)
 }
 
 /// Parses and checks scene text; `origin` (a file name) starts every error
@@ -34,6 +35,16 @@ pub fn load(path: &Path) -> Result<HostScene, Error> {
 /// [`Error::Syntax`] for text that is not TOML or not a scene's shape,
 /// [`Error::Scene`] for a value out of MODEL.md's ranges.
 pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
+    parse_in(text, origin, Path::new(""))
+}
+
+/// [`parse`] with the `[[sphere_table]]` paths relative to `dir` (the
+/// scene file's folder; [`parse`] takes the current one).
+///
+/// # Errors
+/// As [`parse`], and [`Error::Table`] for a table that cannot be read or
+/// holds a bad header or row.
+pub fn parse_in(text: &str, origin: &str, dir: &Path) -> Result<HostScene, Error> {
     let syntax = |error: toml::de::Error, path: Option<String>| {
         let position = error.span().map(|span| line_column(text, span.start));
         let key = error.span().and_then(|span| text.get(span));
@@ -49,14 +60,191 @@ pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
         }
     };
     let document = toml::Deserializer::parse(text).map_err(|e| syntax(e, None))?;
-    let file: SceneFile = serde_path_to_error::deserialize(document).map_err(|e| {
+    let mut file: SceneFile = serde_path_to_error::deserialize(document).map_err(|e| {
         let path = e.path().to_string();
         syntax(e.into_inner(), Some(path))
     })?;
-    file.into_scene().map_err(|error| Error::Scene {
+    let tables = std::mem::take(&mut file.sphere_table);
+    let mut scene = file.into_scene().map_err(|error| Error::Scene {
         origin: origin.to_owned(),
         error,
-    })
+    })?;
+    for table in &tables {
+        read_table(&dir.join(&table.path), table, &mut scene.spheres)?;
+    }
+    scene.validate().map_err(|error| Error::Scene {
+        origin: origin.to_owned(),
+        error,
+    })?;
+    Ok(scene)
+}
+
+/// The columns a sphere table may have.
+const COLUMNS: [&str; 10] = [
+    "x",
+    "y",
+    "z",
+    "radius",
+    "albedo",
+    "specular",
+    "shininess",
+    "r",
+    "g",
+    "b",
+];
+
+/// How many of [`COLUMNS`] are required (the first ones).
+const REQUIRED: usize = 4;
+
+/// A column, the rule its values keep, and the rule in words.
+type Range<'a> = (usize, &'a dyn Fn(f32) -> bool, &'static str);
+
+/// Reads the CSV sphere table at `path` with the defaults of `entry`,
+/// appending its rows to `spheres` (checked like `[[sphere]]` entries).
+fn read_table(path: &Path, entry: &TableEntry, spheres: &mut HostSpheres) -> Result<(), Error> {
+    let fail = |line: Option<u64>, column: Option<&str>, message: String| Error::Table {
+        path: path.to_owned(),
+        line,
+        column: column.map(str::to_owned),
+        message,
+    };
+    let csv_error = |e: csv::Error| {
+        let line = e.position().map(|p| p.line());
+        let message = match e.kind() {
+            csv::ErrorKind::UnequalLengths {
+                expected_len, len, ..
+            } => {
+                format!("the row has {len} fields, the header {expected_len}")
+            }
+            csv::ErrorKind::Io(io) => format!("cannot read: {io}"),
+            csv::ErrorKind::Utf8 { .. } => "not UTF-8 text".to_owned(),
+            _ => one_line(&e.to_string()),
+        };
+        fail(line, None, message)
+    };
+    let file = std::fs::File::open(path)
+        .map_err(|e| fail(None, None, format!("cannot open the sphere table: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(std::io::BufReader::with_capacity(1 << 16, file));
+    // Where each of COLUMNS is in a row, if present.
+    let mut at = [None::<usize>; COLUMNS.len()];
+    let headers = reader.byte_headers().map_err(csv_error)?.clone();
+    for (k, name) in headers.iter().enumerate() {
+        let name = String::from_utf8_lossy(name);
+        let Some(c) = COLUMNS.iter().position(|&c| c == name) else {
+            return Err(fail(
+                Some(1),
+                Some(&name),
+                format!("unknown column; the columns are {}", COLUMNS.join(", ")),
+            ));
+        };
+        if at[c].replace(k).is_some() {
+            return Err(fail(
+                Some(1),
+                Some(&name),
+                "the column is given twice".into(),
+            ));
+        }
+    }
+    if let Some(missing) = (0..REQUIRED).find(|&c| at[c].is_none()) {
+        return Err(fail(
+            Some(1),
+            Some(COLUMNS[missing]),
+            "missing required column (x, y, z and radius are required)".into(),
+        ));
+    }
+    let color = entry.color.map(|c| c as f32);
+    let defaults = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        entry.albedo as f32,
+        entry.specular as f32,
+        entry.shininess as f32,
+        color[0],
+        color[1],
+        color[2],
+    ];
+    let mut record = csv::ByteRecord::new();
+    let mut rows = 0usize;
+    while reader.read_byte_record(&mut record).map_err(csv_error)? {
+        let line = record.position().map(|p| p.line());
+        let mut v = defaults;
+        for (c, slot) in v.iter_mut().enumerate() {
+            let Some(k) = at[c] else { continue };
+            let field = record.get(k).unwrap_or_default();
+            let text = std::str::from_utf8(field).unwrap_or("");
+            let number = text.parse::<f64>().map_err(|_| {
+                fail(
+                    line,
+                    Some(COLUMNS[c]),
+                    format!("must be a number, not `{}`", String::from_utf8_lossy(field)),
+                )
+            })?;
+            let x = number as f32;
+            if !x.is_finite() {
+                return Err(fail(
+                    line,
+                    Some(COLUMNS[c]),
+                    format!("must be a finite number, not `{text}`"),
+                ));
+            }
+            *slot = x;
+        }
+        let unit = |x: f32| (0.0..=1.0).contains(&x);
+        let ranges: [Range; 7] = [
+            (3, &|r| r > 0.0, "> 0"),
+            (
+                4,
+                &|a| (0.0..=spherecast_core::MAX_BRIGHTNESS).contains(&a),
+                "in 0 ..= 1e30",
+            ),
+            (5, &unit, "in 0 ..= 1"),
+            (6, &|n| n >= 0.0, ">= 0"),
+            (7, &unit, "in 0 ..= 1"),
+            (8, &unit, "in 0 ..= 1"),
+            (9, &unit, "in 0 ..= 1"),
+        ];
+        for (c, ok, want) in ranges {
+            if !ok(v[c]) {
+                let from = if at[c].is_some() {
+                    ""
+                } else {
+                    " (the table's default)"
+                };
+                return Err(fail(
+                    line,
+                    Some(COLUMNS[c]),
+                    format!("must be {want}, not {}{from}", v[c]),
+                ));
+            }
+        }
+        let material = Material::glossy(v[4], v[5], v[6]).with_color(Rgb::new(v[7], v[8], v[9]));
+        let sphere = Sphere::new(Vec3::new(v[0], v[1], v[2]), v[3], material);
+        if spheres.try_push(sphere).is_err() {
+            return Err(fail(
+                line,
+                None,
+                format!("too many spheres: a scene holds at most {MAX_SPHERES}"),
+            ));
+        }
+        rows += 1;
+    }
+    if rows == 0 {
+        return Err(fail(
+            Some(2),
+            None,
+            "the table has no rows: a sphere table needs at least one".into(),
+        ));
+    }
+    Ok(())
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The scene as TOML text in MODEL.md's format, every field written, so
@@ -213,6 +401,29 @@ struct SceneFile {
     /// Missing means none; the kernel's check then says one is needed.
     #[serde(default)]
     sphere: Vec<SphereTable>,
+    /// CSV tables of more spheres, after the `[[sphere]]` entries.
+    #[serde(default)]
+    sphere_table: Vec<TableEntry>,
+}
+
+/// A `[[sphere_table]]` entry: the CSV's path and the defaults of the
+/// columns it lacks.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableEntry {
+    path: PathBuf,
+    #[serde(default = "default_albedo")]
+    albedo: f64,
+    #[serde(default = "default_specular")]
+    specular: f64,
+    #[serde(default = "default_shininess")]
+    shininess: f64,
+    #[serde(default = "default_color")]
+    color: [f64; 3],
+}
+
+fn default_albedo() -> f64 {
+    1.0
 }
 
 #[derive(Deserialize)]
@@ -319,14 +530,14 @@ impl SceneFile {
                 capacity: MAX_SPHERES,
             });
         }
+        scene.spheres.reserve(self.sphere.len());
         for s in self.sphere {
             let material = Material::glossy(s.albedo as f32, s.specular as f32, s.shininess as f32)
                 .with_color(color(s.color));
             let sphere = Sphere::new(vec3(s.center), s.radius as f32, material);
             // Checked against the capacity above.
-            let _ = scene.spheres.push(sphere);
+            scene.spheres.push(sphere);
         }
-        scene.validate()?;
         Ok(scene)
     }
 }

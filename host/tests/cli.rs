@@ -619,31 +619,119 @@ fn every_range_rule_names_the_field_and_the_sphere() {
     }
 }
 
-#[test]
-fn too_many_spheres_states_the_limit() {
-    let sphere = "[[sphere]]\ncenter = [0.0, 0.0, 60.0]\nradius = 1.0\nalbedo = 1.0\n";
+/// A scene of `[[sphere]]` entries and a `[[sphere_table]]` whose CSV is
+/// `csv`, in a new folder (`scene.toml`, `atoms.csv`).
+fn table_scene(csv: &str) -> TempDir {
     let text = scene_text(
         IMAGE,
         CAMERA,
         LIGHT,
-        &sphere.repeat(spherecast::MAX_SPHERES + 1),
+        &format!(
+            "{}\n[[sphere_table]]\npath = \"atoms.csv\"\nalbedo = 2.0\n",
+            spheres(GOOD_SPHERE)
+        ),
     );
-    bad_scene(&text, &["too many spheres", "1024"]);
+    let dir = dir_with_scene(&text);
+    fs::write(dir.path().join("atoms.csv"), csv).unwrap();
+    dir
 }
 
 #[test]
-fn the_capacity_itself_is_accepted() {
-    let sphere = |i: usize| {
-        format!(
-            "[[sphere]]\ncenter = [{}.0, {}.0, 200.0]\nradius = 0.5\nalbedo = 1.0\n",
-            i % 32 * 2,
-            i / 32 * 2
-        )
-    };
-    let all: String = (0..spherecast::MAX_SPHERES).map(sphere).collect();
-    let dir = dir_with_scene(&scene_text("width = 8\nheight = 8", CAMERA, LIGHT, &all));
+fn more_spheres_than_u16_indices_render_from_a_table() {
+    // 2^16 + 1 specks in a grid: past the old 1024-sphere limit and the
+    // old u16 indices.
+    let mut csv = String::from("x,y,z,radius\n");
+    for k in 0..(1 << 16) + 1 {
+        csv += &format!("{},{},200,0.05\n", k % 256 - 128, k / 256 - 128);
+    }
+    let dir = table_scene(&csv);
     succeeds(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
     assert!(dir.path().join("out.png").is_file());
+}
+
+#[test]
+fn sphere_tables_render_like_the_same_spheres_inline() {
+    let csv = "radius,z,x,y,specular\n8.0,60.0,0.0,5.0,0.25\n3,50,-12,-6,0\n";
+    let dir = table_scene(csv);
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "table.pfm"]);
+    let inline = format!(
+        "{}\n[[sphere]]\ncenter = [0.0, 5.0, 60.0]\nradius = 8.0\nalbedo = 2.0\nspecular = 0.25\n\n\
+         [[sphere]]\ncenter = [-12.0, -6.0, 50.0]\nradius = 3.0\nalbedo = 2.0\n",
+        spheres(GOOD_SPHERE)
+    );
+    fs::write(
+        dir.path().join("inline.toml"),
+        scene_text(IMAGE, CAMERA, LIGHT, &inline),
+    )
+    .unwrap();
+    succeeds(dir.path(), &["render", "inline.toml", "-o", "inline.pfm"]);
+    let read = |name: &str| fs::read(dir.path().join(name)).unwrap();
+    assert_eq!(read("table.pfm"), read("inline.pfm"));
+}
+
+#[test]
+fn bad_sphere_tables_name_the_file_line_and_column() {
+    let cases: [(&str, &[&str]); 9] = [
+        (
+            "x,y,radius\n1,2,3\n",
+            &[
+                "atoms.csv",
+                "line 1",
+                "column `z`",
+                "missing required column",
+            ],
+        ),
+        (
+            "x,y,z,radius\n1,2,3,4\n1,2,oops,4\n",
+            &[
+                "atoms.csv",
+                "line 3",
+                "column `z`",
+                "must be a number",
+                "oops",
+            ],
+        ),
+        (
+            "x,y,z,radius\n1,2,3,NaN\n",
+            &["atoms.csv", "line 2", "column `radius`", "finite"],
+        ),
+        (
+            "x,y,z,radius\n1,2,3,4\n0,0,9,-1\n",
+            &["atoms.csv", "line 3", "column `radius`", "> 0", "-1"],
+        ),
+        (
+            "x,y,z,radius\n1,2,3,4\n1,2,3\n",
+            &["atoms.csv", "line 3", "3 fields", "the header 4"],
+        ),
+        ("x,y,z,radius\n", &["atoms.csv", "no rows"]),
+        ("", &["atoms.csv", "line 1", "missing required column"]),
+        (
+            "x,y,z,radius,spin\n1,2,3,4,5\n",
+            &["atoms.csv", "line 1", "column `spin`", "unknown column"],
+        ),
+        (
+            "x,y,z,radius,specular\n1,2,3,4,1.5\n",
+            &["atoms.csv", "line 2", "column `specular`", "0 ..= 1"],
+        ),
+    ];
+    for (csv, needles) in cases {
+        let dir = table_scene(csv);
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "out.png"],
+            needles,
+        );
+        assert!(!dir.path().join("out.png").exists(), "{csv:?}");
+    }
+    // A table that does not exist.
+    let dir = table_scene("x,y,z,radius\n1,2,3,4\n");
+    fs::remove_file(dir.path().join("atoms.csv")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+        &["atoms.csv", "cannot open the sphere table"],
+    );
+    assert!(!dir.path().join("out.png").exists());
 }
 
 #[test]
@@ -1525,16 +1613,27 @@ fn bench_ends_with_its_summary_line() {
             "spherecast {kernel} {w}x{h} spheres={spheres} samples=1 grey threads=1: median "
         );
         assert!(last.starts_with(&head), "{last}");
-        // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s) [isa]"
+        // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s);
+        // prepare 0.012 ms [isa]"
         let rest = &last[head.len()..];
         let words: Vec<&str> = rest.split_whitespace().collect();
-        assert_eq!(words.len(), 10, "{last}");
-        let shape = [1, 3, 4, 6, 8].map(|k| words[k]);
+        assert_eq!(words.len(), 13, "{last}");
+        let shape = [1, 3, 4, 6, 8, 9, 11].map(|k| words[k]);
         assert_eq!(
             shape,
-            ["ms,", "Mrays/s", "(best", "ms,", "Mrays/s)"],
+            [
+                "ms,",
+                "Mrays/s",
+                "(best",
+                "ms,",
+                "Mrays/s);",
+                "prepare",
+                "ms"
+            ],
             "{last}"
         );
+        let prepare = words[10].parse::<f64>().unwrap();
+        assert!(prepare > 0.0 && prepare.is_finite(), "{last}");
         let number = |k: usize| words[k].parse::<f64>().unwrap();
         let (median, median_rate, best, best_rate) = (number(0), number(2), number(5), number(7));
         assert!(0.0 < best && best <= median, "{last}");
@@ -1548,7 +1647,7 @@ fn bench_ends_with_its_summary_line() {
                 "{last}"
             );
         }
-        let tag = words[9];
+        let tag = words[12];
         assert!(tag.starts_with('[') && tag.ends_with(']'), "{last}");
         let isa = &tag[1..tag.len() - 1];
         assert!(

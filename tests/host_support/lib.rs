@@ -7,3 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod fuzz;
+
+/// The cloud scenes of the benches (the generator lives in `benches/`).
+#[path = "../../benches/cloud.rs"]
+pub mod cloud;
