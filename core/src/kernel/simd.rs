@@ -83,19 +83,22 @@ pub(crate) fn render_span<P: Paint>(
     };
     let ty = bins.tile_y(row);
     let background = P::background(pre);
+    let tiles = bins.row(ty);
     let prefix = bins.layout.prefix;
+    // A row whose tiles under the span are all empty: background.
+    let span_last = x0 + out.len() as u32 - 1;
+    if prefix == 0 && tiles.empty(bins.tile_x(x0), bins.tile_x(span_last)) {
+        out.fill(background);
+        return;
+    }
     // A last, partial group: the lanes past the end are real rays just off
     // the span (harmless to trace), and only the lanes inside are stored.
     for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
         let last = x + LANES as u32 - 1;
         let (tx0, tx1) = (bins.tile_x(x), bins.tile_x(last));
         let (a, b) = (
-            bins.tile(tx0, ty),
-            if tx1 != tx0 {
-                bins.tile(tx1, ty)
-            } else {
-                &[][..]
-            },
+            tiles.tile(tx0),
+            if tx1 != tx0 { tiles.tile(tx1) } else { &[][..] },
         );
         let mut merged = Merged {
             bins,

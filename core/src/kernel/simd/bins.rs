@@ -161,14 +161,27 @@ impl Bins<'_> {
         )
     }
 
-    /// The depth-sorted sphere positions of tile `(tx, ty)`.
-    #[inline]
+    /// The sphere positions of tile `(tx, ty)`, by depth bound.
+    #[cfg(test)]
     pub fn tile(&self, tx: u32, ty: u32) -> &[u32] {
         let l = self.layout;
         let k = (ty * l.tiles_x + tx) as usize;
         let ends = &self.words[l.tile_ends()..l.tile_ends() + l.table];
         let start = if k == 0 { 0 } else { ends[k - 1] as usize };
         &self.words[l.tiles() + start..l.tiles() + ends[k] as usize]
+    }
+
+    /// The tiles of tile row `ty`, for a span's groups to look up.
+    #[inline]
+    pub fn row(&self, ty: u32) -> TileRow<'_> {
+        let l = self.layout;
+        let first = (ty * l.tiles_x) as usize;
+        let ends = &self.words[l.tile_ends()..l.tile_ends() + l.table];
+        TileRow {
+            before: if first == 0 { 0 } else { ends[first - 1] },
+            ends: &ends[first..first + l.tiles_x as usize],
+            entries: &self.words[l.tiles()..l.tiles() + l.tile_entries],
+        }
     }
 
     /// The tile column of pixel column `x` (clamped to the grid).
@@ -227,6 +240,42 @@ impl Bins<'_> {
         let ends = &self.words[l.cell_ends()..l.cell_ends() + l.table];
         let start = if k == 0 { 0 } else { ends[k - 1] as usize };
         &self.words[l.lights() + start..l.lights() + ends[k] as usize]
+    }
+}
+
+/// One row of tiles: [`Bins::tile`] for each of its columns, with the
+/// row's bounds found once.
+#[derive(Clone, Copy)]
+pub(crate) struct TileRow<'a> {
+    before: u32,
+    ends: &'a [u32],
+    entries: &'a [u32],
+}
+
+impl<'a> TileRow<'a> {
+    /// The list of tile column `tx` (`tx < tiles_x`).
+    #[inline]
+    pub fn tile(&self, tx: u32) -> &'a [u32] {
+        let tx = tx as usize;
+        let start = if tx == 0 {
+            self.before
+        } else {
+            self.ends[tx - 1]
+        };
+        self.entries
+            .get(start as usize..self.ends[tx] as usize)
+            .unwrap_or_default()
+    }
+
+    /// Whether tile columns `tx0 ..= tx1` have no entries at all.
+    #[inline]
+    pub fn empty(&self, tx0: u32, tx1: u32) -> bool {
+        let start = if tx0 == 0 {
+            self.before
+        } else {
+            self.ends[tx0 as usize - 1]
+        };
+        self.ends[tx1 as usize] == start
     }
 }
 
