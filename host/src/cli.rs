@@ -351,6 +351,10 @@ struct ViewArgs {
     /// track, on top of the file's camera.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_track)]
     track: Option<Vec3>,
+    /// Then move the eye back along the view axis until every sphere is
+    /// inside the image.
+    #[arg(long)]
+    fit: bool,
 }
 
 impl ViewArgs {
@@ -531,6 +535,9 @@ fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
         }
     }
     args.view.view().apply(&mut scene)?;
+    if args.view.fit {
+        spherecast::view::fit(&mut scene);
+    }
     let renderer = Renderer::new(&args.look, &args.pixels)?;
     if to_stdout {
         let image = renderer.render(&scene, &origin, format)?;
@@ -556,6 +563,11 @@ fn load_scene(path: &Path) -> Result<(HostScene, String), Error> {
             .read_to_string(&mut text)
             .map_err(Error::Stdin)?;
         Ok((scene_file::parse(&text, STDIN)?, STDIN.to_owned()))
+    } else if spherecast::molecule::is_molecule(path) {
+        Ok((
+            spherecast::molecule::load(path)?,
+            path.display().to_string(),
+        ))
     } else {
         Ok((scene_file::load(path)?, path.display().to_string()))
     }

@@ -66,6 +66,15 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A molecule file (PDB, mmCIF, XYZ) that cannot be read, is truncated
+    /// or holds no atoms.
+    #[error("{}: {}", path.display(), one_line(message))]
+    Molecule {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A preset name that is not one of `fig1` .. `fig10`.
     #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),

@@ -33,6 +33,7 @@
 pub mod bench;
 mod error;
 pub mod image;
+pub mod molecule;
 pub mod output;
 pub mod preset;
 pub mod render;

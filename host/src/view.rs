@@ -59,10 +59,81 @@ impl View {
     }
 }
 
+/// Moves the eye back along its view axis, just far enough that every
+/// sphere lies inside the image (within the view's four side planes);
+/// never forward. Spheres already inside leave the camera as it is.
+pub fn fit(scene: &mut HostScene) {
+    let cam = &scene.camera;
+    let rotation = cam.rotation();
+    let to_camera = rotation.transpose();
+    let eye = cam.eye;
+    let f = cam.focal_length;
+    let (x, y) = (cam.width as f32 / 2.0, cam.height as f32 / 2.0);
+    // Inward unit normals of the side planes through the eye.
+    let planes = [
+        Vec3::new(-f, 0.0, x),
+        Vec3::new(f, 0.0, x),
+        Vec3::new(0.0, -f, y),
+        Vec3::new(0.0, f, y),
+    ]
+    .map(|n| n.normalize());
+    let back = scene
+        .spheres
+        .iter()
+        .flat_map(|s| {
+            let c = to_camera * (s.center - eye);
+            // Moving the eye back by d adds d to c.z: n.(c + d z) >= r.
+            planes.map(|n| (s.radius - n.dot(c)) / n.z)
+        })
+        .fold(0.0f32, f32::max);
+    if back > 0.0 && back.is_finite() {
+        let axis = rotation * Vec3::Z;
+        // A little more, so that rounding leaves every sphere inside.
+        scene.camera.eye = eye - axis * (back * (1.0 + 1e-4));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::preset::preset;
+
+    #[test]
+    fn fit_brings_every_sphere_into_the_image() {
+        use spherecast_core::{Material, Sphere};
+        let mut scene = preset("fig3").unwrap();
+        // Spheres beside, above and behind the eye.
+        for c in [[400.0, 0.0, 50.0], [0.0, -300.0, 10.0], [30.0, 20.0, -80.0]] {
+            let s = Sphere::new(Vec3::from_array(c), 7.0, Material::matte(1.0));
+            scene.spheres.push(s);
+        }
+        let before = scene.camera.eye;
+        fit(&mut scene);
+        assert_ne!(scene.camera.eye, before);
+        let frame = crate::HostFrame::new(&scene, spherecast_core::HitMode::Near).unwrap();
+        // Every sphere is inside the four side planes of the view.
+        let to_camera = scene.camera.rotation().transpose();
+        let f = scene.camera.focal_length;
+        let half = scene.camera.width as f32 / 2.0;
+        for s in scene.spheres.iter() {
+            let c = to_camera * (s.center - scene.camera.eye);
+            // Inside the left/right and top/bottom planes, with rounding.
+            let side = Vec3::new(-f, 0.0, half).normalize();
+            let r = s.radius * (1.0 - 1e-4);
+            for n in [side, Vec3::new(-side.x, 0.0, side.z)] {
+                assert!(n.dot(c) >= r, "{c}");
+            }
+            let top = Vec3::new(0.0, -f, half).normalize();
+            for n in [top, Vec3::new(0.0, -top.y, top.z)] {
+                assert!(n.dot(c) >= r, "{c}");
+            }
+        }
+        assert!(frame.width() > 0);
+        // Fitting again changes (almost) nothing.
+        let eye = scene.camera.eye;
+        fit(&mut scene);
+        assert!((scene.camera.eye - eye).length() < 1e-2, "{eye}");
+    }
 
     #[test]
     fn scale_multiplies_size_and_focal_length_and_rounds() {

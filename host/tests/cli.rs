@@ -734,6 +734,109 @@ fn bad_sphere_tables_name_the_file_line_and_column() {
     assert!(!dir.path().join("out.png").exists());
 }
 
+/// Five atoms of an alanine, in PDB's fixed columns.
+const ALANINE: &str = "\
+ATOM      1  N   ALA A   1      11.104   6.134  -6.504  1.00  0.00           N
+ATOM      2  CA  ALA A   1      11.639   6.071  -5.147  1.00  0.00           C
+ATOM      3  C   ALA A   1      13.159   5.948  -5.152  1.00  0.00           C
+ATOM      4  O   ALA A   1      13.729   5.340  -6.083  1.00  0.00           O
+ATOM      5  CB  ALA A   1      11.200   7.300  -4.400  1.00  0.00           C
+END
+";
+
+#[test]
+fn molecules_render_in_colour_framed() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("ala.pdb"), ALANINE).unwrap();
+    fs::write(
+        dir.path().join("water.xyz"),
+        "3\nwater\nO 0 0 0\nH 0.76 0.59 0\nH -0.76 0.59 0\n",
+    )
+    .unwrap();
+    for name in ["ala.pdb", "water.xyz"] {
+        let out = format!("{name}.png");
+        succeeds(
+            dir.path(),
+            &["render", name, "-o", &out, "--scale", "0.125"],
+        );
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            fs::File::open(dir.path().join(&out)).unwrap(),
+        ));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb, "{name}: CPK colours");
+        let (w, h) = (info.width as usize, info.height as usize);
+        let pixel = |x: usize, y: usize| &buf[3 * (y * w + x)..][..3];
+        // Framed: the border is background, the middle an atom.
+        let corner = pixel(0, 0).to_vec();
+        for x in 0..w {
+            assert_eq!(pixel(x, 0), &corner[..], "{name}: top row");
+            assert_eq!(pixel(x, h - 1), &corner[..], "{name}: bottom row");
+        }
+        assert_ne!(pixel(w / 2, h / 2), &corner[..], "{name}: centre");
+    }
+}
+
+#[test]
+fn truncated_or_garbage_molecules_are_one_line_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let truncated_pdb: String = ALANINE.lines().next().unwrap()[..40].to_owned() + "\n";
+    let cases = [
+        ("short.pdb", truncated_pdb.as_str(), "short.pdb"),
+        (
+            "noise.pdb",
+            "hello world\nthis is not a structure\n",
+            "noise.pdb",
+        ),
+        ("noise.cif", "data_x\n_loop\n???\n", "noise.cif"),
+        (
+            "short.xyz",
+            "3\nwater\nO 0 0 0\nH 0.76 0.59 0\n",
+            "truncated",
+        ),
+        ("noise.xyz", "\u{0}\u{1}binary", "line 1"),
+    ];
+    for (name, text, needle) in cases {
+        fs::write(dir.path().join(name), text).unwrap();
+        fails(dir.path(), &["render", name, "-o", "out.png"], &[needle]);
+        assert!(!dir.path().join("out.png").exists(), "{name}");
+    }
+}
+
+#[test]
+fn fit_moves_the_eye_back_until_every_sphere_is_inside() {
+    // One sphere far off to the right: outside the image until fitted.
+    let text = scene_text(
+        "width = 64\nheight = 64",
+        "eye = [0.0, 0.0, -20.0]\nfocal_length = 120.0",
+        LIGHT,
+        "[[sphere]]\ncenter = [200.0, 0.0, 40.0]\nradius = 40.0\nalbedo = 1.0\n",
+    );
+    let dir = dir_with_scene(&text);
+    succeeds(dir.path(), &["render", "scene.toml", "-o", "plain.pfm"]);
+    succeeds(
+        dir.path(),
+        &["render", "scene.toml", "-o", "fit.pfm", "--fit"],
+    );
+    let floats = |name: &str| -> Vec<f32> {
+        let bytes = fs::read(dir.path().join(name)).unwrap();
+        let body = &bytes[bytes.len() - 64 * 64 * 4..];
+        body.chunks(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect()
+    };
+    let (plain, fit) = (floats("plain.pfm"), floats("fit.pfm"));
+    assert!(
+        plain.iter().all(|&b| b == plain[0]),
+        "nothing in view before"
+    );
+    assert!(
+        fit.iter().any(|&b| b != fit[0]),
+        "the sphere in view after --fit"
+    );
+}
+
 #[test]
 fn unknown_presets() {
     let dir = tempfile::tempdir().unwrap();
