@@ -68,8 +68,11 @@ pub struct Ball {
     pub(crate) inv_r: f32,
     /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
     /// may start on the surface: the split origin decides (see
-    /// [`ON_SURFACE`]); there the band is `ON_SURFACE^2 r^2`.
+    /// [`ON_SURFACE`]).
     pub(crate) surface_tol: f32,
+    /// `(ON_SURFACE r)^2`: from the split origin, a start with
+    /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
+    pub(crate) surface_tol2: f32,
     /// The sphere's place in the scene, as an `f32` (exact below 2^24):
     /// the tie rule's "first listed", whatever order the frame keeps its
     /// spheres in.
@@ -99,6 +102,7 @@ impl Ball {
         r2: 0.0,
         inv_r: 0.0,
         surface_tol: 0.0,
+        surface_tol2: 0.0,
         order: 0.0,
         shadow_slop: 0.0,
         albedo: 0.0,
@@ -107,10 +111,6 @@ impl Ball {
         color: Rgb::new(0.0, 0.0, 0.0),
     };
 }
-
-/// `ON_SURFACE^2` in `f32`: a start with `c^2 <= ON_SURFACE2 r^2 |P - C|^2`
-/// is on the surface.
-pub(crate) const ON_SURFACE2: f32 = (ON_SURFACE * ON_SURFACE) as f32;
 
 /// The most spheres a frame takes: their places are kept exactly in `f32`.
 pub const MAX_FRAME_SPHERES: usize = 1 << 24;
@@ -204,7 +204,7 @@ impl Deref for Prepared<'_> {
 
 /// Checks `scene` and prepares it for hit mode `hit` into `balls` (the
 /// too-small spheres left out), in scene order, or with `order` (scratch
-/// words, at least two per sphere) in the SIMD search's order
+/// words, at least four per sphere) in the SIMD search's order
 /// ([`order_key`](crate::kernel::order_key)); returns the numbers and how
 /// many balls were written.
 ///
@@ -265,6 +265,7 @@ pub(crate) fn prepare<L: SphereList>(
             r2: (r * r) as f32,
             inv_r: (1.0 / r) as f32,
             surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
+            surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
             order: order as f32,
             shadow_slop: (SHADOW_SLOP * reach * reach) as f32,
             albedo: s.material.albedo,
@@ -301,23 +302,44 @@ pub(crate) fn prepare<L: SphereList>(
                 }
             }
         }
-        // The search's order: keys of the balls made once, sorted, then
+        // The search's order: keys of the balls made once, then a
+        // counting sort by their top bits (enough for the order's purpose:
+        // the prefix first, neighbours on the image close in memory), then
         // the balls made again in that order (reading the scene's spheres
         // out of order costs less than moving the made balls).
         Some(words) => {
-            let (keys, _) = words[..2 * list.len()].as_chunks_mut::<2>();
+            let count = list.len();
+            let (keys, rest) = words.split_at_mut(2 * count);
+            let (keys, _) = keys.as_chunks_mut::<2>();
+            let (perm, rest) = rest.split_at_mut(count);
+            // Buckets: a power of two, at most 2^16, within the words left.
+            let bits = (usize::BITS - 1 - rest.len().clamp(1, 1 << 16).leading_zeros()).min(16);
+            let counts = &mut rest[..1 << bits];
+            counts.fill(0);
+            let bucket = |key: u32| (u64::from(key) >> (32 - bits)) as usize;
             let key = crate::kernel::order_key(&params);
-            for k in 0..list.len() {
+            for k in 0..count {
                 if let Some(ball) = make(k) {
-                    keys[len] = [key(&ball), k as u32];
+                    let b = key(&ball);
+                    keys[len] = [b, k as u32];
+                    counts[bucket(b)] += 1;
                     len += 1;
                 }
             }
-            let keys = &mut keys[..len];
-            keys.sort_unstable();
-            for (slot, k) in balls.iter_mut().zip(keys.iter()) {
+            let mut sum = 0;
+            for c in counts.iter_mut() {
+                let n = *c;
+                *c = sum;
+                sum += n;
+            }
+            for &[b, k] in &keys[..len] {
+                let at = &mut counts[bucket(b)];
+                perm[*at as usize] = k;
+                *at += 1;
+            }
+            for (slot, &k) in balls.iter_mut().zip(&perm[..len]) {
                 // Made before, so made again.
-                *slot = make(k[1] as usize).unwrap_or_default();
+                *slot = make(k as usize).unwrap_or_default();
             }
         }
     }

@@ -7,7 +7,7 @@ use glam::Vec3;
 
 use super::lanes::{Real, V3};
 use crate::HitMode;
-use crate::prepared::{Ball, ON_SURFACE2};
+use crate::prepared::Ball;
 
 /// The centre's offset from the anchor point `s q` of each ray, `C - s q`,
 /// and the `s` used: the sphere's anchor, or the eye (`s = 0`, `e = C`)
@@ -144,7 +144,7 @@ pub(crate) fn shadow_ray<R: Real>(ball: &Ball, o: &Origin<R>, l: Vec3) -> R::Mas
         let b_split = oc.dot_one(l);
         let perp = oc - V3::splat(l) * b_split;
         let c_split = oc2 - R::splat(ball.r2);
-        let on_surface = (c_split * c_split).le(R::splat(ball.r2 * ON_SURFACE2) * oc2);
+        let on_surface = (c_split * c_split).le(R::splat(ball.surface_tol2) * oc2);
         (
             R::select(unsure, b_split, b),
             R::select(unsure, c_split, c),

@@ -43,10 +43,6 @@ use wide::f32x8;
 use crate::math;
 use crate::prepared::{Ball, Params};
 
-/// `r^2` grows by this times `|oc|^2` to cover the rounding of `disc`
-/// (`32 eps`, against the `13 eps` bound worked out for [`pixel_box`]).
-pub(crate) const PAD_DISC: f64 = 32.0 / (1u64 << 24) as f64;
-
 /// The radius grows by this times the distance, to cover an angular error
 /// of the ray direction (a few `eps`, held to `1e-6`).
 pub(crate) const PAD_ANGLE: f64 = 1e-6;
@@ -655,10 +651,22 @@ fn classify(ball: &Ball, view: &View) -> (PixelBox, f32, bool) {
 }
 
 /// The radius padded for the kernel's rounding (see [`pixel_box`]).
+///
+/// The kernel's camera-ray test (`hit::camera_ray`) decides with
+/// `r^2 - |e|^2 + b^2 / a2` only where that is clear of its rounding bound
+/// (a few `eps |e|^2`, `e` the centre's offset from the ray's anchor, no
+/// longer than the centre's distance): there a hit is a true hit. Elsewhere
+/// `r^2 - |perp|^2` decides, `perp` formed with an error of a few
+/// `eps |e|`; the anchor form itself holds the centre to `eps |C|`. So a
+/// ray the kernel counts as a hit passes within `r + 64 eps |C|` of the
+/// centre, and `PAD_ANGLE |C|` more covers the pixel directions.
 fn padded_radius(ball: &Ball) -> f64 {
-    let distance2 = ball.center.as_dvec3().length_squared();
-    math::sqrt64(f64::from(ball.r2) + PAD_DISC * distance2) + PAD_ANGLE * math::sqrt64(distance2)
+    let distance = math::sqrt64(ball.center.as_dvec3().length_squared());
+    math::sqrt64(f64::from(ball.r2)) * (1.0 + 1e-5) + (PAD_HIT + PAD_ANGLE) * distance
 }
+
+/// See [`padded_radius`]: `64 eps`.
+const PAD_HIT: f64 = 64.0 / (1u64 << 24) as f64;
 
 /// Whether the padded sphere lies wholly outside the view's pyramid (one
 /// pixel wider on every side) or behind the eye: no ray can hit it.
