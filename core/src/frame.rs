@@ -185,7 +185,7 @@ impl<S: Storage> FrameIn<S> {
         self.params.samples
     }
 
-    /// Whether the scene renders as one channel (see [`Scene::is_grey`]).
+    /// Whether the scene renders as one channel (see [`SceneOf::is_grey`]).
     pub fn is_grey(&self) -> bool {
         self.params.grey
     }

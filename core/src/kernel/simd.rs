@@ -10,23 +10,28 @@
 //! left out only where it provably cannot be hit), so the image is the
 //! same bit for bit as testing every sphere:
 //!
-//! - [`screen_bins`]: each sphere's bounding box on the image, sorted by
-//!   first row. A row keeps the spheres whose box it crosses, a chunk of
-//!   the row the ones that reach its columns, and a group of eight pixels
-//!   tests only those that cover it. A group that no box covers is
-//!   background without a single intersection test.
-//! - [`light_bins`]: each sphere's shadow in the plane perpendicular to
-//!   the light, sorted along one axis of that plane: a group's shadow rays
-//!   test only the spheres whose shadow overlaps theirs. A row caches the
-//!   candidates of a slightly wider query for the groups that follow
-//!   ([`ShadowCache`]); with at most [`SHADOW_EVERY_MAX`] spheres, shadow
-//!   rays test them all instead (measured crossover).
+//! - screen tiles ([`bins`]): each sphere's bounding box on the image
+//!   entered into the square tiles it meets, each tile's list sorted by a
+//!   lower bound `t_near` of the sphere's hit `t`. A group of eight pixels
+//!   walks its tile's list (two merged where it straddles tiles), tests the
+//!   spheres whose box covers it, and stops at the first whose `t_near`
+//!   exceeds its lanes' best hit. A group whose tiles are empty is
+//!   background without a single intersection test; spheres whose image
+//!   is unbounded (the prefix) are tested by every group.
+//! - a light grid ([`bins`]): each sphere's shadow in the plane
+//!   perpendicular to the light, a padded square entered into a uniform
+//!   grid, each cell's list sorted by the sphere's reach toward the light
+//!   (`l_hi`): a group's shadow rays walk the cell they start in (one walk
+//!   per distinct cell) and stop at the first sphere wholly behind their
+//!   starts. With at most [`SHADOW_EVERY_MAX`] spheres, shadow rays test
+//!   them all instead (measured crossover).
 //!
-//! Candidates are visited in sphere order, so an exact tie in `t` goes to
-//! the first listed sphere, as in the reference. `tests.rs` checks the
-//! binned search against [`Search::Every`] bit for bit. Without bins (a
-//! frame prepared for the scalar kernel) the SIMD kernel tests every
-//! sphere.
+//! Candidates may come in any order: [`Nearest`] keeps per lane the
+//! smallest `t` and, on an exact tie, the sphere listed first in the
+//! scene (its `order`), as the reference's in-order search does.
+//! `tests.rs` checks the binned search against [`Search::Every`] bit for
+//! bit. Without bins (a frame prepared for the scalar kernel) the SIMD
+//! kernel tests every sphere.
 
 pub(crate) mod bins;
 #[cfg(test)]
