@@ -98,13 +98,29 @@ pub(crate) fn render_span<P: Paint>(
     }
     // A last, partial group: the lanes past the end are real rays just off
     // the span (harmless to trace), and only the lanes inside are stored.
+    // Groups in a run of empty tiles are background, filled at once.
+    let mut blank_until = x0;
     for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
         let last = x + LANES as u32 - 1;
+        if last < blank_until {
+            group.fill(background);
+            continue;
+        }
         let (tx0, tx1) = (bins.tile_x(x), bins.tile_x(last));
         let (a, b) = (
             tiles.tile(tx0),
             if tx1 != tx0 { tiles.tile(tx1) } else { &[][..] },
         );
+        if prefix == 0 && a.is_empty() && b.is_empty() {
+            // The empty tiles from tx1 on: background up to their end.
+            let mut tx = tx1 + 1;
+            while tx < bins.tiles_x() && tiles.tile(tx).is_empty() {
+                tx += 1;
+            }
+            blank_until = tx << bins.layout.shift;
+            group.fill(background);
+            continue;
+        }
         let mut merged = Merged {
             bins,
             a,
@@ -130,14 +146,20 @@ pub(crate) fn render_span<P: Paint>(
                 n.test(pre, index);
             }
             let Some((first, _, _)) = first else { return };
-            n.test(pre, first);
-            let mut limit = highest(n.t);
+            // The lanes' farthest best hit, found only when a candidate
+            // needs it (a NaN until then: no comparison with it is true).
+            let mut limit = f32::NAN;
+            let mut changed = n.test(pre, first);
             for (pos, bx, t_near) in merged {
+                if changed {
+                    limit = highest(n.t);
+                    changed = false;
+                }
                 if t_near > limit {
                     break;
                 }
-                if covers(bx) && n.test(pre, pos) {
-                    limit = highest(n.t);
+                if covers(bx) {
+                    changed = n.test(pre, pos);
                 }
             }
         };

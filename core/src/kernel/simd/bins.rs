@@ -180,6 +180,12 @@ impl Bins<'_> {
         }
     }
 
+    /// Tile columns.
+    #[inline]
+    pub fn tiles_x(&self) -> u32 {
+        self.layout.tiles_x
+    }
+
     /// The tile column of pixel column `x` (clamped to the grid).
     #[inline]
     pub fn tile_x(&self, x: u32) -> u32 {
