@@ -47,8 +47,12 @@ impl<R: Real> Nearest<R> {
             return false;
         };
         let order = R::splat(ball.order);
-        let tie = h.t.le(self.t) & h.t.ge(self.t) & order.lt(self.order);
-        let closer = h.mask & (h.t.lt(self.t) | tie);
+        let mut closer = h.mask & h.t.lt(self.t);
+        // Exact ties are rare: the order decides them only where one is.
+        let tie = h.mask & h.t.le(self.t) & !closer;
+        if R::any(tie) {
+            closer = closer | (tie & order.lt(self.order));
+        }
         if R::none(closer) {
             return false;
         }
