@@ -49,8 +49,8 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 /// ```
 /// use core::convert::Infallible;
 /// use embedded_graphics_core::prelude::*;
-/// use embedded_graphics_core::pixelcolor::Rgb888;
-/// use spherecast_core::{DrawError, Frame, HitMode, Kernel, draw_frame, figure};
+/// use embedded_graphics_core::pixelcolor::{Rgb565, RgbColor};
+/// use spherecast_core::{DrawError, Encoding, Frame, HitMode, Kernel, draw_frame, figure};
 ///
 /// /// A display that only adds up what it is sent.
 /// struct Sum(u64);
