@@ -221,21 +221,13 @@ impl<const N: usize> Frame<N> {
     ) -> Result<(), Error> {
         self.check_row(row, out.len())?;
         let map = self.bound_tone().with_encoding(encoding);
-        self.for_each_chunk(kernel, row, |x0, chunk| {
-            let out = &mut out[x0..];
-            match chunk {
-                Chunk::Grey(values) => {
-                    for (o, &b) in out.iter_mut().zip(values) {
-                        *o = Rgb565::from_grey(&map, b).0;
-                    }
-                }
-                Chunk::Rgb(values) => {
-                    for (o, &c) in out.iter_mut().zip(values) {
-                        *o = Rgb565::from_rgb(&map, c).0;
-                    }
-                }
-            }
-        });
+        self.convert_row(
+            kernel,
+            row,
+            out,
+            |b| Rgb565::from_grey(&map, b).0,
+            |c| Rgb565::from_rgb(&map, c).0,
+        );
         Ok(())
     }
 
@@ -341,35 +333,40 @@ impl<const N: usize> Frame<N> {
             self.span(kernel, row, 0, out);
             return;
         }
-        self.for_each_chunk(kernel, row, |x0, chunk| {
-            let out = &mut out[x0..];
-            match chunk {
-                Chunk::Grey(values) => {
-                    for (o, &b) in out.iter_mut().zip(values) {
-                        *o = P::from_grey(b);
-                    }
-                }
-                Chunk::Rgb(values) => {
-                    for (o, &c) in out.iter_mut().zip(values) {
-                        *o = P::from_rgb(c);
-                    }
-                }
-            }
-        });
+        self.convert_row(kernel, row, out, P::from_grey, P::from_rgb);
     }
 
     fn toned_row<P: Pixel>(&self, kernel: Kernel, row: u32, out: &mut [P], map: &ToneMap) {
+        self.convert_row(
+            kernel,
+            row,
+            out,
+            |b| P::from_grey(map, b),
+            |c| P::from_rgb(map, c),
+        );
+    }
+
+    /// Fills `out` with row `row` rendered in the scene's own channels,
+    /// chunk by chunk, each value converted by `grey` or `rgb`.
+    fn convert_row<T>(
+        &self,
+        kernel: Kernel,
+        row: u32,
+        out: &mut [T],
+        grey: impl Fn(f32) -> T,
+        rgb: impl Fn(Rgb) -> T,
+    ) {
         self.for_each_chunk(kernel, row, |x0, chunk| {
             let out = &mut out[x0..];
             match chunk {
                 Chunk::Grey(values) => {
                     for (o, &b) in out.iter_mut().zip(values) {
-                        *o = P::from_grey(map, b);
+                        *o = grey(b);
                     }
                 }
                 Chunk::Rgb(values) => {
                     for (o, &c) in out.iter_mut().zip(values) {
-                        *o = P::from_rgb(map, c);
+                        *o = rgb(c);
                     }
                 }
             }
