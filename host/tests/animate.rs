@@ -5,79 +5,12 @@
 //! through the report's figures; bad input is one line, status 2, and
 //! leaves no file and no folder.
 
+mod common;
+
 use std::fs;
 use std::path::Path;
-use std::process::Command;
 
-/// A finished run of the binary.
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-fn spherecast(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_spherecast"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the spherecast binary runs");
-    Run {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn succeeds(dir: &Path, args: &[&str]) -> Run {
-    let run = spherecast(dir, args);
-    assert_eq!(run.code, Some(0), "{args:?} failed: {}", run.stderr);
-    run
-}
-
-/// Every file under `dir` with its contents, recursively.
-fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_owned()];
-    while let Some(d) = stack.pop() {
-        for entry in fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            let name = path.strip_prefix(dir).unwrap().display().to_string();
-            if path.is_dir() {
-                out.push((name + "/", Vec::new()));
-                stack.push(path);
-            } else {
-                out.push((name, fs::read(&path).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
-/// A run that must fail: status 2, one line on stderr with every needle,
-/// nothing on stdout, no panic, and no file or folder created or changed.
-fn fails(dir: &Path, args: &[&str], needles: &[&str]) -> String {
-    let before = snapshot(dir);
-    let run = spherecast(dir, args);
-    let message = run.stderr.clone();
-    assert_eq!(run.code, Some(2), "{args:?}: status; stderr: {message}");
-    assert!(!message.contains("panicked"), "{args:?}: {message}");
-    assert!(
-        message.ends_with('\n') && message.trim_end().lines().count() == 1,
-        "{args:?}: not one line: {message:?}"
-    );
-    assert!(message.starts_with("spherecast: "), "{message}");
-    for needle in needles {
-        assert!(
-            message.contains(needle),
-            "{args:?}: lacks {needle:?}: {message}"
-        );
-    }
-    assert_eq!(run.stdout, "", "{args:?}: printed on stdout");
-    assert_eq!(snapshot(dir), before, "{args:?}: files changed");
-    message
-}
+use common::{fails, succeeds};
 
 /// An APNG's frame count, plays (0: for ever) and first frame delay.
 fn animation_control(path: &Path) -> (u32, u32, (u16, u16)) {
