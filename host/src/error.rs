@@ -53,6 +53,23 @@ pub enum Error {
         /// Which field, and why.
         error: spherecast_core::Error,
     },
+    /// A `[[sphere_table]]` CSV file that cannot be read, or whose header
+    /// or a row breaks the table rules (MODEL.md, "Scene files"); see
+    /// [`crate::table`].
+    ///
+    /// Displays as `PATH:LINE: MESSAGE` (`PATH: MESSAGE` without a line),
+    /// e.g. `atoms.csv:12: column radius: -1 is out of range (sphere 42):
+    /// must be > 0`.
+    #[error("{}{}: {}", path.display(), line_suffix(*line), one_line(message))]
+    Table {
+        /// The CSV file.
+        path: PathBuf,
+        /// 1-based line of the file, when the error has one.
+        line: Option<u64>,
+        /// What is wrong: the column and the sphere's index where they are
+        /// known, and the rule broken.
+        message: String,
+    },
     /// A preset name that is not one of `fig1` .. `fig10`.
     #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),
@@ -213,8 +230,13 @@ fn at(position: Option<(usize, usize)>) -> String {
     }
 }
 
+/// `:LINE` when known, for `PATH:LINE: message`.
+fn line_suffix(line: Option<u64>) -> String {
+    line.map(|l| format!(":{l}")).unwrap_or_default()
+}
+
 /// Keeps a message to one line, whatever a library put in it.
-fn one_line(message: &str) -> String {
+pub(crate) fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -245,6 +267,23 @@ mod tests {
         assert!(out_of_range(Field::Width, 4e301).contains("= 4e301:"));
         assert_eq!(number(0.25), "0.25");
         assert_eq!(number(16385.0), "16385");
+    }
+
+    #[test]
+    fn tables_are_one_line_naming_the_file() {
+        let table = |line| Error::Table {
+            path: "dir/atoms.csv".into(),
+            line,
+            message: "column radius: -1 is out of range (sphere 42): must be > 0".into(),
+        };
+        assert_eq!(
+            table(Some(12)).to_string(),
+            "dir/atoms.csv:12: column radius: -1 is out of range (sphere 42): must be > 0"
+        );
+        assert_eq!(
+            table(None).report(),
+            "dir/atoms.csv: column radius: -1 is out of range (sphere 42): must be > 0"
+        );
     }
 
     #[test]

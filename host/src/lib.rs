@@ -43,6 +43,7 @@ pub mod render;
 pub mod scene_file;
 #[cfg(feature = "simulator")]
 pub mod simulator;
+pub mod table;
 pub mod view;
 
 pub use error::Error;
