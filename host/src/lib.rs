@@ -33,6 +33,7 @@
 pub mod animate;
 pub mod bench;
 mod error;
+pub mod fit;
 pub mod image;
 #[cfg(feature = "view")]
 pub mod live;
