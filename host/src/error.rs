@@ -70,6 +70,15 @@ pub enum Error {
         /// known, and the rule broken.
         message: String,
     },
+    /// A molecule file (PDB, mmCIF, XYZ) that cannot be read, is not a
+    /// structure, is truncated or holds no atoms; see [`crate::molecule`].
+    #[error("{}: {}", path.display(), one_line(message))]
+    Molecule {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong (with the line, where known).
+        message: String,
+    },
     /// A preset name that is not one of `fig1` .. `fig10`.
     #[error("unknown preset `{0}`: the presets are fig1 .. fig10")]
     UnknownPreset(String),
@@ -270,7 +279,7 @@ mod tests {
     }
 
     #[test]
-    fn tables_are_one_line_naming_the_file() {
+    fn tables_and_molecules_are_one_line_naming_the_file() {
         let table = |line| Error::Table {
             path: "dir/atoms.csv".into(),
             line,
@@ -283,6 +292,14 @@ mod tests {
         assert_eq!(
             table(None).report(),
             "dir/atoms.csv: column radius: -1 is out of range (sphere 42): must be > 0"
+        );
+        let molecule = Error::Molecule {
+            path: "ala.pdb".into(),
+            message: "line 1: Line too short:\n  a library's\tmessage".into(),
+        };
+        assert_eq!(
+            molecule.report(),
+            "ala.pdb: line 1: Line too short: a library's message"
         );
     }
 

@@ -7,9 +7,12 @@
 //! The kernel owns no memory and renders one row per call; the host adds
 //! what a desktop has. It reads scenes in MODEL.md's TOML format
 //! ([`scene_file`]) or takes the report's figures by name ([`preset`]),
-//! changes the view from the command line ([`view`]), renders whole frames
-//! with rows shared among threads ([`render`]) and writes them without
-//! ever leaving a partial file ([`output`]). Every failure is one
+//! changes the view from the command line ([`view`]) or fits it to the
+//! spheres ([`fit`]), reads large sphere lists from CSV tables
+//! ([`table`]) and molecules from PDB, mmCIF and XYZ files
+//! ([`molecule`]), renders whole frames with rows shared among threads
+//! ([`render`]) and writes them without ever leaving a partial file
+//! ([`output`]). Every failure is one
 //! [`Error`] whose message is one line naming what to fix;
 //! [`Error::report`] adds its causes on the same line.
 //!
@@ -37,6 +40,7 @@ pub mod fit;
 pub mod image;
 #[cfg(feature = "view")]
 pub mod live;
+pub mod molecule;
 pub mod output;
 pub mod path;
 pub mod preset;
