@@ -15,11 +15,7 @@ proptest! {
     fn the_testkit_writes_what_the_host_writes_and_reads(
         case in prop_oneof![ordinary_case(), off_grid_case(), extreme_case()]
     ) {
-        let mut host = HostScene::new(case.scene.camera, case.scene.light);
-        host.ambient = case.scene.ambient;
-        for &s in &case.scene.spheres {
-            host.push(s).expect("a valid sphere fits the host's capacity");
-        }
+        let host: HostScene = case.scene.map_spheres(<[_]>::to_vec);
         let text = to_toml(&case.scene);
         prop_assert_eq!(&text, &scene_file::to_toml(&host));
         let parsed = scene_file::parse(&text, "case.toml")

@@ -2,7 +2,7 @@
 //! calls that fill caller buffers.
 
 use crate::kernel::{self, Bins};
-use crate::prepared::Prepared;
+use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 use crate::tone::{Pixel, Rgb565, Tone, ToneMap};
 use crate::{Encoding, Error, Kernel, Rgb, Scene};
@@ -33,11 +33,46 @@ pub enum HitMode {
 /// three. Every call works for both: a grey output of a colour scene is its
 /// luminance, a colour output of a grey scene repeats the grey.
 #[derive(Clone, Debug)]
-pub struct Frame<const N: usize> {
-    pre: Prepared<N>,
+pub struct FrameOf<D> {
+    data: D,
+}
+
+/// A frame of at most `N` spheres, stored inline (no heap, a `const`
+/// capacity): what firmware renders. See [`FrameOf`] for the render calls.
+pub type Frame<const N: usize> = FrameOf<Inline<N>>;
+
+/// What a [`Frame<N>`] holds: its spheres prepared for the camera, inline,
+/// and the SIMD kernel's screen and light bins. Opaque.
+#[derive(Clone, Debug)]
+pub struct Inline<const N: usize> {
+    pre: Prepared<heapless::Vec<Ball, N>>,
     /// The SIMD kernel's search structures; without them it tests every
     /// sphere.
     bins: Option<Bins<N>>,
+}
+
+/// What each kind of frame gives the render calls: the prepared scene and
+/// a way to render a span of a row with either kernel.
+pub(crate) trait Search {
+    /// Where the prepared spheres live (`()` where the frame keeps them
+    /// apart from the scene's header).
+    type Balls;
+    /// The prepared scene.
+    fn pre(&self) -> &Prepared<Self::Balls>;
+    /// Pixels `x0 .. x0 + out.len()` of row `row` (`x0` a multiple of 8).
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]);
+}
+
+impl<const N: usize> Search for Inline<N> {
+    type Balls = heapless::Vec<Ball, N>;
+
+    fn pre(&self) -> &Prepared<Self::Balls> {
+        &self.pre
+    }
+
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
+        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out);
+    }
 }
 
 impl<const N: usize> Frame<N> {
@@ -45,7 +80,7 @@ impl<const N: usize> Frame<N> {
     /// for every kernel.
     ///
     /// # Errors
-    /// The first invalid field of the scene (see [`Scene::validate`]).
+    /// The first invalid field of the scene (see [`SceneOf::validate`]).
     pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
         Self::for_kernel(scene, hit, Kernel::Simd)
     }
@@ -62,70 +97,104 @@ impl<const N: usize> Frame<N> {
             Kernel::Simd => Some(Bins::new(&pre)),
             Kernel::Scalar => None,
         };
-        Ok(Self { pre, bins })
+        Ok(Self {
+            data: Inline { pre, bins },
+        })
     }
 
     /// The prepared scene, for the kernels' tests.
     #[cfg(test)]
-    pub(crate) fn prepared(&self) -> &Prepared<N> {
-        &self.pre
+    pub(crate) fn prepared(&self) -> &Prepared<heapless::Vec<Ball, N>> {
+        &self.data.pre
     }
 
     /// The SIMD kernel's bins, for its tests.
     #[cfg(test)]
     pub(crate) fn bins(&self) -> Option<&Bins<N>> {
-        self.bins.as_ref()
+        self.data.bins.as_ref()
+    }
+}
+
+impl<D> FrameOf<D> {
+    /// A frame of `data`.
+    pub(crate) fn of(data: D) -> Self {
+        Self { data }
+    }
+
+    /// What the frame holds.
+    pub(crate) fn data(&self) -> &D {
+        &self.data
+    }
+
+    /// What the frame holds, to re-prepare in place.
+    pub(crate) fn data_mut(&mut self) -> &mut D {
+        &mut self.data
+    }
+
+    /// What the frame holds, taken back.
+    pub(crate) fn into_data(self) -> D {
+        self.data
+    }
+}
+
+// The bound is the crate's own trait on purpose: the kinds of frame are
+// the crate's (`Inline`, `Tiled`), and users name them through the
+// `Frame` and `FrameIn` aliases.
+#[allow(private_bounds)]
+impl<D: Search> FrameOf<D> {
+    fn pre(&self) -> &Prepared<D::Balls> {
+        self.data.pre()
     }
 
     /// Image width in pixels.
     pub fn width(&self) -> u32 {
-        self.pre.width
+        self.pre().width
     }
 
     /// Image height in pixels.
     pub fn height(&self) -> u32 {
-        self.pre.height
+        self.pre().height
     }
 
     /// Number of pixels.
     pub fn pixel_count(&self) -> usize {
-        self.pre.width as usize * self.pre.height as usize
+        self.pre().width as usize * self.pre().height as usize
     }
 
     /// The hit mode this frame renders with.
     pub fn hit_mode(&self) -> HitMode {
-        self.pre.hit
+        self.pre().hit
     }
 
     /// Rays per pixel along each axis (`samples^2` per pixel).
     pub fn samples(&self) -> u32 {
-        self.pre.samples
+        self.pre().samples
     }
 
     /// Whether the scene renders as one channel (see [`Scene::is_grey`]).
     pub fn is_grey(&self) -> bool {
-        self.pre.grey
+        self.pre().grey
     }
 
     /// The brightest value the scene can produce (the `bound` tone's white).
     pub fn white(&self) -> f32 {
-        self.pre.white
+        self.pre().white
     }
 
     /// The brightness of a miss: the background's luminance (for a grey
     /// scene the ambient `A` unless the scene sets another grey).
     pub fn background(&self) -> f32 {
-        grey_of(self.pre.grey, self.pre.background)
+        grey_of(self.pre().grey, self.pre().background)
     }
 
     /// The colour of a miss.
     pub fn background_rgb(&self) -> Rgb {
-        self.pre.background
+        self.pre().background
     }
 
     /// The `bound` tone map of this frame, linear.
     pub fn bound_tone(&self) -> ToneMap {
-        ToneMap::bound(self.pre.white)
+        ToneMap::bound(self.pre().white)
     }
 
     /// Renders row `row` as linear brightness into `out` (one value per
@@ -237,7 +306,7 @@ impl<const N: usize> Frame<N> {
     /// [`Error::BufferSize`] unless `out.len()` is `width * height`.
     pub fn render(&self, kernel: Kernel, out: &mut [f32]) -> Result<(), Error> {
         self.check_frame(out.len())?;
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.pre().width as usize).enumerate() {
             self.row_into(kernel, j as u32, row);
         }
         Ok(())
@@ -249,7 +318,7 @@ impl<const N: usize> Frame<N> {
     /// [`Error::BufferSize`] unless `out.len()` is `width * height`.
     pub fn render_rgb(&self, kernel: Kernel, out: &mut [Rgb]) -> Result<(), Error> {
         self.check_frame(out.len())?;
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.pre().width as usize).enumerate() {
             self.row_into(kernel, j as u32, row);
         }
         Ok(())
@@ -279,7 +348,7 @@ impl<const N: usize> Frame<N> {
             Tone::Normalize => self.normalize_tone(kernel),
         }
         .with_encoding(encoding);
-        for (j, row) in out.chunks_exact_mut(self.pre.width as usize).enumerate() {
+        for (j, row) in out.chunks_exact_mut(self.pre().width as usize).enumerate() {
             self.toned_row(kernel, j as u32, row, &map);
         }
         Ok(())
@@ -306,7 +375,7 @@ impl<const N: usize> Frame<N> {
     /// colour scene), found by rendering it once without storing it.
     pub fn normalize_tone(&self, kernel: Kernel) -> ToneMap {
         let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for j in 0..self.pre.height {
+        for j in 0..self.pre().height {
             self.for_each_chunk(kernel, j, |_, chunk| match chunk {
                 Chunk::Grey(values) => {
                     for &b in values {
@@ -329,7 +398,7 @@ impl<const N: usize> Frame<N> {
     /// when the scene has them, through a chunk of the scene's own kind
     /// otherwise.
     fn row_into<P: Output>(&self, kernel: Kernel, row: u32, out: &mut [P]) {
-        if P::GREY == self.pre.grey {
+        if P::GREY == self.pre().grey {
             self.span(kernel, row, 0, out);
             return;
         }
@@ -377,8 +446,8 @@ impl<const N: usize> Frame<N> {
     /// stack, in the scene's own channels, handing each to `f` with its
     /// first column.
     fn for_each_chunk(&self, kernel: Kernel, row: u32, mut f: impl FnMut(usize, Chunk<'_>)) {
-        let width = self.pre.width as usize;
-        if self.pre.grey {
+        let width = self.pre().width as usize;
+        if self.pre().grey {
             let mut chunk = [0.0f32; CHUNK];
             for x0 in (0..width).step_by(CHUNK) {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
@@ -398,19 +467,19 @@ impl<const N: usize> Frame<N> {
     /// Pixels `x0 .. x0 + out.len()` of row `row`: one ray per pixel, or
     /// the mean of the `n x n` samples.
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out);
+        self.data.span(kernel, row, x0, out);
     }
 
     fn check_row(&self, row: u32, len: usize) -> Result<(), Error> {
-        if row >= self.pre.height {
+        if row >= self.pre().height {
             return Err(Error::RowOutOfRange {
                 row,
-                height: self.pre.height,
+                height: self.pre().height,
             });
         }
-        if len != self.pre.width as usize {
+        if len != self.pre().width as usize {
             return Err(Error::BufferSize {
-                expected: self.pre.width as usize,
+                expected: self.pre().width as usize,
                 actual: len,
             });
         }

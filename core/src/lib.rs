@@ -60,11 +60,13 @@ mod draw;
 mod error;
 mod figures;
 mod frame;
+mod frame_in;
 mod kernel;
 mod math;
 mod prepared;
 mod scene;
 mod shade;
+mod storage;
 mod tone;
 
 #[doc = include_str!("../MODEL.md")]
@@ -79,9 +81,14 @@ pub use color::{Encoding, Rgb};
 pub use draw::{DrawError, draw_frame};
 pub use error::{Error, Field, Location, Rule};
 pub use figures::{FIGURES, figure};
-pub use frame::{Frame, HitMode};
+pub use frame::{Frame, FrameOf, HitMode, Inline};
+pub use frame_in::{FrameIn, Tiled};
 pub use kernel::Kernel;
-pub use scene::{Ambient, MAX_BRIGHTNESS, MAX_SAMPLES, Material, Scene, Sphere};
+pub use scene::{Ambient, MAX_BRIGHTNESS, MAX_SAMPLES, Material, Scene, SceneOf, Sphere};
+pub use storage::{
+    Borrowed, EXTRA_WORDS, MAX_FRAME_SPHERES, PreparedSphere, Storage, WORDS_PER_SPHERE,
+    min_storage_words, storage_words,
+};
 pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 
 /// The math types of the public API, re-exported so that users need not

@@ -36,69 +36,116 @@
 //! that `s` underflows, has `s = 0` (the eye as anchor): the plain Haines
 //! form.
 
+use core::ops::Deref;
+
 use glam::{DVec3, Vec3};
 use heapless::Vec;
 
-use crate::{Error, HitMode, Rgb, Scene};
+use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 
-/// One sphere as the kernels see it, in the frame's camera-space units.
+/// One sphere as the kernels see it, in the frame's camera-space units:
+/// the unit of a [`FrameIn`](crate::FrameIn)'s storage, public as
+/// [`PreparedSphere`](crate::PreparedSphere) and opaque.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Ball {
+pub struct Ball {
     /// `C - E`, rotated into camera space and scaled.
-    pub center: Vec3,
+    pub(crate) center: Vec3,
     /// What `center` leaves out of the exact centre (its rounding error),
     /// so that the offset between two spheres' centres is accurate even
     /// where both are far from the eye.
-    pub center_lo: Vec3,
+    pub(crate) center_lo: Vec3,
     /// `|center|^2`: a ray whose anchor lies farther than this from the
     /// centre (far off to the side of a very wide lens) uses the eye as its
     /// anchor instead.
-    pub center2: f32,
+    pub(crate) center2: f32,
     /// Whether any ray of the image can have such an anchor; when not, the
     /// kernels skip the check.
-    pub may_be_far: bool,
+    pub(crate) may_be_far: bool,
     /// Whether `r^2 - |e|^2 + (q.e)^2 / a2` can lose more than a few `eps`
     /// of `r^2` at the silhouette, so that the kernels must form `perp` as
     /// a vector there: with the eye as anchor, or through a lens so wide
     /// that `|q|^2 / f^2` exceeds [`WIDE`] (the error is at most that
     /// factor times a few `eps r^2` otherwise, `e` lying across the view).
-    pub needs_perp: bool,
+    pub(crate) needs_perp: bool,
     /// A sphere the eye is near (within [`NEAR`] radii of its centre): its
     /// camera rays take the plain `disc = b^2 - a2 c`, whose rounding is
     /// below `NEAR^2 eps` of `r^2` there, with the eye as anchor.
-    pub plain: bool,
+    pub(crate) plain: bool,
     /// `|C|^2 - r^2`, rounded once from `f64`.
-    pub c: f32,
+    pub(crate) c: f32,
     /// The anchor's depth scale `s` (0 for a sphere with no anchor).
-    pub depth: f32,
+    pub(crate) depth: f32,
     /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
     /// `s = 0`).
-    pub resid_z: f32,
+    pub(crate) resid_z: f32,
     /// `r^2`.
-    pub r2: f32,
+    pub(crate) r2: f32,
     /// `1 / r`.
-    pub inv_r: f32,
+    pub(crate) inv_r: f32,
     /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
     /// may start on the surface: the split origin decides (see
     /// [`ON_SURFACE`]).
-    pub surface_tol: f32,
+    pub(crate) surface_tol: f32,
     /// `(ON_SURFACE r)^2`: from the split origin, a start with
     /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
-    pub surface_tol2: f32,
+    pub(crate) surface_tol2: f32,
     /// `32 D^2`, `D = 2 eps (1 + |C|)` the rounding of `P - C` (hit points
     /// lie in the unit ball): a shadow ray's plain `b^2 - c` is off by less
     /// than `4 D |oc| + 8 eps |oc|^2`, whose square is below
     /// `oc2 (shadow_slop + SLOP_REL oc2)`. Within that, the
     /// well-conditioned form decides.
-    pub shadow_slop: f32,
+    pub(crate) shadow_slop: f32,
     /// Albedo `a`.
-    pub albedo: f32,
+    pub(crate) albedo: f32,
     /// Specular proportion `s`.
-    pub specular: f32,
+    pub(crate) specular: f32,
     /// Shininess `n`.
-    pub shininess: f32,
+    pub(crate) shininess: f32,
     /// Colour of the ambient and diffuse terms.
-    pub color: Rgb,
+    pub(crate) color: Rgb,
+    /// A [`FrameIn`](crate::FrameIn)'s screen tiles: a lower bound on the
+    /// `t` of any camera ray's hit (infinity for a sphere in no tile).
+    pub(crate) near: f32,
+    /// A `FrameIn`'s light grid: an upper bound on `x . l` over the
+    /// sphere (a shadow ray starting beyond it cannot meet it).
+    pub(crate) l_hi: f32,
+    /// The sphere's index in its scene: a `FrameIn` keeps its balls in
+    /// space-filling-curve order, and an exact tie in `t` still goes to
+    /// the first listed sphere.
+    pub(crate) order: u32,
+}
+
+impl Ball {
+    /// An unused slot.
+    pub const EMPTY: Ball = Ball {
+        center: Vec3::ZERO,
+        center_lo: Vec3::ZERO,
+        center2: 0.0,
+        may_be_far: false,
+        needs_perp: false,
+        plain: false,
+        c: 0.0,
+        depth: 0.0,
+        resid_z: 0.0,
+        r2: 0.0,
+        inv_r: 0.0,
+        surface_tol: 0.0,
+        surface_tol2: 0.0,
+        shadow_slop: 0.0,
+        albedo: 0.0,
+        specular: 0.0,
+        shininess: 0.0,
+        color: Rgb::WHITE,
+        near: 0.0,
+        l_hi: 0.0,
+        order: 0,
+    };
+}
+
+impl Default for Ball {
+    fn default() -> Self {
+        Self::EMPTY
+    }
 }
 
 /// How close to a sphere's surface, relative to its radius, a shadow ray's
@@ -117,6 +164,9 @@ pub(crate) struct Ball {
 /// the radii, and there the band is `|c| <= 4e-6 r |P - C|`: a distance of
 /// `2e-6 r` from the surface, inside the light bins' slack.
 pub(crate) const ON_SURFACE: f64 = 4e-6;
+
+/// Spheres read together when a frame prepares them out of scene order.
+const BATCH: usize = 32;
 
 /// `f32`'s unit roundoff.
 const EPS: f64 = 1.0 / (1u64 << 24) as f64;
@@ -142,9 +192,17 @@ const WIDE: f64 = 16.0;
 /// (its projection would be huge): it keeps `s = 0`.
 const MIN_ANCHOR_DEPTH: f64 = 1.0 / (1u64 << 20) as f64;
 
-/// A validated scene prepared for one camera position.
+/// Where a prepared frame keeps its spheres: anything that shows them as
+/// a slice (inline for [`crate::Frame`], the caller's storage for
+/// [`crate::FrameIn`]). The kernels are generic over it.
+pub(crate) trait Balls: Deref<Target = [Ball]> {}
+
+impl<T: Deref<Target = [Ball]>> Balls for T {}
+
+/// A validated scene prepared for one camera position; `B` holds the
+/// spheres (`()` while they are being prepared).
 #[derive(Clone, Debug)]
-pub(crate) struct Prepared<const N: usize> {
+pub(crate) struct Prepared<B> {
     pub width: u32,
     pub height: u32,
     /// Retina points are scaled by this (a power of two).
@@ -164,13 +222,64 @@ pub(crate) struct Prepared<const N: usize> {
     /// Whether every channel renders the same (see [`Scene::is_grey`]).
     pub grey: bool,
     /// The spheres in scene order (the too-small ones left out).
-    pub spheres: Vec<Ball, N>,
+    pub spheres: B,
 }
 
-impl<const N: usize> Prepared<N> {
+impl<const N: usize> Prepared<Vec<Ball, N>> {
     /// Checks `scene` and prepares it for hit mode `hit`.
     pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
+        let mut spheres = Vec::new();
+        let head = Prepared::prepare(scene, hit, |ball| {
+            // Cannot fail: at most one ball per sphere of the scene, whose
+            // storage has the same capacity.
+            let pushed = spheres.push(ball);
+            debug_assert!(pushed.is_ok());
+        })?;
+        Ok(head.with(spheres))
+    }
+}
+
+impl<B> Prepared<B> {
+    /// The same frame with its spheres in `spheres`.
+    pub fn with<C>(&self, spheres: C) -> Prepared<C> {
+        Prepared {
+            width: self.width,
+            height: self.height,
+            retina_scale: self.retina_scale,
+            focal: self.focal,
+            samples: self.samples,
+            hit: self.hit,
+            light: self.light,
+            background: self.background,
+            floor: self.floor,
+            white: self.white,
+            grey: self.grey,
+            spheres,
+        }
+    }
+}
+
+impl Prepared<()> {
+    /// Checks `scene` and prepares it for hit mode `hit`, handing each
+    /// prepared sphere, in order, to `push` (the too-small ones left out).
+    pub fn prepare<S: AsRef<[Sphere]>>(
+        scene: &SceneOf<S>,
+        hit: HitMode,
+        push: impl FnMut(Ball),
+    ) -> Result<Self, Error> {
         scene.validate()?;
+        Ok(Self::prepare_valid(scene, hit, None, push))
+    }
+
+    /// [`Prepared::prepare`] for a scene already validated, with the
+    /// spheres in the order of `order` (records whose second word is a
+    /// sphere's index) when given. Each ball keeps its sphere's index.
+    pub fn prepare_valid<S: AsRef<[Sphere]>>(
+        scene: &SceneOf<S>,
+        hit: HitMode,
+        order: Option<&[[u32; 4]]>,
+        mut push: impl FnMut(Ball),
+    ) -> Self {
         let cam = &scene.camera;
         let eye = cam.eye.as_dvec3();
         // Camera space: the transpose of the camera-to-world rotation.
@@ -178,7 +287,7 @@ impl<const N: usize> Prepared<N> {
 
         // Scene extent seen from the eye, rounded up to a power of two.
         let extent = scene
-            .spheres
+            .spheres()
             .iter()
             .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
             .fold(f64::MIN_POSITIVE, f64::max);
@@ -202,12 +311,11 @@ impl<const N: usize> Prepared<N> {
         let focal2 = f64::from(focal) * f64::from(focal);
         let wide = retina[0].length_squared() > WIDE * focal2;
 
-        let mut spheres = Vec::new();
-        for s in &scene.spheres {
+        let mut prepare = |index: usize, s: &Sphere| {
             let center: DVec3 = to_camera * (s.center.as_dvec3() - eye) * inv_scale;
             let r = f64::from(s.radius) * inv_scale;
             if r < MIN_RELATIVE_RADIUS {
-                continue;
+                return;
             }
             let distance = center.length();
             let reach = 1.0 + distance;
@@ -240,17 +348,40 @@ impl<const N: usize> Prepared<N> {
                 specular: s.material.specular,
                 shininess: s.material.shininess,
                 color: s.material.color,
+                near: 0.0,
+                l_hi: 0.0,
+                order: index as u32,
             };
-            // Cannot fail: at most one ball per sphere of the scene, whose
-            // storage has the same capacity.
-            let pushed = spheres.push(ball);
-            debug_assert!(pushed.is_ok());
+            push(ball);
+        };
+        let spheres = scene.spheres();
+        match order {
+            Some(order) => {
+                // Read at random, so in batches: a tight loop of copies
+                // keeps a batch's loads in flight together, where one
+                // load before each sphere's long computation waits alone.
+                let mut batch =
+                    [Sphere::new(glam::Vec3::ZERO, 1.0, crate::Material::matte(0.0)); BATCH];
+                for chunk in order.chunks(BATCH) {
+                    for (slot, rec) in batch.iter_mut().zip(chunk) {
+                        *slot = spheres[rec[1] as usize];
+                    }
+                    for (s, rec) in batch.iter().zip(chunk) {
+                        prepare(rec[1] as usize, s);
+                    }
+                }
+            }
+            None => {
+                for (i, s) in spheres.iter().enumerate() {
+                    prepare(i, s);
+                }
+            }
         }
 
         let light = to_camera * scene.light.as_dvec3();
         let light = (light / light.length()).as_vec3();
 
-        Ok(Self {
+        Self {
             width: cam.width,
             height: cam.height,
             retina_scale: retina_scale as f32,
@@ -262,8 +393,8 @@ impl<const N: usize> Prepared<N> {
             floor: scene.ambient.surface_ambient * scene.ambient.ambient,
             white: scene.white(),
             grey: scene.is_grey(),
-            spheres,
-        })
+            spheres: (),
+        }
     }
 }
 

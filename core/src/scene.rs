@@ -108,13 +108,18 @@ impl Default for Ambient {
 }
 
 /// A scene of at most `N` spheres: the capacity is part of the type, so
-/// the storage is inline and no heap is needed.
+/// the storage is inline and no heap is needed (what firmware uses).
+pub type Scene<const N: usize> = SceneOf<Vec<Sphere, N>>;
+
+/// A scene whose spheres live in `S`: any list that shows them as a slice
+/// (`heapless::Vec` for [`Scene<N>`], a host's `Vec` for scenes of
+/// millions of spheres, rendered with [`FrameIn`](crate::FrameIn)).
 ///
 /// Fields are public plain data. Nothing is checked until
-/// [`Scene::validate`] (which [`Frame::new`](crate::Frame::new) calls), except
+/// [`SceneOf::validate`] (which [`Frame::new`](crate::Frame::new) calls), except
 /// that [`Scene::push`] checks each sphere as it is added.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Scene<const N: usize> {
+pub struct SceneOf<S> {
     /// The camera.
     pub camera: Camera,
     /// Direction toward the light at infinity (any non-zero vector).
@@ -122,7 +127,7 @@ pub struct Scene<const N: usize> {
     /// Ambient light.
     pub ambient: Ambient,
     /// The spheres, in order: on an exact depth tie the first one wins.
-    pub spheres: Vec<Sphere, N>,
+    pub spheres: S,
     /// The colour a ray that misses shows, each channel `>= 0`; `None`
     /// is the ambient grey `(A, A, A)`.
     pub background: Option<Rgb>,
@@ -134,33 +139,7 @@ pub struct Scene<const N: usize> {
 impl<const N: usize> Scene<N> {
     /// A scene with no spheres yet and the default ambient light.
     pub const fn new(camera: Camera, light: Vec3) -> Self {
-        Self {
-            camera,
-            light,
-            ambient: Ambient {
-                ambient: 0.9,
-                surface_ambient: 0.5,
-            },
-            spheres: Vec::new(),
-            background: None,
-            samples: 1,
-        }
-    }
-
-    /// The most samples per pixel axis a scene may ask for
-    /// ([`MAX_SAMPLES`]).
-    pub const MAX_SAMPLES: u32 = MAX_SAMPLES;
-
-    /// The background colour, `(A, A, A)` unless set.
-    pub fn background(&self) -> Rgb {
-        self.background.unwrap_or(Rgb::grey(self.ambient.ambient))
-    }
-
-    /// Whether every channel renders the same: no sphere has a colour other
-    /// than white and the background is grey. Such a scene renders as one
-    /// channel, exactly as its colour twin would in each of three.
-    pub fn is_grey(&self) -> bool {
-        self.background().is_grey() && self.spheres.iter().all(|s| s.material.color == Rgb::WHITE)
+        Self::with_spheres(camera, light, Vec::new())
     }
 
     /// Checks and appends a sphere.
@@ -173,6 +152,63 @@ impl<const N: usize> Scene<N> {
         self.spheres
             .push(sphere)
             .map_err(|_| Error::TooManySpheres { capacity: N })
+    }
+}
+
+impl<S> SceneOf<S> {
+    /// A scene of `spheres` with the default ambient light.
+    pub const fn with_spheres(camera: Camera, light: Vec3, spheres: S) -> Self {
+        Self {
+            camera,
+            light,
+            ambient: Ambient {
+                ambient: 0.9,
+                surface_ambient: 0.5,
+            },
+            spheres,
+            background: None,
+            samples: 1,
+        }
+    }
+}
+
+impl<S: AsRef<[Sphere]>> SceneOf<S> {
+    /// The same scene with its spheres kept in `f(spheres)` (from a
+    /// firmware-sized [`Scene<N>`] to a host's `Vec`, say).
+    pub fn map_spheres<T>(&self, f: impl FnOnce(&[Sphere]) -> T) -> SceneOf<T> {
+        SceneOf {
+            camera: self.camera,
+            light: self.light,
+            ambient: self.ambient,
+            spheres: f(self.spheres()),
+            background: self.background,
+            samples: self.samples,
+        }
+    }
+
+    /// The most samples per pixel axis a scene may ask for
+    /// ([`MAX_SAMPLES`]).
+    pub const MAX_SAMPLES: u32 = MAX_SAMPLES;
+
+    /// The spheres, in scene order.
+    pub fn spheres(&self) -> &[Sphere] {
+        self.spheres.as_ref()
+    }
+
+    /// The background colour, `(A, A, A)` unless set.
+    pub fn background(&self) -> Rgb {
+        self.background.unwrap_or(Rgb::grey(self.ambient.ambient))
+    }
+
+    /// Whether every channel renders the same: no sphere has a colour other
+    /// than white and the background is grey. Such a scene renders as one
+    /// channel, exactly as its colour twin would in each of three.
+    pub fn is_grey(&self) -> bool {
+        self.background().is_grey()
+            && self
+                .spheres()
+                .iter()
+                .all(|s| s.material.color == Rgb::WHITE)
     }
 
     /// Checks every field against MODEL.md: finite numbers, the ranges,
@@ -215,10 +251,10 @@ impl<const N: usize> Scene<N> {
                 value: 0.0,
             });
         }
-        if self.spheres.is_empty() {
+        if self.spheres().is_empty() {
             return Err(Error::NoSpheres);
         }
-        for (i, s) in self.spheres.iter().enumerate() {
+        for (i, s) in self.spheres().iter().enumerate() {
             s.validate(i)?;
         }
         Ok(())
@@ -233,7 +269,7 @@ impl<const N: usize> Scene<N> {
             surface_ambient: k,
         } = self.ambient;
         let brightest = self
-            .spheres
+            .spheres()
             .iter()
             .map(|s| s.material.albedo)
             .fold(0.0f32, f32::max);

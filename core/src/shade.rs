@@ -19,7 +19,7 @@
 use crate::Rgb;
 use crate::kernel::lanes::{Real, V3};
 use crate::kernel::ray::Sample;
-use crate::prepared::{Ball, Prepared};
+use crate::prepared::{Ball, Balls, Prepared};
 
 /// The quantities at surface points that the shading equation needs,
 /// all dot products of unit vectors: `m` the outward normal, `v` toward
@@ -140,13 +140,13 @@ pub(crate) trait Paint: Copy + Default {
     /// One lane group of pixel values.
     type Lanes<R: Real>: Copy;
     /// The pixels of shaded points `s`.
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> Self::Lanes<R>;
+    fn paint<R: Real, B: Balls>(pre: &Prepared<B>, s: &Surface<R>) -> Self::Lanes<R>;
     /// Zero in every lane and channel.
     fn zero<R: Real>() -> Self::Lanes<R>;
     /// The background in every lane.
-    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> Self::Lanes<R>;
+    fn background_lanes<R: Real, B: Balls>(pre: &Prepared<B>) -> Self::Lanes<R>;
     /// The pixel of a ray that hits nothing.
-    fn background<const N: usize>(pre: &Prepared<N>) -> Self;
+    fn background<B: Balls>(pre: &Prepared<B>) -> Self;
     /// `a + (b - c)`, channel by channel.
     fn add_offset<R: Real>(
         a: Self::Lanes<R>,
@@ -177,7 +177,7 @@ impl Paint for f32 {
     type Lanes<R: Real> = R;
 
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> R {
+    fn paint<R: Real, B: Balls>(pre: &Prepared<B>, s: &Surface<R>) -> R {
         let floor = R::splat(pre.floor);
         let background = R::splat(pre.background.r);
         if !s.any_lit {
@@ -195,11 +195,11 @@ impl Paint for f32 {
     }
 
     #[inline]
-    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> R {
+    fn background_lanes<R: Real, B: Balls>(pre: &Prepared<B>) -> R {
         R::splat(pre.background.r)
     }
 
-    fn background<const N: usize>(pre: &Prepared<N>) -> f32 {
+    fn background<B: Balls>(pre: &Prepared<B>) -> f32 {
         pre.background.r
     }
 
@@ -223,7 +223,7 @@ impl Paint for Rgb {
     type Lanes<R: Real> = [R; 3];
 
     #[inline]
-    fn paint<R: Real, const N: usize>(pre: &Prepared<N>, s: &Surface<R>) -> [R; 3] {
+    fn paint<R: Real, B: Balls>(pre: &Prepared<B>, s: &Surface<R>) -> [R; 3] {
         let balls = &pre.spheres;
         let color = |pick: fn(&Rgb) -> f32| {
             if s.uniform {
@@ -247,11 +247,11 @@ impl Paint for Rgb {
     }
 
     #[inline]
-    fn background_lanes<R: Real, const N: usize>(pre: &Prepared<N>) -> [R; 3] {
+    fn background_lanes<R: Real, B: Balls>(pre: &Prepared<B>) -> [R; 3] {
         pre.background.to_array().map(R::splat)
     }
 
-    fn background<const N: usize>(pre: &Prepared<N>) -> Rgb {
+    fn background<B: Balls>(pre: &Prepared<B>) -> Rgb {
         pre.background
     }
 

@@ -94,14 +94,17 @@ pub fn isa() -> &'static str {
 
 /// The one-line summary `bench` ends with, e.g.
 /// `spherecast simd 1024x1024 spheres=16 samples=1 grey threads=1: median
-/// 3.210 ms, 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s) [x86-64-v3]`
-/// (`samples^2` rays per pixel; `grey` or `rgb`).
+/// 3.210 ms, 326.6 Mrays/s (best 3.100 ms, 338.2 Mrays/s); prepare
+/// 0.012 ms [x86-64-v3]` (`samples^2` rays per pixel; `grey` or `rgb`;
+/// `prepare` the time to prepare the scene for the camera, which a moving
+/// camera pays every frame).
 pub fn summary(
     frame: &HostFrame,
     spheres: usize,
     kernel: Kernel,
     threads: usize,
     t: &Timing,
+    prepare: Duration,
 ) -> String {
     let n = frame.samples();
     let rays = frame.pixel_count() as f64 * f64::from(n * n);
@@ -110,7 +113,7 @@ pub fn summary(
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     format!(
         "spherecast {} {}x{} spheres={spheres} samples={n} {kind} threads={threads}: \
-         median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s) [{}]",
+         median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s); prepare {:.3} ms [{}]",
         kernel.name(),
         frame.width(),
         frame.height(),
@@ -118,6 +121,7 @@ pub fn summary(
         mrays(t.median),
         ms(t.best),
         mrays(t.best),
+        ms(prepare),
         isa()
     )
 }

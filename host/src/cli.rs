@@ -365,6 +365,10 @@ struct ViewArgs {
     /// track, on top of the file's camera.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_track)]
     track: Option<Vec3>,
+    /// Move the eye back along the view axis (after the other moves) just
+    /// far enough that every sphere lies wholly inside the image.
+    #[arg(long)]
+    fit: bool,
 }
 
 impl ViewArgs {
@@ -547,6 +551,9 @@ fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
         }
     }
     args.view.view().apply(&mut scene)?;
+    if args.view.fit {
+        scene.camera = spherecast::fit::fit(&scene.camera, &scene.spheres);
+    }
     let renderer = Renderer::new(&args.look, &args.pixels)?;
     if to_stdout {
         let image = renderer.render(&scene, &origin, format)?;
@@ -572,6 +579,11 @@ fn load_scene(path: &Path) -> Result<(HostScene, String), Error> {
             .read_to_string(&mut text)
             .map_err(Error::Stdin)?;
         Ok((scene_file::parse(&text, STDIN)?, STDIN.to_owned()))
+    } else if spherecast::molecule::is_molecule(path) {
+        Ok((
+            spherecast::molecule::load(path)?,
+            path.display().to_string(),
+        ))
     } else {
         Ok((scene_file::load(path)?, path.display().to_string()))
     }
@@ -788,9 +800,23 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     if let Some(n) = args.look.samples() {
         scene.samples = n;
     }
-    let frame = prepare(&scene, &origin, args.look.hit())?;
-    let channels = if frame.is_grey() { 1 } else { 3 };
-    render::check_memory(frame.width(), frame.height(), 4 * channels)?;
+    let channels = if scene.is_grey() { 1 } else { 3 };
+    render::check_memory(scene.camera.width, scene.camera.height, 4 * channels)?;
+    // The prepare time: the best of a few (the first one also allocates
+    // the frame's storage, which a moving camera's frames reuse).
+    let start = std::time::Instant::now();
+    let mut frame = prepare(&scene, &origin, args.look.hit())?;
+    let mut prepare_time = start.elapsed();
+    for _ in 0..PREPARE_REPEAT {
+        let start = std::time::Instant::now();
+        frame
+            .update(&scene, args.look.hit())
+            .map_err(|error| Error::Scene {
+                origin: origin.clone(),
+                error,
+            })?;
+        prepare_time = prepare_time.min(start.elapsed());
+    }
     let threads = args.look.threads()?;
     let kernel = args.look.kernel();
     say(format_args!(
@@ -806,9 +832,13 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
         kernel,
         threads.count(),
         &timing,
+        prepare_time,
     );
     say(format_args!("{summary}\n"))
 }
+
+/// How many more times `bench` prepares the frame to time it.
+const PREPARE_REPEAT: usize = 3;
 
 /// A bench target: a preset by name, else a scene file. A word that is
 /// neither a preset nor an existing file and does not look like a path is
@@ -826,7 +856,7 @@ fn bench_scene(target: &str) -> Result<(HostScene, String), Error> {
         || target.contains(std::path::MAIN_SEPARATOR)
         || target.contains('/');
     if looks_like_path {
-        Ok((scene_file::load(path)?, target.to_owned()))
+        Ok((load_scene(path)?.0, target.to_owned()))
     } else {
         Err(Error::UnknownPreset(target.to_owned()))
     }

@@ -37,6 +37,7 @@ pub mod animate;
 pub mod bench;
 mod error;
 pub mod fit;
+pub mod frame;
 pub mod image;
 #[cfg(feature = "view")]
 pub mod live;
@@ -54,11 +55,14 @@ pub mod view;
 pub use error::Error;
 pub use render::MEMORY_CAP;
 
-/// How many spheres a host scene may hold.
-pub const MAX_SPHERES: usize = 1024;
+/// How many spheres a host scene may hold (`2^22`, 4,194,304): a scene
+/// file or table with more is refused before they are read. The kernel
+/// takes up to [`spherecast_core::MAX_FRAME_SPHERES`]; this bound keeps a
+/// frame's memory (about 160 bytes a sphere, the scene's 40 included)
+/// below 700 MB.
+pub const MAX_SPHERES: usize = 1 << 22;
 
-/// A scene of the host's capacity.
-pub type HostScene = spherecast_core::Scene<MAX_SPHERES>;
+/// A host scene: its spheres in a `Vec`, up to [`MAX_SPHERES`].
+pub type HostScene = spherecast_core::SceneOf<Vec<spherecast_core::Sphere>>;
 
-/// A prepared frame of the host's capacity.
-pub type HostFrame = spherecast_core::Frame<MAX_SPHERES>;
+pub use frame::{HostFrame, INLINE_SPHERES, VecStorage};

@@ -485,6 +485,28 @@ const FIELD_OF_VIEW: f32 = 40.0;
 /// The share of the image's width and height left free on each side.
 const MARGIN: f32 = 0.05;
 
+/// The scene of the molecule at `path`: its atoms (see [`load_atoms`])
+/// seen along `+z` by a 1024 x 1024 camera that frames them
+/// ([`framing_camera`]), lit from the upper left and in front, on a dark
+/// background.
+///
+/// # Errors
+/// As [`load_atoms`].
+pub fn load(path: &Path) -> Result<crate::HostScene, Error> {
+    let spheres = load_atoms(path)?;
+    let camera = framing_camera(&spheres, SIZE, SIZE);
+    let mut scene = crate::HostScene::with_spheres(camera, Vec3::new(-1.0, -1.5, -2.0), spheres);
+    scene.ambient = spherecast_core::Ambient {
+        ambient: 0.6,
+        surface_ambient: 0.5,
+    };
+    scene.background = Some(spherecast_core::Rgb::new(0.05, 0.05, 0.08));
+    Ok(scene)
+}
+
+/// The image side of a molecule's scene.
+const SIZE: u32 = 1024;
+
 /// A camera of `width x height` pixels that frames all of `spheres`: no
 /// pan or tilt (the eye on the structure's -z side, looking along +z),
 /// the eye across from the centre of the spheres' bounding box, a

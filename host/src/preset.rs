@@ -18,7 +18,8 @@ pub fn preset(name: &str) -> Result<HostScene, Error> {
         // Only the canonical spelling: `fig01` or `fig+1` is not a preset.
         .filter(|digits| !digits.starts_with(['0', '+']))
         .and_then(|digits| digits.parse::<u32>().ok())
-        .and_then(figure)
+        .and_then(figure::<16>)
+        .map(|scene| scene.map_spheres(<[_]>::to_vec))
         .ok_or_else(|| Error::UnknownPreset(name.to_owned()))
 }
 

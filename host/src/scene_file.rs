@@ -21,11 +21,7 @@ use crate::{Error, HostScene, MAX_SPHERES};
 /// # Errors
 /// [`Error::Read`], [`Error::Syntax`] or [`Error::Scene`], naming the file.
 pub fn load(path: &Path) -> Result<HostScene, Error> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_owned(),
-        source,
-    })?;
-    parse(&text, &path.display().to_string())
+    load_animated(path).map(|(scene, _)| scene)
 }
 
 /// Parses and checks scene text; `origin` (a file name) starts every error
@@ -38,6 +34,15 @@ pub fn parse(text: &str, origin: &str) -> Result<HostScene, Error> {
     parse_animated(text, origin).map(|(scene, _)| scene)
 }
 
+/// The folder a scene's `[[sphere_table]]` paths are relative to: the
+/// scene file's own, or the working directory for text from elsewhere.
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    }
+}
+
 /// Reads and checks the scene file at `path` with its camera path, if it
 /// has one (see [`crate::path`]).
 ///
@@ -48,7 +53,7 @@ pub fn load_animated(path: &Path) -> Result<(HostScene, Option<CameraPath>), Err
         path: path.to_owned(),
         source,
     })?;
-    parse_animated(&text, &path.display().to_string())
+    parse_in(&text, &path.display().to_string(), folder_of(path))
 }
 
 /// Parses and checks scene text with its camera path, if it has one.
@@ -56,6 +61,15 @@ pub fn load_animated(path: &Path) -> Result<(HostScene, Option<CameraPath>), Err
 /// # Errors
 /// As [`parse`], and [`Error::CameraPath`] for a bad `[camera_path]`.
 pub fn parse_animated(text: &str, origin: &str) -> Result<(HostScene, Option<CameraPath>), Error> {
+    parse_in(text, origin, Path::new("."))
+}
+
+/// [`parse_animated`], with `[[sphere_table]]` paths relative to `folder`.
+fn parse_in(
+    text: &str,
+    origin: &str,
+    folder: &Path,
+) -> Result<(HostScene, Option<CameraPath>), Error> {
     let syntax = |error: toml::de::Error, path: Option<String>| {
         let position = error.span().map(|span| line_column(text, span.start));
         let key = error.span().and_then(|span| text.get(span));
@@ -76,10 +90,25 @@ pub fn parse_animated(text: &str, origin: &str) -> Result<(HostScene, Option<Cam
         syntax(e.into_inner(), Some(path))
     })?;
     let camera_path = file.camera_path.take();
-    let scene = file.into_scene().map_err(|error| Error::Scene {
+    let tables = std::mem::take(&mut file.sphere_table);
+    let scene_error = |error| Error::Scene {
         origin: origin.to_owned(),
         error,
-    })?;
+    };
+    let mut scene = file.into_scene().map_err(scene_error)?;
+    // The tables' spheres after the [[sphere]] entries, in file order.
+    for table in tables {
+        let defaults = table.defaults();
+        let path = folder.join(&table.path);
+        let rows = crate::table::read_table(&path, &defaults, scene.spheres.len())?;
+        scene.spheres.extend(rows);
+        if scene.spheres.len() > MAX_SPHERES {
+            return Err(scene_error(spherecast_core::Error::TooManySpheres {
+                capacity: MAX_SPHERES,
+            }));
+        }
+    }
+    scene.validate().map_err(scene_error)?;
     let camera_path = camera_path
         .map(|table| table.compile(&scene.camera))
         .transpose()
@@ -244,6 +273,9 @@ struct SceneFile {
     /// Missing means none; the kernel's check then says one is needed.
     #[serde(default)]
     sphere: Vec<SphereTable>,
+    /// CSV tables of more spheres, after the `[[sphere]]` entries.
+    #[serde(default)]
+    sphere_table: Vec<TableEntry>,
     /// How the camera moves, for `animate` and `view` (see [`crate::path`]).
     camera_path: Option<PathTable>,
 }
@@ -297,6 +329,40 @@ struct SphereTable {
     color: [f64; 3],
 }
 
+/// A `[[sphere_table]]`: the CSV file and the material of the columns it
+/// lacks. MODEL.md gives no default albedo for a table; 1 is the model's
+/// fully lit white (written in core/MODEL.md).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableEntry {
+    path: std::path::PathBuf,
+    #[serde(default = "default_table_albedo")]
+    albedo: f64,
+    #[serde(default = "default_specular")]
+    specular: f64,
+    #[serde(default = "default_shininess")]
+    shininess: f64,
+    #[serde(default = "default_color")]
+    color: [f64; 3],
+}
+
+impl TableEntry {
+    fn defaults(&self) -> crate::table::TableDefaults {
+        crate::table::TableDefaults {
+            material: Material::glossy(
+                self.albedo as f32,
+                self.specular as f32,
+                self.shininess as f32,
+            )
+            .with_color(color(self.color)),
+        }
+    }
+}
+
+fn default_table_albedo() -> f64 {
+    1.0
+}
+
 fn default_samples() -> i64 {
     1
 }
@@ -340,7 +406,7 @@ impl SceneFile {
         );
         camera.pan = self.camera.pan as f32;
         camera.tilt = self.camera.tilt as f32;
-        let mut scene = HostScene::new(camera, vec3(self.light.direction));
+        let mut scene = HostScene::with_spheres(camera, vec3(self.light.direction), Vec::new());
         scene.ambient = Ambient {
             ambient: self.image.ambient as f32,
             surface_ambient: self.image.surface_ambient as f32,
@@ -356,11 +422,9 @@ impl SceneFile {
             let material = Material::glossy(s.albedo as f32, s.specular as f32, s.shininess as f32)
                 .with_color(color(s.color));
             let sphere = Sphere::new(vec3(s.center), s.radius as f32, material);
-            // Checked against the capacity above.
-            let pushed = scene.spheres.push(sphere);
-            debug_assert!(pushed.is_ok());
+            scene.spheres.push(sphere);
         }
-        scene.validate()?;
+        // Validated once the tables are read too.
         Ok(scene)
     }
 }

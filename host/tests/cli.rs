@@ -61,11 +61,15 @@ fn bad_scene(text: &str, needles: &[&str]) -> String {
 }
 
 fn decode_png(path: &Path) -> (u32, u32, png::BitDepth, Vec<u8>) {
+    decode_png_of(path, png::ColorType::Grayscale)
+}
+
+fn decode_png_of(path: &Path, colour: png::ColorType) -> (u32, u32, png::BitDepth, Vec<u8>) {
     let decoder = png::Decoder::new(std::io::BufReader::new(fs::File::open(path).unwrap()));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    assert_eq!(info.color_type, colour);
     buf.truncate(info.buffer_size());
     (info.width, info.height, info.bit_depth, buf)
 }
@@ -517,31 +521,206 @@ fn every_range_rule_names_the_field_and_the_sphere() {
     }
 }
 
-#[test]
-fn too_many_spheres_states_the_limit() {
-    let sphere = "[[sphere]]\ncenter = [0.0, 0.0, 60.0]\nradius = 1.0\nalbedo = 1.0\n";
-    let text = scene_text(
-        IMAGE,
-        CAMERA,
-        LIGHT,
-        &sphere.repeat(spherecast::MAX_SPHERES + 1),
-    );
-    bad_scene(&text, &["too many spheres", "1024"]);
+/// A scene of `rows` spheres in a CSV table, in `dir`: a grid of small
+/// spheres, in front of the camera, `x,y,z,radius` only.
+fn table_scene(dir: &Path, rows: usize, image: &str) {
+    let mut csv = String::from("x,y,z,radius\n");
+    for i in 0..rows {
+        let (x, y) = ((i % 64) as f32 - 32.0, (i / 64 % 64) as f32 - 32.0);
+        csv.push_str(&format!("{x},{y},{},0.4\n", 80.0 + (i / 4096) as f32));
+    }
+    fs::write(dir.join("spheres.csv"), csv).unwrap();
+    let table = "[[sphere_table]]\npath = \"spheres.csv\"\nspecular = 0.3\n";
+    let camera = "eye = [0.0, 0.0, -20.0]\nfocal_length = 60.0";
+    fs::write(
+        dir.join("scene.toml"),
+        scene_text(image, camera, LIGHT, table),
+    )
+    .unwrap();
 }
 
 #[test]
+#[ignore = "writes and reads a table of 2^22 + 1 rows (about 60 MB); run with --ignored"]
+fn too_many_spheres_states_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(
+        dir.path(),
+        spherecast::MAX_SPHERES + 1,
+        "width = 8\nheight = 8",
+    );
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+        &["too many spheres", "4194304"],
+    );
+}
+
+#[test]
+#[ignore = "renders 2^22 spheres from a 60 MB table; run with --ignored"]
 fn the_capacity_itself_is_accepted() {
-    let sphere = |i: usize| {
-        format!(
-            "[[sphere]]\ncenter = [{}.0, {}.0, 200.0]\nradius = 0.5\nalbedo = 1.0\n",
-            i % 32 * 2,
-            i / 32 * 2
-        )
-    };
-    let all: String = (0..spherecast::MAX_SPHERES).map(sphere).collect();
-    let dir = dir_with_scene(&scene_text("width = 8\nheight = 8", CAMERA, LIGHT, &all));
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(dir.path(), spherecast::MAX_SPHERES, "width = 8\nheight = 8");
     succeeds(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
     assert!(dir.path().join("out.png").is_file());
+}
+
+#[test]
+fn a_sphere_table_renders_as_its_inline_twin() {
+    // 5000 spheres from a table (beyond the inline frame's 1024: the
+    // large scenes' frame) against the same spheres as [[sphere]] entries.
+    let dir = tempfile::tempdir().unwrap();
+    let image = "width = 48\nheight = 40";
+    table_scene(dir.path(), 5000, image);
+    let csv = fs::read_to_string(dir.path().join("spheres.csv")).unwrap();
+    let inline: String = csv
+        .lines()
+        .skip(1)
+        .map(|row| {
+            let v: Vec<&str> = row.split(',').collect();
+            format!(
+                "[[sphere]]\ncenter = [{}, {}, {}]\nradius = {}\nalbedo = 1.0\nspecular = 0.3\n",
+                v[0], v[1], v[2], v[3]
+            )
+        })
+        .collect();
+    let camera = "eye = [0.0, 0.0, -20.0]\nfocal_length = 60.0";
+    fs::write(
+        dir.path().join("inline.toml"),
+        scene_text(image, camera, LIGHT, &inline),
+    )
+    .unwrap();
+    for (scene, out) in [("scene.toml", "table.pfm"), ("inline.toml", "inline.pfm")] {
+        succeeds(dir.path(), &["render", scene, "-o", out]);
+    }
+    let table = fs::read(dir.path().join("table.pfm")).unwrap();
+    assert_eq!(table, fs::read(dir.path().join("inline.pfm")).unwrap());
+    // Not a blank picture: many levels.
+    let mut levels: Vec<&[u8]> = table[table.len() - 48 * 40 * 4..].chunks(4).collect();
+    levels.sort();
+    levels.dedup();
+    assert!(levels.len() > 20, "{} levels", levels.len());
+}
+
+#[test]
+fn bad_tables_name_the_file_line_and_column() {
+    let cases: [(&str, &[&str]); 6] = [
+        ("x,y,radius\n0,0,1\n", &["spheres.csv", "z"]),
+        (
+            "x,y,z,radius\n0,0,80,1\n0,zero,80,1\n",
+            &["spheres.csv:3", "column y", "sphere 1"],
+        ),
+        (
+            "x,y,z,radius\n0,0,80,NaN\n",
+            &["spheres.csv:2", "radius", "sphere 0"],
+        ),
+        (
+            "x,y,z,radius\n0,0,80,-1\n",
+            &["spheres.csv:2", "radius", "sphere 0"],
+        ),
+        (
+            "x,y,z,radius,albedo\n0,0,80,1,-0.5\n",
+            &["spheres.csv:2", "albedo", "sphere 0"],
+        ),
+        ("x,y,z,radius\n0,0,80\n", &["spheres.csv:2"]),
+    ];
+    for (csv, needles) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        table_scene(dir.path(), 1, IMAGE);
+        fs::write(dir.path().join("spheres.csv"), csv).unwrap();
+        fails(
+            dir.path(),
+            &["render", "scene.toml", "-o", "out.png"],
+            needles,
+        );
+        assert!(!dir.path().join("out.png").exists());
+    }
+    // A missing table is named too.
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(dir.path(), 1, IMAGE);
+    fs::remove_file(dir.path().join("spheres.csv")).unwrap();
+    fails(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+        &["spheres.csv"],
+    );
+}
+
+#[test]
+fn molecules_render_framed_and_fit_frames_any_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    // Water and methane, in XYZ.
+    let xyz = "8\nwater and methane\nO 0.0 0.0 0.0\nH 0.96 0.0 0.0\nH -0.24 0.93 0.0\n\
+               C 4.0 0.0 0.0\nH 4.63 0.63 0.63\nH 3.37 -0.63 0.63\nH 3.37 0.63 -0.63\nH 4.63 -0.63 -0.63\n";
+    fs::write(dir.path().join("m.xyz"), xyz).unwrap();
+    succeeds(dir.path(), &["render", "m.xyz", "-o", "m.png"]);
+    let (w, h, _, pixels) = decode_png_of(&dir.path().join("m.png"), png::ColorType::Rgb);
+    assert_eq!((w, h), (1024, 1024));
+    // Colour (CPK: red oxygen, white hydrogen), and nothing touches the
+    // border: the camera frames the whole structure.
+    let px = |x: usize, y: usize| &pixels[(y * 1024 + x) * 3..][..3];
+    let border = (0..1024).flat_map(|i| [(i, 0), (i, 1023), (0, i), (1023, i)]);
+    let bg = px(0, 0).to_vec();
+    assert!(border.into_iter().all(|(x, y)| px(x, y) == &bg[..]));
+    assert!((0..1024 * 1024).any(|k| {
+        let p = &pixels[k * 3..][..3];
+        p[0] > p[1] + 40 && p[0] > p[2] + 40
+    }));
+
+    // --fit: a scene whose spheres spill over the image is pulled back
+    // until they are inside: at most their tangent points lie in the
+    // border pixels.
+    let spill = scene_text(
+        "width = 40\nheight = 30",
+        "eye = [0.0, 0.0, -10.0]\nfocal_length = 30.0",
+        LIGHT,
+        "[[sphere]]\ncenter = [-16.0, 0.0, 20.0]\nradius = 6.0\nalbedo = 1.0\n\n\
+         [[sphere]]\ncenter = [18.0, 6.0, 25.0]\nradius = 6.0\nalbedo = 1.0\n",
+    );
+    fs::write(dir.path().join("spill.toml"), spill).unwrap();
+    for (args, spills) in [
+        (&["-o", "a.pfm"][..], true),
+        (&["-o", "b.pfm", "--fit"][..], false),
+    ] {
+        let mut all = vec!["render", "spill.toml"];
+        all.extend_from_slice(args);
+        succeeds(dir.path(), &all);
+        let pfm = fs::read(dir.path().join(args[1])).unwrap();
+        let values: Vec<f32> = pfm[pfm.len() - 40 * 30 * 4..]
+            .chunks(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        let edge = (0..40)
+            .flat_map(|x| [x, 29 * 40 + x])
+            .chain((0..30).flat_map(|y| [y * 40, y * 40 + 39]));
+        let bg = 0.9;
+        // Tangent to an edge, a silhouette still covers the centres of a
+        // few border pixels; spilling over, many.
+        let on_edge = edge.into_iter().filter(|&k| values[k] != bg).count();
+        assert_eq!(
+            on_edge > 10,
+            spills,
+            "{args:?}: {on_edge} border pixels covered"
+        );
+        assert!(values.iter().any(|&v| v != bg), "{args:?}: no sphere");
+    }
+}
+
+#[test]
+fn bench_prints_the_prepare_time() {
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(dir.path(), 3000, "width = 64\nheight = 48");
+    let run = succeeds(
+        dir.path(),
+        &["bench", "scene.toml", "--repeat", "2", "--threads", "1"],
+    );
+    let last = run.stdout.lines().last().unwrap().to_owned();
+    assert!(last.contains("spheres=3000"), "{last}");
+    let prepare = last
+        .split("; prepare ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{last}"));
+    let ms: f64 = prepare.split(" ms").next().unwrap().parse().unwrap();
+    assert!(ms > 0.0 && prepare.ends_with(']'), "{last}");
 }
 
 #[test]
@@ -1428,16 +1607,18 @@ fn bench_ends_with_its_summary_line() {
             "spherecast {kernel} {w}x{h} spheres={spheres} samples=1 grey threads=1: median "
         );
         assert!(last.starts_with(&head), "{last}");
-        // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s) [isa]"
+        // "... median 1.234 ms, 5.6 Mrays/s (best 1.000 ms, 7.0 Mrays/s);
+        // prepare 0.012 ms [isa]"
         let rest = &last[head.len()..];
         let words: Vec<&str> = rest.split_whitespace().collect();
-        assert_eq!(words.len(), 10, "{last}");
-        let shape = [1, 3, 4, 6, 8].map(|k| words[k]);
+        assert_eq!(words.len(), 13, "{last}");
+        let shape = [1, 3, 4, 6, 8, 9, 11].map(|k| words[k]);
         assert_eq!(
             shape,
-            ["ms,", "Mrays/s", "(best", "ms,", "Mrays/s)"],
+            ["ms,", "Mrays/s", "(best", "ms,", "Mrays/s);", "prepare", "ms"],
             "{last}"
         );
+        assert!(words[10].parse::<f64>().unwrap() > 0.0, "{last}");
         let number = |k: usize| words[k].parse::<f64>().unwrap();
         let (median, median_rate, best, best_rate) = (number(0), number(2), number(5), number(7));
         assert!(0.0 < best && best <= median, "{last}");
@@ -1451,7 +1632,7 @@ fn bench_ends_with_its_summary_line() {
                 "{last}"
             );
         }
-        let tag = words[9];
+        let tag = words[12];
         assert!(tag.starts_with('[') && tag.ends_with(']'), "{last}");
         let isa = &tag[1..tag.len() - 1];
         assert!(

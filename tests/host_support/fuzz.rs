@@ -7,7 +7,9 @@
 //! rendering has a NaN, an infinity or a value outside the model's range,
 //! an error message that is empty or longer than one line.
 
-use spherecast_core::{Error, Frame, HitMode, Kernel, Material, Scene, Sphere, Tone, Vec3};
+use spherecast_core::{
+    Error, Frame, HitMode, Kernel, Material, Scene, SceneOf, Sphere, Tone, Vec3,
+};
 
 /// Largest image the fuzz targets render: validation is checked at the
 /// scene's own size, rendering at most this size so a run stays fast.
@@ -64,11 +66,13 @@ fn one_line(e: &impl std::fmt::Display) {
 ///
 /// # Panics
 /// When `Frame::new` rejects the scene or a check fails.
-pub fn render_checked<const N: usize>(scene: &Scene<N>, hit: HitMode) {
-    let mut scene = scene.clone();
+pub fn render_checked<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, hit: HitMode) {
+    // Through the host's frame: an inline Frame<N> for a small scene, a
+    // FrameIn beyond.
+    let mut scene: spherecast::HostScene = scene.map_spheres(<[_]>::to_vec);
     scene.camera.width = scene.camera.width.min(MAX_RENDER);
     scene.camera.height = scene.camera.height.min(MAX_RENDER);
-    let frame = Frame::new(&scene, hit).expect("a validated scene prepares");
+    let frame = spherecast::HostFrame::new(&scene, hit).expect("a validated scene prepares");
     let (w, h) = (frame.width() as usize, frame.height() as usize);
     let a = scene.ambient.ambient;
     let floor = scene.ambient.surface_ambient * a;

@@ -78,6 +78,8 @@ pub(crate) trait Real:
     fn select_index(m: Self::Mask, a: Self::Index, b: Self::Index) -> Self::Index;
     /// Lane-wise `a != b`.
     fn index_ne(a: Self::Index, b: Self::Index) -> Self::Mask;
+    /// Per lane `a < b`.
+    fn index_lt(a: Self::Index, b: Self::Index) -> Self::Mask;
     /// The index of the first lane set in `m` (`m` not empty).
     fn first_index(index: Self::Index, m: Self::Mask) -> usize;
     /// Lane `k`'s index, for `k < LANES`.
@@ -166,6 +168,10 @@ impl Real for f32 {
     #[inline]
     fn select_index(m: bool, a: u32, b: u32) -> u32 {
         if m { a } else { b }
+    }
+    #[inline]
+    fn index_lt(a: u32, b: u32) -> bool {
+        a < b
     }
     #[inline]
     fn index_ne(a: u32, b: u32) -> bool {
@@ -263,6 +269,10 @@ impl Real for f32x8 {
     #[inline]
     fn select_index(m: Self, a: u32x8, b: u32x8) -> u32x8 {
         m.to_bits().select(a, b)
+    }
+    #[inline]
+    fn index_lt(a: u32x8, b: u32x8) -> Self {
+        f32x8::from_bits(a.simd_lt(b))
     }
     #[inline]
     fn index_ne(a: u32x8, b: u32x8) -> Self {

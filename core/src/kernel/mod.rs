@@ -16,6 +16,7 @@ pub(crate) mod pow;
 pub(crate) mod ray;
 pub(crate) mod scalar;
 pub(crate) mod simd;
+pub(crate) mod tiled;
 pub(crate) mod trace;
 
 pub(crate) use simd::Bins;
@@ -52,7 +53,7 @@ impl Kernel {
 /// caller has checked that the span lies inside the image.
 pub(crate) fn render_span<const N: usize, P: Paint>(
     kernel: Kernel,
-    pre: &Prepared<N>,
+    pre: &Prepared<heapless::Vec<crate::prepared::Ball, N>>,
     bins: Option<&Bins<N>>,
     row: u32,
     x0: u32,

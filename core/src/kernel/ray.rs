@@ -1,7 +1,7 @@
 //! Camera rays, for one or eight pixels at a time.
 
 use super::lanes::{Real, V3};
-use crate::prepared::Prepared;
+use crate::prepared::{Balls, Prepared};
 
 /// Where inside its pixel a ray passes, in pixel units from the pixel's
 /// top-left corner: `((u + 0.5) / n, (v + 0.5) / n)` for sample `(u, v)`
@@ -42,7 +42,7 @@ pub(crate) struct Rays {
 }
 
 impl Rays {
-    pub fn new<const N: usize>(pre: &Prepared<N>, row: u32, sample: Sample) -> Self {
+    pub fn new<B: Balls>(pre: &Prepared<B>, row: u32, sample: Sample) -> Self {
         let scale = pre.retina_scale;
         Self {
             x_origin: sample.x - pre.width as f32 / 2.0,

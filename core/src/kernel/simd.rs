@@ -42,7 +42,7 @@ use super::hit::{self, Origin, RowTerms};
 use super::lanes::V3;
 use super::ray::Rays;
 use super::trace::trace;
-use crate::prepared::Prepared;
+use crate::prepared::{Ball, Prepared};
 use crate::shade::{Paint, Samples, Surface};
 
 const LANES: usize = 8;
@@ -66,7 +66,7 @@ pub(crate) struct Bins<const N: usize> {
 }
 
 impl<const N: usize> Bins<N> {
-    pub fn new(pre: &Prepared<N>) -> Self {
+    pub fn new(pre: &Prepared<Vec<Ball, N>>) -> Self {
         Self {
             screen: ScreenBins::new(pre),
             shadow: LightBins::new(&pre.spheres, pre.light),
@@ -86,14 +86,14 @@ pub(crate) enum Search {
 }
 
 pub(crate) fn render_span<const N: usize, P: Paint>(
-    pre: &Prepared<N>,
+    pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
     row: u32,
     x0: u32,
     out: &mut [P],
 ) {
     let samples = Samples::new(pre.samples);
-    let bg = P::background_lanes::<f32x8, N>(pre);
+    let bg = P::background_lanes::<f32x8, _>(pre);
     let mut cache = ShadowCache::new();
     let Some(bins) = bins else {
         // Every sphere, one group at a time.
@@ -195,7 +195,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
 /// that compare the two searches.
 #[cfg(test)]
 pub(crate) fn render_span_with<const N: usize, P: Paint>(
-    pre: &Prepared<N>,
+    pre: &Prepared<Vec<Ball, N>>,
     bins: &Bins<N>,
     row: u32,
     x0: u32,
@@ -211,7 +211,7 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
 /// The shared trace, with this kernel's shadow search.
 #[inline]
 fn trace_group<const N: usize>(
-    pre: &Prepared<N>,
+    pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
     q: V3<f32x8>,
     candidates: impl Iterator<Item = (usize, RowTerms)>,
@@ -226,7 +226,7 @@ fn trace_group<const N: usize>(
 /// meets a sphere other than the lane's own.
 #[inline(always)]
 fn occluded<const N: usize>(
-    pre: &Prepared<N>,
+    pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
     o: &Origin<f32x8>,
     active: f32x8,

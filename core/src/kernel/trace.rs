@@ -6,16 +6,16 @@
 use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use crate::HitMode;
-use crate::prepared::Prepared;
+use crate::prepared::{Balls, Prepared};
 use crate::shade::{self, Geometry, Lanes, Surface};
 
-/// Per lane: the sphere with the smallest hit `t` among `candidates` (in
-/// sphere order, so that an exact tie goes to the first listed; each with
+/// Per lane: the sphere with the smallest hit `t` among `candidates` (an
+/// exact tie to the one first in the scene, whatever the order; each with
 /// its [`RowTerms`] for these rays), its `t` and its `tau` (see
 /// [`hit::CameraHit`]); `t` is infinity for a miss.
 #[inline]
-pub(crate) fn nearest<R: Real, const N: usize>(
-    pre: &Prepared<N>,
+pub(crate) fn nearest<R: Real, B: Balls>(
+    pre: &Prepared<B>,
     q: V3<R>,
     a2: R,
     inv_a2: R,
@@ -24,14 +24,21 @@ pub(crate) fn nearest<R: Real, const N: usize>(
     let mut best_t = R::splat(f32::INFINITY);
     let mut best_tau = R::splat(0.0);
     let mut best_index = R::splat_index(0);
+    let mut best_order = R::splat_index(0);
     for (index, terms) in candidates {
-        let Some(h) = hit::camera_ray(&pre.spheres[index], &terms, q, a2, inv_a2, pre.hit) else {
+        let ball = &pre.spheres[index];
+        let Some(h) = hit::camera_ray(ball, &terms, q, a2, inv_a2, pre.hit) else {
             continue;
         };
-        let closer = h.mask & h.t.lt(best_t);
+        // An exact tie goes to the sphere first in the scene: the balls of
+        // a `FrameIn` are not in scene order.
+        let order = R::splat_index(ball.order as usize);
+        let sooner = h.t.lt(best_t) | (h.t.le(best_t) & R::index_lt(order, best_order));
+        let closer = h.mask & sooner;
         best_t = R::select(closer, h.t, best_t);
         best_tau = R::select(closer, h.tau, best_tau);
         best_index = R::select_index(closer, R::splat_index(index), best_index);
+        best_order = R::select_index(closer, order, best_order);
     }
     (best_index, best_t, best_tau)
 }
@@ -42,16 +49,30 @@ pub(crate) fn nearest<R: Real, const N: usize>(
 /// shadow ray from the hit point `origin` toward the light meets another
 /// sphere than the one it lies on.
 #[inline]
-pub(crate) fn trace<R: Real, const N: usize>(
-    pre: &Prepared<N>,
+pub(crate) fn trace<R: Real, B: Balls>(
+    pre: &Prepared<B>,
     q: V3<R>,
     candidates: impl Iterator<Item = (usize, RowTerms)>,
     occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
-    let zero = R::splat(0.0);
     let a2 = q.dot(q);
     let inv_a2 = R::splat(1.0) / a2;
     let (index, t, tau) = nearest(pre, q, a2, inv_a2, candidates);
+    surface(pre, q, a2, (index, t, tau), occluded)
+}
+
+/// Shades what rays `q` see, given per lane the nearest sphere, its `t`
+/// and `tau` (as [`nearest`] finds them; `t` infinite for a miss), with
+/// `a2 = q.q`. `occluded` as for [`trace`].
+#[inline]
+pub(crate) fn surface<R: Real, B: Balls>(
+    pre: &Prepared<B>,
+    q: V3<R>,
+    a2: R,
+    (index, t, tau): (R::Index, R, R),
+    occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
+) -> Surface<R> {
+    let zero = R::splat(0.0);
     let hit = t.lt(R::splat(f32::INFINITY));
     if R::none(hit) {
         return Surface::miss();

@@ -28,7 +28,7 @@
 //! the set of outcomes it may show (each one within `[k*A, k*A + a]` of a
 //! candidate sphere, or `A`).
 
-use spherecast_core::{HitMode, Scene, ToneMap};
+use spherecast_core::{HitMode, SceneOf, Sphere, ToneMap};
 
 /// Unit roundoff of `f32`.
 pub const EPS: f64 = f32::EPSILON as f64 / 2.0;
@@ -196,18 +196,23 @@ struct Candidate {
 impl Reference {
     /// Prepares `scene` (which must be valid) for hit mode `hit`: the
     /// grey model (every colour taken as white, the background as `A`).
-    pub fn new<const N: usize>(scene: &Scene<N>, hit: HitMode, slack: Slack) -> Self {
+    pub fn new<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, hit: HitMode, slack: Slack) -> Self {
         Self::build(scene, hit, slack, None)
     }
 
     /// Prepares channel `x` (0 red, 1 green, 2 blue) of a colour scene: the
     /// model's `B_x = c_x (k A + a (1 - s) m.l) + a s spec`, background `g_x`.
-    pub fn channel<const N: usize>(scene: &Scene<N>, hit: HitMode, slack: Slack, x: usize) -> Self {
+    pub fn channel<S: AsRef<[Sphere]>>(
+        scene: &SceneOf<S>,
+        hit: HitMode,
+        slack: Slack,
+        x: usize,
+    ) -> Self {
         Self::build(scene, hit, slack, Some(x))
     }
 
-    fn build<const N: usize>(
-        scene: &Scene<N>,
+    fn build<S: AsRef<[Sphere]>>(
+        scene: &SceneOf<S>,
         hit: HitMode,
         slack: Slack,
         channel: Option<usize>,
@@ -216,13 +221,13 @@ impl Reference {
         let cam = &scene.camera;
         let eye = v64(cam.eye);
         let extent = scene
-            .spheres
+            .spheres()
             .iter()
             .map(|s| len(add(v64(s.center), mul(eye, -1.0))) + f64::from(s.radius))
             .fold(f64::MIN_POSITIVE, f64::max);
         let scale = pow2_at_least(extent);
         let spheres = scene
-            .spheres
+            .spheres()
             .iter()
             .enumerate()
             .filter(|(_, s)| f64::from(s.radius) / scale >= MIN_RELATIVE_RADIUS)
@@ -255,11 +260,11 @@ impl Reference {
             },
             floor,
             floors: scene
-                .spheres
+                .spheres()
                 .iter()
                 .map(|s| pick(s.material.color) * floor)
                 .collect(),
-            albedo: scene.spheres.iter().map(|s| s.material.albedo).collect(),
+            albedo: scene.spheres().iter().map(|s| s.material.albedo).collect(),
             rel: EPS + slack.relative,
             abs: slack.absolute / scale,
         }

@@ -31,7 +31,7 @@ const WIDE: usize = 8;
 
 /// Absolute slack on every bound, in the frame's units (where all
 /// coordinates are below 2): far above the rounding of a projection.
-const SLACK: f64 = 4e-6;
+pub(crate) const SLACK: f64 = 4e-6;
 
 /// Entries of the table that says where to start sweeping.
 const BUCKETS: usize = 64;

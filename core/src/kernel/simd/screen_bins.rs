@@ -84,18 +84,18 @@ pub(crate) struct ScreenBins<const N: usize> {
 const TALL: usize = 8;
 
 /// The camera, as far as the boxes need it.
-struct View {
+pub(crate) struct View {
     /// Focal length in pixels.
-    focal: f64,
+    pub focal: f64,
     /// Image width in pixels.
-    width: u32,
+    pub width: u32,
     /// Image height in pixels.
-    height: u32,
+    pub height: u32,
 }
 
 impl<const N: usize> ScreenBins<N> {
     /// Bins the spheres of `pre` for its camera.
-    pub fn new(pre: &Prepared<N>) -> Self {
+    pub fn new(pre: &Prepared<Vec<Ball, N>>) -> Self {
         const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
         let view = &View {
             // Exact: the retina scale is a power of two.
@@ -181,7 +181,7 @@ fn pixel_box(sphere: &Ball, view: &View) -> PixelBox {
 }
 
 /// The box, `None` when no pixel can see the sphere.
-fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox> {
+pub(crate) fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox> {
     let whole = PixelBox {
         x0: 0,
         x1: (view.width - 1) as u16,

@@ -1,0 +1,45 @@
+//! Clouds of `2^10` to `2^20` spheres (`tests/host_support/cloud.rs`), one
+//! thread: `render/<n>` renders a whole frame (camera and shadow rays),
+//! rays per second, with the frame prepared outside the timing;
+//! `prepare/<n>` prepares the scene for the camera (what a moving camera
+//! pays per frame: the spheres in camera space, the screen tiles and the
+//! light grid), reusing the frame's storage.
+//!
+//! The scenes take a while to draw (a second for `2^20`); filter to what
+//! is needed, e.g. `cargo bench --bench cloud -- render/1048576`.
+
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use spherecast::HostFrame;
+use spherecast_core::{HitMode, Kernel};
+use spherecast_tests::cloud::{SIZES, cloud};
+
+fn clouds(c: &mut Criterion) {
+    for n in SIZES {
+        let scene = cloud(n, 1);
+        let mut frame = HostFrame::new(&scene, HitMode::Near).expect("a valid cloud");
+        let mut out = vec![0.0f32; frame.pixel_count()];
+        let mut group = c.benchmark_group("render");
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(3));
+        group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| frame.render(Kernel::Simd, &mut out).expect("right size"));
+        });
+        group.finish();
+        let mut group = c.benchmark_group("prepare");
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(3));
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| frame.update(&scene, HitMode::Near).expect("a valid cloud"));
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, clouds);
+criterion_main!(benches);

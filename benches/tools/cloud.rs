@@ -1,0 +1,36 @@
+//! Writes a cloud scene (see `tests/host_support/cloud.rs`) as a scene file
+//! with a CSV sphere table: `cargo run --release --example cloud -- N DIR
+//! [SEED]`, then `spherecast bench DIR/cloudN.toml --threads 1`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (Some(n), Some(dir)) = (
+        args.first().and_then(|n| n.parse::<usize>().ok()),
+        args.get(1),
+    ) else {
+        eprintln!("usage: cloud N DIR [SEED]: N spheres (1 ..= 4194304), files into DIR");
+        return ExitCode::from(2);
+    };
+    let seed = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    if !(1..=spherecast::MAX_SPHERES).contains(&n) {
+        eprintln!(
+            "cloud: N = {n} is outside 1 ..= {}",
+            spherecast::MAX_SPHERES
+        );
+        return ExitCode::from(2);
+    }
+    let scene = spherecast_tests::cloud::cloud(n, seed);
+    match spherecast_tests::cloud::write(&scene, &PathBuf::from(dir)) {
+        Ok(path) => {
+            println!("wrote {}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("cloud: cannot write into {dir}: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

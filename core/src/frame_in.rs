@@ -1,0 +1,220 @@
+//! Frames in storage the caller provides, for scenes of any size.
+
+use crate::frame::{FrameOf, Search as FrameSearch};
+use crate::kernel::{self, tiled};
+use crate::prepared::Prepared;
+use crate::shade::Paint;
+use crate::storage::{self, Storage};
+use crate::{Error, HitMode, Kernel, SceneOf, Sphere};
+
+/// A frame whose prepared spheres and search live in the caller's
+/// [`Storage`]: any number of spheres the storage holds (up to
+/// [`MAX_FRAME_SPHERES`](crate::MAX_FRAME_SPHERES)), with the SIMD
+/// kernel's search for large scenes (screen tiles in depth order and a
+/// grid in the light's plane). The render calls are [`FrameOf`]'s, the
+/// same as a [`Frame`](crate::Frame)'s, and so are the images, bit for
+/// bit.
+///
+/// ```
+/// use spherecast_core::{
+///     Borrowed, Camera, FrameIn, HitMode, Kernel, Material, PreparedSphere, SceneOf, Sphere,
+///     Vec3, storage_words,
+/// };
+///
+/// let spheres: Vec<Sphere> = (0..100)
+///     .map(|i| Sphere::new(Vec3::new(i as f32 - 50.0, 0.0, 80.0), 0.5, Material::matte(1.0)))
+///     .collect();
+/// let scene = SceneOf::with_spheres(
+///     Camera::new(Vec3::ZERO, 40.0, 64, 16),
+///     Vec3::new(1.0, -1.0, -1.0),
+///     spheres,
+/// );
+/// let mut balls = vec![PreparedSphere::default(); 100];
+/// let mut words = vec![0; storage_words(100)];
+/// let frame = FrameIn::new(&scene, HitMode::Near, Borrowed::new(&mut balls, &mut words))?;
+/// let mut row = [0.0f32; 64];
+/// frame.render_row(Kernel::Simd, 8, &mut row)?;
+/// # Ok::<(), spherecast_core::Error>(())
+/// ```
+pub type FrameIn<S> = FrameOf<Tiled<S>>;
+
+/// What a [`FrameIn`] holds: the scene's header prepared for the camera,
+/// the caller's storage (the prepared spheres and the search) and where
+/// the search lies in it. Opaque.
+#[derive(Clone, Debug)]
+pub struct Tiled<S> {
+    head: Prepared<()>,
+    storage: S,
+    len: usize,
+    search: tiled::Search,
+}
+
+impl<S: Storage> FrameSearch for Tiled<S> {
+    type Balls = ();
+
+    fn pre(&self) -> &Prepared<()> {
+        &self.head
+    }
+
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
+        let (balls, words) = self.storage.parts();
+        let pre = self.head.with(&balls[..self.len]);
+        match kernel {
+            Kernel::Scalar => kernel::scalar::render_span(&pre, row, x0, out),
+            Kernel::Simd => tiled::render_span(&pre, &self.search, words, row, x0, out),
+        }
+    }
+}
+
+impl<S: Storage> FrameIn<S> {
+    /// Checks `scene` and prepares it into `storage` for rendering with
+    /// hit mode `hit`, for every kernel.
+    ///
+    /// # Errors
+    /// The first invalid field of the scene (see [`SceneOf::validate`]),
+    /// or [`Error::TooManySpheres`] when the storage cannot hold it.
+    pub fn new<T: AsRef<[Sphere]>>(
+        scene: &SceneOf<T>,
+        hit: HitMode,
+        storage: S,
+    ) -> Result<Self, Error> {
+        Self::for_kernel(scene, hit, Kernel::Simd, storage)
+    }
+
+    /// Like [`FrameIn::new`], but builds only what `kernel` needs: for
+    /// [`Kernel::Scalar`] no search (the SIMD kernel still renders such a
+    /// frame, testing every sphere).
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn for_kernel<T: AsRef<[Sphere]>>(
+        scene: &SceneOf<T>,
+        hit: HitMode,
+        kernel: Kernel,
+        mut storage: S,
+    ) -> Result<Self, Error> {
+        let (head, len, search) = prepare(scene, hit, kernel, &mut storage)?;
+        Ok(FrameOf::of(Tiled {
+            head,
+            storage,
+            len,
+            search,
+        }))
+    }
+
+    /// Prepares `scene` (the same scene with a moved camera, say, or
+    /// another one) into the frame's storage, reusing it: nothing is
+    /// allocated unless the storage must grow. On an error the frame is
+    /// left as it was.
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn update<T: AsRef<[Sphere]>>(
+        &mut self,
+        scene: &SceneOf<T>,
+        hit: HitMode,
+    ) -> Result<(), Error> {
+        let kernel = if self.data().search.screen.built || self.data().search.light.built {
+            Kernel::Simd
+        } else {
+            Kernel::Scalar
+        };
+        let data = self.data_mut();
+        let (head, len, search) = prepare(scene, hit, kernel, &mut data.storage)?;
+        (data.head, data.len, data.search) = (head, len, search);
+        Ok(())
+    }
+
+    /// The storage the frame prepared into.
+    pub fn storage(&self) -> &S {
+        &self.data().storage
+    }
+
+    /// The storage, given back.
+    pub fn into_storage(self) -> S {
+        self.into_data().storage
+    }
+
+    /// Spheres drawn (those too small for `f32` in the frame's units are
+    /// left out).
+    pub fn sphere_count(&self) -> usize {
+        self.data().len
+    }
+}
+
+/// Validates `scene`, prepares its spheres into `storage` and builds the
+/// search `kernel` needs.
+fn prepare<S: Storage, T: AsRef<[Sphere]>>(
+    scene: &SceneOf<T>,
+    hit: HitMode,
+    kernel: Kernel,
+    storage: &mut S,
+) -> Result<(Prepared<()>, usize, tiled::Search), Error> {
+    scene.validate()?;
+    let n = scene.spheres().len();
+    storage.make_room(n)?;
+    let (balls, words) = storage.parts_mut();
+    storage::capacity_check(n, balls.len(), words.len())?;
+    // With the search, the balls go in the order of a space-filling curve
+    // through the spheres' centres: the spheres a tile or a light cell
+    // tests are then near each other in memory too (at a million spheres,
+    // the render waits on memory more than it computes).
+    let order = match kernel {
+        Kernel::Simd => Some(curve_order(scene.spheres(), words)),
+        Kernel::Scalar => None,
+    };
+    let (order, _) = match order {
+        Some(len) => words.split_at(len),
+        None => words.split_at(0),
+    };
+    let (order, _) = order.as_chunks::<4>();
+    let mut len = 0;
+    let head = Prepared::prepare_valid(scene, hit, (!order.is_empty()).then_some(order), |ball| {
+        // Cannot overflow: one ball per sphere, and room for every sphere.
+        balls[len] = ball;
+        len += 1;
+    });
+    let search = match kernel {
+        Kernel::Simd => tiled::Search::build(&head, &mut balls[..len], words),
+        Kernel::Scalar => tiled::Search::NONE,
+    };
+    Ok((head, len, search))
+}
+
+/// Writes into `words` one record `[key, index, 0, 0]` per sphere, sorted
+/// by the Morton code of its centre (10 bits an axis over the centres'
+/// bounding box); returns the words the records take.
+fn curve_order(spheres: &[Sphere], words: &mut [u32]) -> usize {
+    let n = spheres.len();
+    let (lo, hi) = spheres.iter().fold(
+        (
+            glam::Vec3::splat(f32::INFINITY),
+            glam::Vec3::splat(f32::NEG_INFINITY),
+        ),
+        |(lo, hi), s| (lo.min(s.center), hi.max(s.center)),
+    );
+    let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
+    let (records, scratch) = words.split_at_mut(4 * n);
+    let (records, _) = records.as_chunks_mut::<4>();
+    for (i, (s, rec)) in spheres.iter().zip(records.iter_mut()).enumerate() {
+        // Finite and inside the box: the scene is valid; `as` saturates.
+        let q = ((s.center - lo) * scale).to_array().map(|v| v as u32);
+        *rec = [
+            spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2,
+            i as u32,
+            0,
+            0,
+        ];
+    }
+    tiled::sort_records(records, scratch);
+    4 * n
+}
+
+/// The low 10 bits of `v` spread to every third bit.
+fn spread(v: u32) -> u32 {
+    let mut x = v & 0x3ff;
+    x = (x | x << 16) & 0x0300_00ff;
+    x = (x | x << 8) & 0x0300_f00f;
+    x = (x | x << 4) & 0x030c_30c3;
+    (x | x << 2) & 0x0924_9249
+}

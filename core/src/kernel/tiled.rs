@@ -1,0 +1,326 @@
+//! The eight-lane kernel for scenes of any size: the SIMD kernel's lane
+//! groups and shared mathematics ([`trace`](super::trace)), with a search
+//! that scales to millions of spheres and lives in storage the caller
+//! owns (a [`FrameIn`](crate::FrameIn)).
+//!
+//! - [`screen_tiles`]: the image in tiles one group wide, each listing the
+//!   spheres whose pixel box meets it in order of nearest depth. A group
+//!   tests its tile's list front to back and stops at the first sphere
+//!   that starts behind every lane's hit so far: with a dense cloud, a
+//!   group tests the few spheres at the front, not the thousands behind.
+//! - [`light_grid`]: the plane perpendicular to the light in cells, each
+//!   listing the spheres whose shadow meets it, farthest toward the light
+//!   first: a group's shadow rays sweep their cells and stop at the first
+//!   sphere wholly behind them, or when every lane is blocked.
+//!
+//! Both are conservative for the kernel's own rounding (the SIMD bins'
+//! paddings), and a tie in `t` goes to the lower sphere index whatever
+//! the order of the lists, so the image is the same bit for bit as the
+//! scalar kernel's, which tests every sphere. A structure that did not
+//! fit the words given is left out: that search tests every sphere.
+
+pub(crate) mod light_grid;
+pub(crate) mod screen_tiles;
+mod sort;
+
+pub(crate) use self::sort::sort_records;
+
+use glam::Vec3;
+use wide::{f32x8, u32x8};
+
+use self::light_grid::LightGrid;
+use self::screen_tiles::{Candidates, ScreenTiles, entry_index};
+use super::hit::{self, Origin, RowTerms};
+use super::lanes::{Real, V3};
+use super::ray::Rays;
+use super::trace::surface;
+use crate::prepared::{Ball, Balls, Prepared};
+use crate::shade::{Paint, Samples, Surface};
+
+const LANES: usize = 8;
+
+/// A frame's search structures: offsets into its words.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Search {
+    pub screen: ScreenTiles,
+    pub light: LightGrid,
+}
+
+impl Search {
+    /// Neither structure: every ray tests every sphere.
+    pub const NONE: Search = Search {
+        screen: ScreenTiles::NONE,
+        light: LightGrid::NONE,
+    };
+
+    /// Builds both structures for `balls` (prepared for `head`) in
+    /// `words`, which holds at least [`min_storage_words`] of them.
+    ///
+    /// [`min_storage_words`]: crate::storage::min_storage_words
+    pub fn build(head: &Prepared<()>, balls: &mut [Ball], words: &mut [u32]) -> Self {
+        let m = balls.len();
+        let (records, rest) = words.split_at_mut(4 * m);
+        let half = rest.len() / 2;
+        let (screen_region, light_region) = rest.split_at_mut(half);
+        let screen = ScreenTiles::build(head, balls, records, screen_region, 4 * m);
+        let light = LightGrid::build(head.light, balls, records, light_region, 4 * m + half);
+        Self { screen, light }
+    }
+}
+
+/// Renders pixels `x0 .. x0 + out.len()` of row `row` (`x0` a multiple
+/// of 8) with the search of `search` in `words`.
+pub(crate) fn render_span<B: Balls, P: Paint>(
+    pre: &Prepared<B>,
+    search: &Search,
+    words: &[u32],
+    row: u32,
+    x0: u32,
+    out: &mut [P],
+) {
+    let samples = Samples::new(pre.samples);
+    let bg = P::background_lanes::<f32x8, _>(pre);
+    let background = P::background(pre);
+    let mut hints = Blockers::default();
+    for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
+        let candidates = search
+            .screen
+            .built
+            .then(|| search.screen.candidates(words, x, row));
+        if let Some(c) = &candidates
+            && c.always.is_empty()
+            && c.list.is_empty()
+        {
+            P::fill(group, background);
+            continue;
+        }
+        let mut acc = bg;
+        for (k, sample) in samples.positions().enumerate() {
+            let rays = Rays::new(pre, row, sample);
+            let s = trace_group(
+                pre,
+                search,
+                words,
+                &rays,
+                x,
+                candidates.as_ref(),
+                &mut hints,
+            );
+            acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
+        }
+        P::store(samples.mean::<P, f32x8>(acc, bg), group);
+    }
+}
+
+/// What the group of rays at column `x` sees: its tile's candidates, or
+/// every sphere without tiles.
+#[inline]
+fn trace_group<B: Balls>(
+    pre: &Prepared<B>,
+    search: &Search,
+    words: &[u32],
+    rays: &Rays,
+    x: u32,
+    candidates: Option<&Candidates<'_>>,
+    hints: &mut Blockers,
+) -> Surface<f32x8> {
+    let q = rays.at::<f32x8>(x);
+    let a2 = q.dot(q);
+    let inv_a2 = f32x8::ONE / a2;
+    let (qy, qz) = rays.yz();
+    let found = nearest_sorted(pre, q, a2, inv_a2, (qy, qz), candidates);
+    surface(pre, q, a2, found, |o, active| {
+        occluded(pre, search, words, o, active, hints)
+    })
+}
+
+/// [`nearest`](super::trace::nearest) over a tile: the `always` spheres,
+/// then the list in order of nearest depth until every lane's hit lies in
+/// front of the next sphere; every ball without tiles. An exact tie in
+/// `t` goes to the sphere first in the scene, whatever the order tested.
+#[inline]
+fn nearest_sorted<B: Balls>(
+    pre: &Prepared<B>,
+    q: V3<f32x8>,
+    a2: f32x8,
+    inv_a2: f32x8,
+    (qy, qz): (f32, f32),
+    candidates: Option<&Candidates<'_>>,
+) -> (u32x8, f32x8, f32x8) {
+    let balls = &pre.spheres[..];
+    let mut best = Best {
+        t: f32x8::splat(f32::INFINITY),
+        tau: f32x8::ZERO,
+        index: u32x8::ZERO,
+        order: u32x8::ZERO,
+    };
+    let test = |best: &mut Best, index: usize| {
+        let ball = &balls[index];
+        let terms = RowTerms::new(ball, qy, qz);
+        let Some(h) = hit::camera_ray(ball, &terms, q, a2, inv_a2, pre.hit) else {
+            return;
+        };
+        let order = u32x8::splat(ball.order);
+        let sooner = h.t.lt(best.t) | (h.t.le(best.t) & f32x8::index_lt(order, best.order));
+        let closer = h.mask & sooner;
+        best.t = closer.select(h.t, best.t);
+        best.tau = closer.select(h.tau, best.tau);
+        best.index = f32x8::select_index(closer, u32x8::splat(index as u32), best.index);
+        best.order = f32x8::select_index(closer, order, best.order);
+    };
+    let Some(c) = candidates else {
+        for index in 0..balls.len() {
+            test(&mut best, index);
+        }
+        return (best.index, best.t, best.tau);
+    };
+    for &index in c.always {
+        test(&mut best, index as usize);
+    }
+    for &entry in c.list {
+        if entry & c.bit == 0 {
+            continue;
+        }
+        let index = entry_index(entry);
+        // The list is in order of nearest depth: once every lane's hit is
+        // in front of this sphere, it is in front of all the rest. (The
+        // bound is in the ball, whose line the test reads anyway.)
+        if best.t.simd_lt(f32x8::splat(balls[index].near)).all() {
+            break;
+        }
+        test(&mut best, index);
+    }
+    (best.index, best.t, best.tau)
+}
+
+/// The nearest hit so far, per lane: `index` the ball's place in the
+/// frame, `order` its sphere's in the scene.
+struct Best {
+    t: f32x8,
+    tau: f32x8,
+    index: u32x8,
+    order: u32x8,
+}
+
+/// Per lane of `active`: whether the shadow ray from `o` toward the light
+/// meets a sphere other than the lane's own.
+#[inline]
+fn occluded<B: Balls>(
+    pre: &Prepared<B>,
+    search: &Search,
+    words: &[u32],
+    o: &Origin<f32x8>,
+    active: f32x8,
+    hints: &mut Blockers,
+) -> f32x8 {
+    let l = pre.light;
+    let balls = &pre.spheres[..];
+    let grid = &search.light;
+    // The spheres that blocked the last groups' shadow rays first: the
+    // points of neighbouring pixels lie close together, and in a dense
+    // cloud the same sphere blocks several (one test instead of a sweep).
+    // Testing a sphere more than once changes nothing: the lanes blocked
+    // are the union.
+    let mut blocked = f32x8::ZERO;
+    for &j in &hints.list[..hints.len] {
+        blocked |= hit::shadow_ray(balls, j as usize, o, l);
+    }
+    if (active & !blocked).none() {
+        return blocked;
+    }
+    if !grid.built {
+        for j in 0..balls.len() {
+            blocked |= hit::shadow_ray(balls, j, o, l);
+            if (active & !blocked).none() {
+                break;
+            }
+        }
+        return blocked;
+    }
+    let (pu, pw, pl) = (
+        o.p.dot_one(grid.u).to_array(),
+        o.p.dot_one(grid.w).to_array(),
+        o.p.dot_one(l).to_array(),
+    );
+    let cells: [(u32, u32); LANES] = core::array::from_fn(|k| grid.cell(pu[k], pw[k]));
+    // The lanes by cell: each sweep serves the lanes whose points lie in
+    // one cell (two or three cells for a group, typically).
+    let mut left = (active & !blocked).to_bitmask();
+    while left != 0 {
+        let first = left.trailing_zeros() as usize;
+        let cell = cells[first];
+        let (mut lanes, mut floor) = (0u32, f32::INFINITY);
+        for k in first..LANES {
+            if left & (1 << k) != 0 && cells[k] == cell {
+                lanes |= 1 << k;
+                floor = floor.min(pl[k]);
+            }
+        }
+        left &= !lanes;
+        let mask = f32x8::from_bits(u32x8::from_array(core::array::from_fn(|k| {
+            if lanes & (1 << k) != 0 { u32::MAX } else { 0 }
+        })));
+        if let Some(j) = sweep(grid, words, balls, cell, floor, o, l, mask, &mut blocked) {
+            hints.note(j);
+        }
+    }
+    blocked
+}
+
+/// Tests the spheres of cell `(cu, cw)` that reach beyond `floor` toward
+/// the light against the shadow rays of `active`, into `blocked`, until
+/// every lane of `active` is blocked; returns the last sphere that
+/// blocked one.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sweep(
+    grid: &LightGrid,
+    words: &[u32],
+    balls: &[Ball],
+    (cu, cw): (u32, u32),
+    floor: f32,
+    o: &Origin<f32x8>,
+    l: Vec3,
+    active: f32x8,
+    blocked: &mut f32x8,
+) -> Option<u32> {
+    let mut last = None;
+    for &j in grid.list(words, cu, cw) {
+        let j = j as usize;
+        // Farthest toward the light first: the rest lie behind too.
+        if balls[j].l_hi <= floor {
+            break;
+        }
+        let meets = hit::shadow_ray(balls, j, o, l) & active;
+        if meets.any() {
+            *blocked |= meets;
+            last = Some(j as u32);
+            if (active & !*blocked).none() {
+                break;
+            }
+        }
+    }
+    last
+}
+
+/// The spheres that blocked recent shadow rays, newest first.
+#[derive(Default)]
+struct Blockers {
+    list: [u32; HINTS],
+    len: usize,
+}
+
+/// How many recent blockers a group tests before sweeping.
+const HINTS: usize = 2;
+
+impl Blockers {
+    /// Notes sphere `j` as the newest blocker.
+    fn note(&mut self, j: u32) {
+        if self.list[..self.len].contains(&j) {
+            return;
+        }
+        self.list.copy_within(..HINTS - 1, 1);
+        self.list[0] = j;
+        self.len = (self.len + 1).min(HINTS);
+    }
+}

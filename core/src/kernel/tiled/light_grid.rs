@@ -1,0 +1,264 @@
+//! Which spheres a shadow ray can meet, for scenes of any size. Every
+//! shadow ray runs parallel to the light `l`, so in the plane
+//! perpendicular to `l` it is a point and each sphere a disc: the plane is
+//! cut into square cells, each listing the spheres whose (padded) disc
+//! meets it, in order of how far toward the light they reach (`l_hi`,
+//! the largest `x . l` over the sphere), farthest first. A shadow ray
+//! from `P` sweeps its cell's list and stops at the first sphere that
+//! lies wholly behind `P` (`l_hi <= P . l`): all after it do too.
+//!
+//! The discs are padded as the SIMD kernel's light bins pad them (for the
+//! rounding of the shadow test and of the projections), and each disc's
+//! cell range by a hundredth of a cell more, far above the rounding of a
+//! query's cell coordinate (`f32`, at most 4096 cells a side).
+
+use glam::{DVec3, Vec3};
+
+use crate::kernel::simd::light_bins::SLACK;
+use crate::kernel::simd::screen_bins::PAD_DISC;
+use crate::math;
+use crate::prepared::Ball;
+
+/// Most cells along either axis.
+const MAX_SIDE: u32 = 4096;
+
+/// Cell-unit margin of every disc's cell range.
+const CELL_MARGIN: f64 = 0.01;
+
+/// The light grid of one frame: its plane, cells and offsets into the
+/// frame's words.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LightGrid {
+    /// Unit vectors spanning the plane perpendicular to the light.
+    pub u: Vec3,
+    /// See `u`.
+    pub w: Vec3,
+    /// The grid's corner in `(u, w)`.
+    u0: f32,
+    w0: f32,
+    /// Cells per unit length.
+    inv_cell: f32,
+    nu: u32,
+    nw: u32,
+    /// `cells + 1` offsets relative to `entries`.
+    table: usize,
+    entries: usize,
+    /// Whether the grid was built; without it a shadow ray tests every
+    /// sphere.
+    pub built: bool,
+}
+
+/// A cell range: columns `u0 ..= u1`, rows `w0 ..= w1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Cells {
+    pub u0: u32,
+    pub u1: u32,
+    pub w0: u32,
+    pub w1: u32,
+}
+
+impl Cells {
+    /// How many cells the range covers.
+    pub fn count(self) -> u32 {
+        (self.u1 - self.u0 + 1) * (self.w1 - self.w0 + 1)
+    }
+}
+
+impl LightGrid {
+    /// No grid: every shadow ray tests every sphere.
+    pub const NONE: LightGrid = LightGrid {
+        u: Vec3::X,
+        w: Vec3::Y,
+        u0: 0.0,
+        w0: 0.0,
+        inv_cell: 0.0,
+        nu: 1,
+        nw: 1,
+        table: 0,
+        entries: 0,
+        built: false,
+    };
+
+    /// Builds the grid of `balls` for the unit light `light`.
+    ///
+    /// Each ball's `l_hi` is set; `records` (four words per ball) is
+    /// scratch; `region` (at offset `base` of the frame's words) holds the
+    /// lists.
+    pub fn build(
+        light: Vec3,
+        balls: &mut [Ball],
+        records: &mut [u32],
+        region: &mut [u32],
+        base: usize,
+    ) -> Self {
+        let l = light.as_dvec3();
+        let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let u = (helper - l * helper.dot(l)).normalize();
+        let w = l.cross(u).normalize();
+        let mut grid = LightGrid {
+            u: u.as_vec3(),
+            w: w.as_vec3(),
+            u0: 0.0,
+            w0: 0.0,
+            inv_cell: 0.0,
+            nu: 1,
+            nw: 1,
+            table: base,
+            entries: base,
+            built: false,
+        };
+        let n = balls.len();
+        if n == 0 {
+            return grid;
+        }
+        // Each disc's centre and padded radius, kept in the records (a
+        // pass over them is a sixth of one over the balls); the bounds.
+        let (records, _) = records.as_chunks_mut::<4>();
+        let records = &mut records[..n];
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let mut diameters = 0.0;
+        for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
+            let c = ball.center.as_dvec3();
+            let reach = 1.0 + c.length();
+            let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * reach * reach) + SLACK;
+            let (cu, cw, cl) = (c.dot(u), c.dot(w), c.dot(l));
+            // In f32 the disc grows by the rounding of its centre (below
+            // 1.2e-7 in the frame's unit ball), so a tenth of SLACK more.
+            let (cu, cw, r) = (cu as f32, cw as f32, (r + SLACK / 10.0) as f32);
+            lo = lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0));
+            hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
+            diameters += 2.0 * f64::from(r);
+            ball.l_hi = (cl + r as f64) as f32;
+            *rec = [cu.to_bits(), cw.to_bits(), r.to_bits(), 0];
+        }
+        let disc = |rec: &[u32; 4]| {
+            let f = |k: usize| f64::from(f32::from_bits(rec[k]));
+            (f(0), f(1), f(2))
+        };
+
+        let (width, height) = (hi.x - lo.x, hi.y - lo.y);
+        // A cell as wide as the mean disc, or wider where the plane is
+        // large for the count.
+        let mut cell = (diameters / n as f64)
+            .max(width.max(height) / f64::from(MAX_SIDE))
+            .max(f64::MIN_POSITIVE);
+        let chosen = loop {
+            let nu = (math::ceil64(width / cell) as u32).clamp(1, MAX_SIDE);
+            let nw = (math::ceil64(height / cell) as u32).clamp(1, MAX_SIDE);
+            let table = (nu * nw) as usize + 1;
+            let inv = 1.0 / cell;
+            if table <= region.len() {
+                let entries: usize = records
+                    .iter()
+                    .map(|rec| {
+                        let (cu, cw, r) = disc(rec);
+                        range(cu, cw, r, lo, inv, nu, nw).count() as usize
+                    })
+                    .sum();
+                if entries <= region.len() - table {
+                    break Some((nu, nw, inv, table));
+                }
+            }
+            if nu == 1 && nw == 1 {
+                break None;
+            }
+            cell *= 1.5;
+        };
+        let Some((nu, nw, inv, table_len)) = chosen else {
+            return grid;
+        };
+        for (i, (ball, rec)) in balls.iter().zip(records.iter_mut()).enumerate() {
+            let (cu, cw, r) = disc(rec);
+            let cells = range(cu, cw, r, lo, inv, nu, nw);
+            // Farthest toward the light first, then sphere order.
+            *rec = [
+                !order_bits(ball.l_hi),
+                i as u32,
+                cells.u0 | cells.u1 << 16,
+                cells.w0 | cells.w1 << 16,
+            ];
+        }
+        super::sort::sort_records(records, region);
+        grid.u0 = lo.x as f32;
+        grid.w0 = lo.y as f32;
+        grid.inv_cell = inv as f32;
+        grid.nu = nu;
+        grid.nw = nw;
+        grid.entries = base + table_len;
+        grid.built = true;
+
+        let (table, entries) = region.split_at_mut(table_len);
+        table.fill(0);
+        let cells_of = |rec: &[u32; 4]| Cells {
+            u0: rec[2] & 0xffff,
+            u1: rec[2] >> 16,
+            w0: rec[3] & 0xffff,
+            w1: rec[3] >> 16,
+        };
+        for rec in records.iter() {
+            let c = cells_of(rec);
+            for cw in c.w0..=c.w1 {
+                for cu in c.u0..=c.u1 {
+                    table[(cw * nu + cu) as usize + 1] += 1;
+                }
+            }
+        }
+        for t in 1..table.len() {
+            table[t] += table[t - 1];
+        }
+        for rec in records.iter() {
+            let c = cells_of(rec);
+            for cw in c.w0..=c.w1 {
+                for cu in c.u0..=c.u1 {
+                    let t = (cw * nu + cu) as usize;
+                    entries[table[t] as usize] = rec[1];
+                    table[t] += 1;
+                }
+            }
+        }
+        table.copy_within(..table.len() - 1, 1);
+        table[0] = 0;
+        grid
+    }
+
+    /// The cell of the point with `(P . u, P . w) = (pu, pw)` (clamped to
+    /// the grid).
+    #[inline]
+    pub fn cell(&self, pu: f32, pw: f32) -> (u32, u32) {
+        let at = |v: f32, origin: f32, n: u32| {
+            // Negatives (and NaN) to 0: `as` saturates.
+            let c = ((v - origin) * self.inv_cell) as u32;
+            c.min(n - 1)
+        };
+        (at(pu, self.u0, self.nu), at(pw, self.w0, self.nw))
+    }
+
+    /// Cell `(cu, cw)`'s spheres, reaching farthest toward the light first.
+    #[inline]
+    pub fn list<'w>(&self, words: &'w [u32], cu: u32, cw: u32) -> &'w [u32] {
+        let t = (cw * self.nu + cu) as usize;
+        let table = &words[self.table..];
+        &words[self.entries + table[t] as usize..self.entries + table[t + 1] as usize]
+    }
+}
+
+/// The cells a disc of centre `(cu, cw)` and radius `r` meets, with the
+/// margin.
+fn range(cu: f64, cw: f64, r: f64, lo: DVec3, inv: f64, nu: u32, nw: u32) -> Cells {
+    let at = |v: f64, origin: f64, n: u32| {
+        let c = math::floor64((v - origin) * inv);
+        (c.max(0.0) as u32).min(n - 1)
+    };
+    Cells {
+        u0: at(cu - r - CELL_MARGIN / inv, lo.x, nu),
+        u1: at(cu + r + CELL_MARGIN / inv, lo.x, nu),
+        w0: at(cw - r - CELL_MARGIN / inv, lo.y, nw),
+        w1: at(cw + r + CELL_MARGIN / inv, lo.y, nw),
+    }
+}
+
+/// The bits of `x` as an unsigned integer in the order of the floats.
+fn order_bits(x: f32) -> u32 {
+    let b = x.to_bits();
+    if b >> 31 == 1 { !b } else { b | 1 << 31 }
+}

@@ -1,0 +1,251 @@
+//! Which spheres a camera ray can hit, by tile of the image, for scenes of
+//! any size: each sphere's pixel box (the SIMD kernel's conservative box,
+//! [`pixel_box_or_whole`]) is entered in every tile it meets, the tiles'
+//! lists in order of the spheres' nearest possible depth, so that a group
+//! of rays can stop at the first candidate that lies behind everything it
+//! has already hit.
+//!
+//! A tile is one lane group wide (8 columns) and `tile_h` rows tall
+//! (8 at the finest, doubled until the lists fit the words given); each
+//! entry packs the sphere's index (24 bits) with a mask of the eighths of
+//! the tile's rows the box covers, so that a group skips the spheres that
+//! miss its row without reading them.
+//!
+//! Spheres that reach the eye plane (their image is unbounded) are in no
+//! tile: every group tests them, from the `always` list. Spheres wholly
+//! behind the eye are in no list at all.
+
+use crate::kernel::simd::screen_bins::{PAD_ANGLE, PAD_DISC, View, pixel_box_or_whole};
+use crate::math;
+use crate::prepared::{Ball, Prepared};
+
+/// Columns of a tile: one lane group.
+pub(crate) const TILE_W: u32 = 8;
+
+/// Bits of an entry below the sphere's index: the row mask.
+const MASK_BITS: u32 = 8;
+
+/// Relative margin of a sphere's nearest depth, against the rounding of
+/// the kernel's `t` (a few `eps` of the distance).
+const NEAR_MARGIN: f64 = 1e-5;
+
+/// The screen tiles of one frame: offsets into the frame's words.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ScreenTiles {
+    /// Where the spheres every group tests start, and how many.
+    always: usize,
+    always_len: usize,
+    /// `tiles + 1` offsets (relative to `entries`): tile `t`'s list is
+    /// `entries + table[t] .. entries + table[t + 1]`.
+    table: usize,
+    entries: usize,
+    tiles_x: u32,
+    tiles_y: u32,
+    tile_h: u32,
+    /// Rows per bit of an entry's row mask (`tile_h / 8`).
+    rows_per_bit: u32,
+    /// Whether the tiles were built; without them every group tests
+    /// every sphere.
+    pub built: bool,
+}
+
+/// What one group of rays tests: the spheres of `always`, then those of
+/// `list` whose entries have `bit` set, in order of nearest depth.
+pub(crate) struct Candidates<'w> {
+    pub always: &'w [u32],
+    pub list: &'w [u32],
+    pub bit: u32,
+}
+
+impl ScreenTiles {
+    /// No tiles: every group tests every sphere.
+    pub const NONE: ScreenTiles = ScreenTiles {
+        always: 0,
+        always_len: 0,
+        table: 0,
+        entries: 0,
+        tiles_x: 0,
+        tiles_y: 0,
+        tile_h: 0,
+        rows_per_bit: 0,
+        built: false,
+    };
+
+    /// Builds the tiles of `balls` (prepared for `head`'s camera).
+    ///
+    /// Each ball's `near` is set to its nearest depth `t`; `records`
+    /// (four words per ball) is scratch; `region` (at offset `base` of the
+    /// frame's words) holds the lists.
+    pub fn build(
+        head: &Prepared<()>,
+        balls: &mut [Ball],
+        records: &mut [u32],
+        region: &mut [u32],
+        base: usize,
+    ) -> Self {
+        let view = View {
+            // Exact: the retina scale is a power of two.
+            focal: f64::from(head.focal) / f64::from(head.retina_scale),
+            width: head.width,
+            height: head.height,
+        };
+        let focal_q = f64::from(head.focal);
+        let whole = (0, (head.width - 1) as u16, 0, (head.height - 1) as u16);
+        let (records, _) = records.as_chunks_mut::<4>();
+        // Classify: boxed (a record of depth key, index and box), always,
+        // or never.
+        let mut boxed = 0;
+        let mut always_len = 0;
+        for (i, ball) in balls.iter_mut().enumerate() {
+            ball.near = f32::INFINITY;
+            let Some(b) = pixel_box_or_whole(ball, &view) else {
+                continue;
+            };
+            let c = ball.center.as_dvec3();
+            let d = math::sqrt64(c.length_squared());
+            let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * d * d) + PAD_ANGLE * d;
+            if c.z + r < 0.0 {
+                // Wholly behind the eye: no ray (t >= 0) reaches it.
+                continue;
+            }
+            let is_whole = (b.x0, b.x1, b.y0, b.y1) == whole;
+            if is_whole && c.z <= r {
+                // Reaches the eye plane: tested everywhere.
+                if always_len < region.len() {
+                    region[always_len] = i as u32;
+                }
+                always_len += 1;
+                continue;
+            }
+            let t_near = ((c.z - r - NEAR_MARGIN * d) / focal_q).max(0.0) as f32;
+            ball.near = t_near;
+            // Non-negative floats sort as their bits.
+            records[boxed] = [
+                t_near.to_bits(),
+                i as u32,
+                u32::from(b.x0) | u32::from(b.x1) << 16,
+                u32::from(b.y0) | u32::from(b.y1) << 16,
+            ];
+            boxed += 1;
+        }
+        let mut tiles = ScreenTiles {
+            always: base,
+            always_len,
+            table: base + always_len,
+            entries: 0,
+            tiles_x: head.width.div_ceil(TILE_W),
+            tiles_y: 0,
+            tile_h: 0,
+            rows_per_bit: 0,
+            built: false,
+        };
+        if always_len > region.len() {
+            return tiles;
+        }
+        let records = &mut records[..boxed];
+
+        // The finest tiles whose table and lists fit.
+        let room = region.len() - always_len;
+        let mut tile_h = 8;
+        let chosen = loop {
+            let tiles_y = head.height.div_ceil(tile_h);
+            let table = (tiles.tiles_x * tiles_y) as usize + 1;
+            if table <= room {
+                let entries = count_entries(records, tile_h);
+                if entries <= room - table {
+                    break Some((tile_h, tiles_y, table));
+                }
+            }
+            if tile_h >= head.height.next_power_of_two().max(8) {
+                break None;
+            }
+            tile_h *= 2;
+        };
+        let Some((tile_h, tiles_y, table_len)) = chosen else {
+            return tiles;
+        };
+        super::sort::sort_records(records, &mut region[always_len..]);
+        tiles.tile_h = tile_h;
+        tiles.tiles_y = tiles_y;
+        tiles.rows_per_bit = tile_h / MASK_BITS;
+        tiles.entries = tiles.table + table_len;
+        tiles.built = true;
+
+        let region = &mut region[always_len..];
+        let (table, entries) = region.split_at_mut(table_len);
+        table.fill(0);
+        // Count each tile's entries into table[t + 1], then turn the
+        // counts into starts.
+        for rec in records.iter() {
+            for_each_tile(rec, tile_h, tiles.tiles_x, |t, _| table[t + 1] += 1);
+        }
+        for t in 1..table.len() {
+            table[t] += table[t - 1];
+        }
+        // Scatter in depth order, each tile's start as its cursor; after,
+        // table[t] is tile t's end, shifted back into place below.
+        for rec in records.iter() {
+            for_each_tile(rec, tile_h, tiles.tiles_x, |t, mask| {
+                let at = table[t] as usize;
+                entries[at] = rec[1] << MASK_BITS | mask;
+                table[t] += 1;
+            });
+        }
+        table.copy_within(..table.len() - 1, 1);
+        table[0] = 0;
+        tiles
+    }
+
+    /// The candidates of the group of rays at column `x` (a multiple of
+    /// 8) of row `row`, from the frame's `words`.
+    #[inline]
+    pub fn candidates<'w>(&self, words: &'w [u32], x: u32, row: u32) -> Candidates<'w> {
+        let always = &words[self.always..self.always + self.always_len];
+        let ty = row / self.tile_h;
+        let t = (ty * self.tiles_x + x / TILE_W) as usize;
+        let table = &words[self.table..];
+        let (from, to) = (table[t] as usize, table[t + 1] as usize);
+        Candidates {
+            always,
+            list: &words[self.entries + from..self.entries + to],
+            bit: 1 << ((row - ty * self.tile_h) / self.rows_per_bit),
+        }
+    }
+}
+
+/// The index an entry names.
+#[inline]
+pub(crate) fn entry_index(entry: u32) -> usize {
+    (entry >> MASK_BITS) as usize
+}
+
+/// The entries tiles of `tile_h` rows would take.
+fn count_entries(records: &[[u32; 4]], tile_h: u32) -> usize {
+    records
+        .iter()
+        .map(|r| {
+            let (x0, x1) = (r[2] & 0xffff, r[2] >> 16);
+            let (y0, y1) = (r[3] & 0xffff, r[3] >> 16);
+            ((x1 / TILE_W - x0 / TILE_W + 1) * (y1 / tile_h - y0 / tile_h + 1)) as usize
+        })
+        .sum()
+}
+
+/// Calls `f(tile, row_mask)` for each tile that the box of record `rec`
+/// meets.
+#[inline]
+fn for_each_tile(rec: &[u32; 4], tile_h: u32, tiles_x: u32, mut f: impl FnMut(usize, u32)) {
+    let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
+    let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
+    let per_bit = tile_h / MASK_BITS;
+    for ty in y0 / tile_h..=y1 / tile_h {
+        let top = ty * tile_h;
+        let lo = y0.max(top) - top;
+        let hi = y1.min(top + tile_h - 1) - top;
+        let (b0, b1) = (lo / per_bit, hi / per_bit);
+        let mask = ((1u32 << (b1 + 1)) - 1) & !((1u32 << b0) - 1);
+        for tx in x0 / TILE_W..=x1 / TILE_W {
+            f((ty * tiles_x + tx) as usize, mask);
+        }
+    }
+}

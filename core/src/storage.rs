@@ -1,0 +1,110 @@
+//! Memory for a [`FrameIn`](crate::FrameIn), provided by the caller.
+//!
+//! A frame of `n` spheres needs `n` [`PreparedSphere`] slots (each sphere
+//! in camera space) and `u32` words for the search: screen tiles with
+//! depth-sorted candidates and a grid in the light's plane (see
+//! `kernel/tiled.rs`). [`storage_words`] is the number of words that
+//! always gives both structures room at their finest; fewer (down to
+//! [`min_storage_words`]) coarsen the tiles and cells, and a structure
+//! with no room at all is left out (that search then tests every sphere).
+//!
+//! The crate implements [`Storage`] for [`Borrowed`] (two slices the
+//! caller lends: a static buffer, an arena); a host implements it for its
+//! own growable buffers (the `spherecast` crate backs it with `Vec`s).
+//! Re-preparing a frame for a moved camera
+//! ([`FrameIn::update`](crate::FrameIn::update)) reuses the storage:
+//! nothing is allocated per frame.
+
+use crate::Error;
+
+/// One sphere prepared for a camera position: the unit of a frame's
+/// sphere storage. Opaque; make slots with `PreparedSphere::default()`.
+pub use crate::prepared::Ball as PreparedSphere;
+
+/// The most spheres a [`FrameIn`](crate::FrameIn) holds: a candidate
+/// list packs the sphere's index into 24 bits.
+pub const MAX_FRAME_SPHERES: usize = 1 << 24;
+
+/// Search words per sphere of [`storage_words`]: 64 bytes.
+pub const WORDS_PER_SPHERE: usize = 16;
+
+/// Words of [`storage_words`] beyond those per sphere (256 KiB): tile and
+/// cell tables that fine, whatever the count.
+pub const EXTRA_WORDS: usize = 1 << 16;
+
+/// The search words a frame of `spheres` spheres should be given: `16`
+/// per sphere and [`EXTRA_WORDS`] more. Measured on clouds of `2^10` to
+/// `2^20` spheres, this is room for the finest tiles and cells.
+pub const fn storage_words(spheres: usize) -> usize {
+    WORDS_PER_SPHERE * spheres + EXTRA_WORDS
+}
+
+/// The fewest search words a frame of `spheres` spheres works with (the
+/// builders' scratch); both searches are then left out and every ray
+/// tests every sphere.
+pub const fn min_storage_words(spheres: usize) -> usize {
+    4 * spheres + 64
+}
+
+/// Memory a [`FrameIn`](crate::FrameIn) prepares into: slots for the
+/// prepared spheres and `u32` words for the search.
+pub trait Storage {
+    /// Makes room for a frame of `spheres` spheres, if the storage can
+    /// grow (to `spheres` slots and [`storage_words`]`(spheres)` words);
+    /// storage that cannot grow leaves itself as it is, and the frame
+    /// checks the lengths.
+    ///
+    /// # Errors
+    /// [`Error::TooManySpheres`] when the storage cannot hold them.
+    fn make_room(&mut self, spheres: usize) -> Result<(), Error>;
+
+    /// The sphere slots and the search words.
+    fn parts(&self) -> (&[PreparedSphere], &[u32]);
+
+    /// The sphere slots and the search words, to prepare into.
+    fn parts_mut(&mut self) -> (&mut [PreparedSphere], &mut [u32]);
+}
+
+/// Storage the caller lends: at most `balls.len()` spheres, with at least
+/// [`min_storage_words`] words for them (best [`storage_words`]).
+#[derive(Debug)]
+pub struct Borrowed<'a> {
+    balls: &'a mut [PreparedSphere],
+    words: &'a mut [u32],
+}
+
+impl<'a> Borrowed<'a> {
+    /// Storage in the caller's two slices.
+    pub fn new(balls: &'a mut [PreparedSphere], words: &'a mut [u32]) -> Self {
+        Self { balls, words }
+    }
+}
+
+impl Storage for Borrowed<'_> {
+    fn make_room(&mut self, spheres: usize) -> Result<(), Error> {
+        capacity_check(spheres, self.balls.len(), self.words.len())
+    }
+
+    fn parts(&self) -> (&[PreparedSphere], &[u32]) {
+        (self.balls, self.words)
+    }
+
+    fn parts_mut(&mut self) -> (&mut [PreparedSphere], &mut [u32]) {
+        (self.balls, self.words)
+    }
+}
+
+/// Whether `slots` sphere slots and `words` search words hold a frame of
+/// `spheres` spheres.
+///
+/// # Errors
+/// [`Error::TooManySpheres`] with the most spheres they hold.
+pub(crate) fn capacity_check(spheres: usize, slots: usize, words: usize) -> Result<(), Error> {
+    let by_words = words.saturating_sub(64) / 4;
+    let capacity = slots.min(by_words).min(MAX_FRAME_SPHERES);
+    if spheres <= capacity {
+        Ok(())
+    } else {
+        Err(Error::TooManySpheres { capacity })
+    }
+}

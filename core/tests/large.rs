@@ -1,0 +1,290 @@
+//! `FrameIn`, the frame for scenes of any size: its search (screen tiles
+//! in depth order, the light grid) gives the same image bit for bit as
+//! testing every sphere (the scalar kernel), on random scenes of up to
+//! 4096 spheres: both hit modes, the eye outside and inside the cloud and
+//! inside a sphere, spheres across the image border and behind the eye,
+//! coincident spheres of different colours (the first-listed rule), with
+//! samples, and with storage too small for the finest tiles or for any.
+
+use spherecast_core::{
+    Borrowed, Camera, Error, Frame, FrameIn, HitMode, Kernel, Material, PreparedSphere, Rgb,
+    SceneOf, Sphere, Storage, Vec3, min_storage_words, storage_words,
+};
+
+/// A small xorshift generator: the scenes are seeded and reproducible.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// `n` spheres in a ball of radius `spread` about `centre`, radii
+/// `r_lo .. r_hi`, every third glossy, some coloured.
+fn cloud(n: usize, centre: Vec3, spread: f32, (r_lo, r_hi): (f32, f32), seed: u64) -> Vec<Sphere> {
+    let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    (0..n)
+        .map(|i| {
+            let p = loop {
+                let p = Vec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                if p.length_squared() <= 1.0 {
+                    break p;
+                }
+            };
+            let material = if i % 3 == 0 {
+                Material::glossy(1.0, 0.7, 5.0)
+            } else {
+                Material::matte(rng.range(0.2, 1.0))
+            };
+            let color = Rgb::new(rng.next(), rng.next(), rng.next());
+            Sphere::new(
+                centre + p * spread,
+                rng.range(r_lo, r_hi),
+                material.with_color(color),
+            )
+        })
+        .collect()
+}
+
+fn scene(spheres: Vec<Sphere>, camera: Camera, samples: u32) -> SceneOf<Vec<Sphere>> {
+    let mut scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
+    scene.samples = samples;
+    scene
+}
+
+/// Growable storage, as a host would write it.
+#[derive(Default)]
+struct Owned {
+    balls: Vec<PreparedSphere>,
+    words: Vec<u32>,
+    /// Words to give, or `storage_words` when `None`.
+    words_for: Option<fn(usize) -> usize>,
+}
+
+impl Storage for Owned {
+    fn make_room(&mut self, spheres: usize) -> Result<(), Error> {
+        let words = self
+            .words_for
+            .map_or(storage_words(spheres), |f| f(spheres));
+        self.balls.resize(spheres, PreparedSphere::default());
+        self.words.resize(words, 0);
+        Ok(())
+    }
+    fn parts(&self) -> (&[PreparedSphere], &[u32]) {
+        (&self.balls, &self.words)
+    }
+    fn parts_mut(&mut self) -> (&mut [PreparedSphere], &mut [u32]) {
+        (&mut self.balls, &mut self.words)
+    }
+}
+
+/// Every row of `frame` with `kernel`, as RGB bits.
+fn image<S: Storage>(frame: &FrameIn<S>, kernel: Kernel) -> Vec<[u32; 3]> {
+    let mut row = vec![Rgb::default(); frame.width() as usize];
+    let mut all = Vec::new();
+    for j in 0..frame.height() {
+        frame.render_row_rgb(kernel, j, &mut row).unwrap();
+        all.extend(
+            row.iter()
+                .map(|c| [c.r.to_bits(), c.g.to_bits(), c.b.to_bits()]),
+        );
+    }
+    all
+}
+
+/// The SIMD image through the search equals, bit for bit, the SIMD
+/// kernel testing every sphere (a frame prepared for the scalar kernel has
+/// no search), and the scalar kernel's within its rounding; returns how
+/// many pixels are not background (so that a case cannot pass by showing
+/// nothing).
+fn check(
+    scene: &SceneOf<Vec<Sphere>>,
+    hit: HitMode,
+    words_for: Option<fn(usize) -> usize>,
+) -> usize {
+    let storage = Owned {
+        words_for,
+        ..Owned::default()
+    };
+    let frame = FrameIn::new(scene, hit, storage).unwrap();
+    let every = FrameIn::for_kernel(scene, hit, Kernel::Scalar, Owned::default()).unwrap();
+    let searched = image(&frame, Kernel::Simd);
+    let plain = image(&every, Kernel::Simd);
+    let scalar = image(&every, Kernel::Scalar);
+    let w = frame.width() as usize;
+    for (k, (a, b)) in searched.iter().zip(&plain).enumerate() {
+        assert_eq!(a, b, "pixel ({}, {}) differs, {hit:?}", k % w, k / w);
+    }
+    assert_close(&searched, &scalar, w);
+    // The scalar kernel on the searched frame, whose balls are in another
+    // order: the same ties.
+    assert_close(&searched, &image(&frame, Kernel::Scalar), w);
+    let bg = frame.background_rgb();
+    let bg = [bg.r.to_bits(), bg.g.to_bits(), bg.b.to_bits()];
+    searched.iter().filter(|&&p| p != bg).count()
+}
+
+/// The two kernels' images agree within `f32` rounding of the shading
+/// (they contract multiply-adds differently); a different sphere or
+/// shadow would differ by far more.
+fn assert_close(a: &[[u32; 3]], b: &[[u32; 3]], w: usize) {
+    for (k, (a, b)) in a.iter().zip(b).enumerate() {
+        for c in 0..3 {
+            let (x, y) = (f32::from_bits(a[c]), f32::from_bits(b[c]));
+            assert!(
+                (x - y).abs() <= 1e-5 * x.abs().max(1.0),
+                "pixel ({}, {}): {x} vs {y}",
+                k % w,
+                k / w
+            );
+        }
+    }
+}
+
+fn camera(eye: Vec3, f: f32, w: u32, h: u32) -> Camera {
+    Camera::new(eye, f, w, h)
+}
+
+#[test]
+fn cloud_seen_from_outside_matches_every_sphere() {
+    for (n, seed) in [(64, 1), (1000, 2), (4096, 3)] {
+        let r = 400.0 * (0.3 / n as f32).cbrt();
+        let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), seed);
+        for hit in [HitMode::Near, HitMode::Far] {
+            let s = scene(
+                spheres.clone(),
+                camera(Vec3::new(0.0, 0.0, -1200.0), 70.0, 61, 47),
+                1,
+            );
+            assert!(check(&s, hit, None) > 500);
+        }
+    }
+}
+
+#[test]
+fn eye_inside_the_cloud_and_inside_a_sphere() {
+    let mut spheres = cloud(3000, Vec3::ZERO, 50.0, (0.5, 3.0), 4);
+    // One sphere around the eye, one the eye plane cuts, one behind.
+    spheres.push(Sphere::new(
+        Vec3::new(0.1, 0.0, 0.2),
+        1.0,
+        Material::matte(0.8),
+    ));
+    spheres.push(Sphere::new(
+        Vec3::new(3.0, 1.0, 0.0),
+        2.0,
+        Material::glossy(1.0, 0.5, 9.0),
+    ));
+    spheres.push(Sphere::new(
+        Vec3::new(0.0, 0.0, -10.0),
+        2.0,
+        Material::matte(1.0),
+    ));
+    for hit in [HitMode::Near, HitMode::Far] {
+        let s = scene(spheres.clone(), camera(Vec3::ZERO, 30.0, 64, 40), 1);
+        assert!(check(&s, hit, None) > 500);
+    }
+}
+
+#[test]
+fn spheres_across_the_border_with_pan_tilt_and_samples() {
+    let spheres = cloud(2500, Vec3::new(0.0, 0.0, 100.0), 120.0, (1.0, 6.0), 5);
+    let mut cam = camera(Vec3::new(10.0, -5.0, -60.0), 45.0, 53, 37);
+    cam.pan = 10.0;
+    cam.tilt = -7.0;
+    let s = scene(spheres, cam, 2);
+    assert!(check(&s, HitMode::Near, None) > 500);
+}
+
+#[test]
+fn coincident_spheres_keep_the_first_listed() {
+    // Each sphere twice, the copy in another colour: the first must win
+    // everywhere, which the scalar kernel's order guarantees.
+    let base = cloud(600, Vec3::ZERO, 60.0, (2.0, 5.0), 6);
+    let mut spheres = base.clone();
+    for s in &base {
+        let mut copy = *s;
+        copy.material.color = Rgb::new(1.0, 0.0, 0.0);
+        spheres.push(copy);
+    }
+    let s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -200.0), 50.0, 48, 48),
+        1,
+    );
+    assert!(check(&s, HitMode::Near, None) > 500);
+}
+
+#[test]
+fn small_storage_coarsens_or_drops_the_search() {
+    let spheres = cloud(2000, Vec3::ZERO, 300.0, (4.0, 20.0), 7);
+    let s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -900.0), 60.0, 64, 64),
+        1,
+    );
+    // Room for coarse tiles only, for nothing but the keys, and between.
+    for words in [|n| 8 * n + 2000, |n| min_storage_words(n), |n| 5 * n] as [fn(usize) -> usize; 3]
+    {
+        assert!(check(&s, HitMode::Near, Some(words)) > 500);
+    }
+}
+
+#[test]
+fn matches_the_inline_frame() {
+    // The same scene through Frame<N> and FrameIn: equal bit for bit.
+    let spheres = cloud(200, Vec3::ZERO, 100.0, (3.0, 9.0), 8);
+    let cam = camera(Vec3::new(0.0, 0.0, -300.0), 60.0, 40, 30);
+    let large = scene(spheres.clone(), cam, 1);
+    let mut small: spherecast_core::Scene<200> = spherecast_core::Scene::new(cam, large.light);
+    for s in spheres {
+        small.push(s).unwrap();
+    }
+    let inline = Frame::new(&small, HitMode::Near).unwrap();
+    let frame = FrameIn::new(&large, HitMode::Near, Owned::default()).unwrap();
+    let w = frame.width() as usize;
+    let (mut a, mut b) = (vec![Rgb::default(); w], vec![Rgb::default(); w]);
+    for j in 0..frame.height() {
+        inline.render_row_rgb(Kernel::Simd, j, &mut a).unwrap();
+        frame.render_row_rgb(Kernel::Simd, j, &mut b).unwrap();
+        assert_eq!(a, b, "row {j}");
+    }
+}
+
+#[test]
+fn borrowed_storage_too_small_is_an_error_and_update_reuses_it() {
+    let spheres = cloud(100, Vec3::ZERO, 50.0, (1.0, 3.0), 9);
+    let mut s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -150.0), 50.0, 32, 32),
+        1,
+    );
+    let mut balls = vec![PreparedSphere::default(); 99];
+    let mut words = vec![0; storage_words(100)];
+    let err = FrameIn::new(&s, HitMode::Near, Borrowed::new(&mut balls, &mut words)).unwrap_err();
+    assert_eq!(err, Error::TooManySpheres { capacity: 99 });
+
+    let mut balls = vec![PreparedSphere::default(); 100];
+    let mut frame = FrameIn::new(&s, HitMode::Near, Borrowed::new(&mut balls, &mut words)).unwrap();
+    let before = image(&frame, Kernel::Simd);
+    s.camera.eye = Vec3::new(20.0, 0.0, -150.0);
+    frame.update(&s, HitMode::Near).unwrap();
+    let moved = image(&frame, Kernel::Simd);
+    assert_ne!(before, moved);
+    assert_close(&moved, &image(&frame, Kernel::Scalar), 32);
+    // A bad scene leaves the frame as it was.
+    s.spheres[3].radius = -1.0;
+    assert!(frame.update(&s, HitMode::Near).is_err());
+    assert_eq!(moved, image(&frame, Kernel::Simd));
+}
