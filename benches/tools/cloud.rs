@@ -1,5 +1,5 @@
 //! Writes a cloud scene (see `tests/host_support/cloud.rs`) as a scene file
-//! with a CSV sphere table: `cargo run --release --example cloud -- N DIR
+//! with a CSV sphere table: `cargo run --release -p spherecast-tests --example cloud -- N DIR
 //! [SEED]`, then `spherecast bench DIR/cloudN.toml --threads 1`.
 
 use std::path::PathBuf;

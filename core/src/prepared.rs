@@ -46,18 +46,58 @@ use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 /// One sphere as the kernels see it, in the frame's camera-space units:
 /// the unit of a [`FrameIn`](crate::FrameIn)'s storage, public as
 /// [`PreparedSphere`](crate::PreparedSphere) and opaque.
+///
+/// The fields the hit tests read come first. On 64-bit targets (hosts,
+/// with caches) a ball takes two whole cache lines, so that a camera or
+/// shadow ray's test of a sphere reads one: measured 5% faster on the
+/// `2^20` cloud, where the render waits on memory more than it computes.
+/// Microcontrollers have no cache to align to, and keep the RAM.
 #[derive(Clone, Copy, Debug)]
+#[repr(C)]
+#[cfg_attr(target_pointer_width = "64", repr(align(64)))]
 pub struct Ball {
     /// `C - E`, rotated into camera space and scaled.
     pub(crate) center: Vec3,
-    /// What `center` leaves out of the exact centre (its rounding error),
-    /// so that the offset between two spheres' centres is accurate even
-    /// where both are far from the eye.
-    pub(crate) center_lo: Vec3,
+    /// `r^2`.
+    pub(crate) r2: f32,
+    /// The anchor's depth scale `s` (0 for a sphere with no anchor).
+    pub(crate) depth: f32,
+    /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
+    /// `s = 0`).
+    pub(crate) resid_z: f32,
+    /// A [`FrameIn`](crate::FrameIn)'s screen tiles: a lower bound on the
+    /// `t` of any camera ray's hit (infinity for a sphere in no tile).
+    pub(crate) near: f32,
+    /// A `FrameIn`'s light grid: an upper bound on `x . l` over the
+    /// sphere (a shadow ray starting beyond it cannot meet it).
+    pub(crate) l_hi: f32,
+    /// `|C|^2 - r^2`, rounded once from `f64`.
+    pub(crate) c: f32,
     /// `|center|^2`: a ray whose anchor lies farther than this from the
     /// centre (far off to the side of a very wide lens) uses the eye as its
     /// anchor instead.
     pub(crate) center2: f32,
+    /// `32 D^2`, `D = 2 eps (1 + |C|)` the rounding of `P - C` (hit points
+    /// lie in the unit ball): a shadow ray's plain `b^2 - c` is off by less
+    /// than `4 D |oc| + 8 eps |oc|^2`, whose square is below
+    /// `oc2 (shadow_slop + SLOP_REL oc2)`. Within that, the
+    /// well-conditioned form decides.
+    pub(crate) shadow_slop: f32,
+    /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
+    /// may start on the surface: the split origin decides (see
+    /// [`ON_SURFACE`]).
+    pub(crate) surface_tol: f32,
+    /// `(ON_SURFACE r)^2`: from the split origin, a start with
+    /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
+    pub(crate) surface_tol2: f32,
+    /// The sphere's index in its scene: a `FrameIn` keeps its balls in
+    /// space-filling-curve order, and an exact tie in `t` still goes to
+    /// the first listed sphere.
+    pub(crate) order: u32,
+    /// A sphere the eye is near (within [`NEAR`] radii of its centre): its
+    /// camera rays take the plain `disc = b^2 - a2 c`, whose rounding is
+    /// below `NEAR^2 eps` of `r^2` there, with the eye as anchor.
+    pub(crate) plain: bool,
     /// Whether any ray of the image can have such an anchor; when not, the
     /// kernels skip the check.
     pub(crate) may_be_far: bool,
@@ -67,34 +107,12 @@ pub struct Ball {
     /// that `|q|^2 / f^2` exceeds [`WIDE`] (the error is at most that
     /// factor times a few `eps r^2` otherwise, `e` lying across the view).
     pub(crate) needs_perp: bool,
-    /// A sphere the eye is near (within [`NEAR`] radii of its centre): its
-    /// camera rays take the plain `disc = b^2 - a2 c`, whose rounding is
-    /// below `NEAR^2 eps` of `r^2` there, with the eye as anchor.
-    pub(crate) plain: bool,
-    /// `|C|^2 - r^2`, rounded once from `f64`.
-    pub(crate) c: f32,
-    /// The anchor's depth scale `s` (0 for a sphere with no anchor).
-    pub(crate) depth: f32,
-    /// `C.z - s f`, exactly the residual of the rounded `s` (`C.z` when
-    /// `s = 0`).
-    pub(crate) resid_z: f32,
-    /// `r^2`.
-    pub(crate) r2: f32,
     /// `1 / r`.
     pub(crate) inv_r: f32,
-    /// A shadow ray whose plain `c = |P - C|^2 - r^2` is within this of 0
-    /// may start on the surface: the split origin decides (see
-    /// [`ON_SURFACE`]).
-    pub(crate) surface_tol: f32,
-    /// `(ON_SURFACE r)^2`: from the split origin, a start with
-    /// `c^2 <= surface_tol2 |P - C|^2` is on the surface.
-    pub(crate) surface_tol2: f32,
-    /// `32 D^2`, `D = 2 eps (1 + |C|)` the rounding of `P - C` (hit points
-    /// lie in the unit ball): a shadow ray's plain `b^2 - c` is off by less
-    /// than `4 D |oc| + 8 eps |oc|^2`, whose square is below
-    /// `oc2 (shadow_slop + SLOP_REL oc2)`. Within that, the
-    /// well-conditioned form decides.
-    pub(crate) shadow_slop: f32,
+    /// What `center` leaves out of the exact centre (its rounding error),
+    /// so that the offset between two spheres' centres is accurate even
+    /// where both are far from the eye.
+    pub(crate) center_lo: Vec3,
     /// Albedo `a`.
     pub(crate) albedo: f32,
     /// Specular proportion `s`.
@@ -103,16 +121,6 @@ pub struct Ball {
     pub(crate) shininess: f32,
     /// Colour of the ambient and diffuse terms.
     pub(crate) color: Rgb,
-    /// A [`FrameIn`](crate::FrameIn)'s screen tiles: a lower bound on the
-    /// `t` of any camera ray's hit (infinity for a sphere in no tile).
-    pub(crate) near: f32,
-    /// A `FrameIn`'s light grid: an upper bound on `x . l` over the
-    /// sphere (a shadow ray starting beyond it cannot meet it).
-    pub(crate) l_hi: f32,
-    /// The sphere's index in its scene: a `FrameIn` keeps its balls in
-    /// space-filling-curve order, and an exact tie in `t` still goes to
-    /// the first listed sphere.
-    pub(crate) order: u32,
 }
 
 impl Ball {

@@ -1,10 +1,11 @@
 //! The host's prepared frame: whichever of the kernel's two kinds of frame
-//! suits the scene. Up to [`INLINE_SPHERES`] spheres, a
-//! [`Frame`](spherecast_core::Frame) with its spheres inline (the SIMD
-//! kernel's bins, which are fastest for small scenes); beyond, a
-//! [`FrameIn`](spherecast_core::FrameIn) in `Vec`-backed storage (screen
-//! tiles and a light grid that scale to millions of spheres). Both render
-//! the same image bit for bit; the host calls go to either.
+//! suits the scene ([`inline_suits`]). Up to [`INLINE_SPHERES`] spheres
+//! that overlap little on the image, a [`Frame`](spherecast_core::Frame)
+//! with its spheres inline (the SIMD kernel's bins, fastest there);
+//! otherwise a [`FrameIn`](spherecast_core::FrameIn) in `Vec`-backed
+//! storage (screen tiles in depth order and a light grid, which scale to
+//! millions of spheres). Both render the same image bit for bit; the host
+//! calls go to either.
 
 use spherecast_core::{
     Error, Frame, FrameIn, HitMode, Kernel, Pixel, PreparedSphere, Rgb, Storage, Tone, ToneMap,
@@ -13,8 +14,10 @@ use spherecast_core::{
 
 use crate::HostScene;
 
-/// The most spheres a host frame keeps inline.
-pub const INLINE_SPHERES: usize = 1024;
+/// The most spheres a host frame keeps inline: the inline frame is a
+/// value of 41 KB at 256 spheres (164 KB at 1024, which a debug build's
+/// copies on the way to the heap took past a 2 MB thread stack).
+pub const INLINE_SPHERES: usize = 256;
 
 /// `FrameIn` storage in two `Vec`s, grown to the scene and kept: a frame
 /// re-prepared for a moved camera ([`HostFrame::update`]) allocates
@@ -97,7 +100,7 @@ impl HostFrame {
         kernel: Kernel,
         storage: VecStorage,
     ) -> Result<Self, Error> {
-        let kind = if scene.spheres.len() <= INLINE_SPHERES {
+        let kind = if inline_suits(scene) {
             let small = scene.map_spheres(|s| {
                 // Cannot fail: the length was checked.
                 heapless::Vec::from_slice(s).unwrap_or_default()
@@ -117,7 +120,7 @@ impl HostFrame {
     /// As [`HostFrame::new`].
     pub fn update(&mut self, scene: &HostScene, hit: HitMode) -> Result<(), Error> {
         match &mut self.0 {
-            Kind::Large(frame) if scene.spheres.len() > INLINE_SPHERES => frame.update(scene, hit),
+            Kind::Large(frame) if !inline_suits(scene) => frame.update(scene, hit),
             _ => {
                 *self = Self::new(scene, hit)?;
                 Ok(())
@@ -264,5 +267,111 @@ impl HostFrame {
     /// As [`HostFrame::render`].
     pub fn render_u16(&self, kernel: Kernel, tone: Tone, out: &mut [u16]) -> Result<(), Error> {
         either!(self, f => f.render_u16(kernel, tone, out))
+    }
+}
+
+/// Whether the inline frame suits `scene`: at most [`INLINE_SPHERES`]
+/// spheres whose images overlap little (a depth complexity of at most
+/// [`DEEP`]). Its bins then beat the tiles (no depth order to keep, row
+/// terms shared along a chunk of a row); on deeper scenes the tiles' front
+/// to back search wins.
+pub fn inline_suits(scene: &HostScene) -> bool {
+    scene.spheres.len() <= INLINE_SPHERES && depth_complexity(scene) <= DEEP
+}
+
+/// The depth complexity above which a scene goes to the tiles: measured
+/// on clouds (`tests/host_support/cloud.rs`, one thread), the inline frame
+/// is 1.15x as fast at 64 spheres (0.77), the tiles 1.14x at 256 (1.22) and
+/// 2.6x at 1024 (1.93); the benchmark grids lie at 0.25 to 0.42, where the
+/// inline frame is 1.5x to 3x as fast.
+pub const DEEP: f64 = 1.0;
+
+/// How many spheres cover a pixel, on average over the image: the sum of
+/// the spheres' projected areas (the disc of radius `f r / z` for a
+/// sphere in front of the eye) over the image's area.
+pub fn depth_complexity(scene: &HostScene) -> f64 {
+    let cam = &scene.camera;
+    let to_camera = cam.rotation().transpose();
+    let f = f64::from(cam.focal_length);
+    let area: f64 = scene
+        .spheres
+        .iter()
+        .map(|s| {
+            let c = to_camera * (s.center - cam.eye);
+            let (z, r) = (f64::from(c.z), f64::from(s.radius));
+            if z <= r {
+                // Reaching the eye plane: the whole image.
+                return f64::from(cam.width) * f64::from(cam.height);
+            }
+            let disc = f * r / (z * z - r * r).sqrt();
+            std::f64::consts::PI * disc * disc
+        })
+        .sum();
+    area / (f64::from(cam.width) * f64::from(cam.height))
+}
+
+#[cfg(test)]
+mod tests {
+    use spherecast_core::{Camera, Material, Sphere, Vec3};
+
+    use super::*;
+
+    /// A few thousand small spheres in a slab: deep enough for the tiles.
+    fn scene(eye: Vec3) -> HostScene {
+        let spheres = (0..3000)
+            .map(|i| {
+                let (x, y, z) = ((i % 30) as f32, (i / 30 % 10) as f32, (i / 300) as f32);
+                Sphere::new(
+                    Vec3::new(x - 15.0, y - 5.0, 40.0 + z),
+                    0.7,
+                    Material::matte(1.0),
+                )
+            })
+            .collect();
+        HostScene::with_spheres(
+            Camera::new(eye, 50.0, 64, 32),
+            Vec3::new(1.0, -1.0, -1.0),
+            spheres,
+        )
+    }
+
+    fn image(frame: &HostFrame) -> Vec<f32> {
+        let mut out = vec![0.0; frame.pixel_count()];
+        frame.render(Kernel::Simd, &mut out).unwrap();
+        out
+    }
+
+    #[test]
+    fn update_reuses_the_storage_and_renders_as_a_new_frame() {
+        let first = scene(Vec3::new(0.0, 0.0, -10.0));
+        assert!(!inline_suits(&first));
+        let mut frame = HostFrame::new(&first, HitMode::Near).unwrap();
+        let Kind::Large(large) = &frame.0 else {
+            panic!("a deep scene of 3000 spheres goes to the tiles");
+        };
+        let (balls, words) = large.storage().parts();
+        let before = (balls.as_ptr(), words.as_ptr(), frame.bytes());
+        let moved = scene(Vec3::new(2.0, 1.0, -9.0));
+        frame.update(&moved, HitMode::Near).unwrap();
+        let Kind::Large(large) = &frame.0 else {
+            panic!("still the tiles");
+        };
+        let (balls, words) = large.storage().parts();
+        assert_eq!(before, (balls.as_ptr(), words.as_ptr(), frame.bytes()));
+        let fresh = HostFrame::new(&moved, HitMode::Near).unwrap();
+        assert_eq!(image(&frame), image(&fresh));
+        assert_ne!(
+            image(&frame),
+            image(&HostFrame::new(&first, HitMode::Near).unwrap())
+        );
+    }
+
+    #[test]
+    fn shallow_scenes_stay_inline() {
+        let mut few = scene(Vec3::new(0.0, 0.0, -10.0));
+        few.spheres.truncate(30);
+        assert!(inline_suits(&few));
+        let frame = HostFrame::new(&few, HitMode::Near).unwrap();
+        assert!(matches!(frame.0, Kind::Inline(_)));
     }
 }

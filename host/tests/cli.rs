@@ -1615,7 +1615,15 @@ fn bench_ends_with_its_summary_line() {
         let shape = [1, 3, 4, 6, 8, 9, 11].map(|k| words[k]);
         assert_eq!(
             shape,
-            ["ms,", "Mrays/s", "(best", "ms,", "Mrays/s);", "prepare", "ms"],
+            [
+                "ms,",
+                "Mrays/s",
+                "(best",
+                "ms,",
+                "Mrays/s);",
+                "prepare",
+                "ms"
+            ],
             "{last}"
         );
         assert!(words[10].parse::<f64>().unwrap() > 0.0, "{last}");

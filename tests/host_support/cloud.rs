@@ -7,7 +7,7 @@
 //!
 //! The same recipe as the Embree peer's `cloud_table.py` (another random
 //! generator, so other centres: the figures compare, not the pixels).
-//! `cargo run --release --example cloud -- N DIR` writes one as a scene
+//! `cargo run --release -p spherecast-tests --example cloud -- N DIR` writes one as a scene
 //! file with a `[[sphere_table]]` CSV, for `spherecast bench`.
 
 use std::fmt::Write as _;

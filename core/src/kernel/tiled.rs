@@ -60,10 +60,13 @@ impl Search {
     pub fn build(head: &Prepared<()>, balls: &mut [Ball], words: &mut [u32]) -> Self {
         let m = balls.len();
         let (records, rest) = words.split_at_mut(4 * m);
-        let half = rest.len() / 2;
-        let (screen_region, light_region) = rest.split_at_mut(half);
-        let screen = ScreenTiles::build(head, balls, records, screen_region, 4 * m);
-        let light = LightGrid::build(head.light, balls, records, light_region, 4 * m + half);
+        // The screen tiles take what they need of up to 40% of the words
+        // left; the light grid, whose finer cells pay off at every shadow
+        // ray, the rest.
+        let limit = rest.len() / 5 * 2;
+        let screen = ScreenTiles::build(head, balls, records, rest, (4 * m, limit));
+        let used = screen.used;
+        let light = LightGrid::build(head.light, balls, records, &mut rest[used..], 4 * m + used);
         Self { screen, light }
     }
 }
@@ -154,28 +157,22 @@ fn nearest_sorted<B: Balls>(
         index: u32x8::ZERO,
         order: u32x8::ZERO,
     };
-    let test = |best: &mut Best, index: usize| {
-        let ball = &balls[index];
-        let terms = RowTerms::new(ball, qy, qz);
-        let Some(h) = hit::camera_ray(ball, &terms, q, a2, inv_a2, pre.hit) else {
-            return;
-        };
-        let order = u32x8::splat(ball.order);
-        let sooner = h.t.lt(best.t) | (h.t.le(best.t) & f32x8::index_lt(order, best.order));
-        let closer = h.mask & sooner;
-        best.t = closer.select(h.t, best.t);
-        best.tau = closer.select(h.tau, best.tau);
-        best.index = f32x8::select_index(closer, u32x8::splat(index as u32), best.index);
-        best.order = f32x8::select_index(closer, order, best.order);
+    let group = Group {
+        q,
+        a2,
+        inv_a2,
+        qy,
+        qz,
+        mode: pre.hit,
     };
     let Some(c) = candidates else {
         for index in 0..balls.len() {
-            test(&mut best, index);
+            best.consider(&group, balls, index);
         }
         return (best.index, best.t, best.tau);
     };
     for &index in c.always {
-        test(&mut best, index as usize);
+        best.consider(&group, balls, index as usize);
     }
     for &entry in c.list {
         if entry & c.bit == 0 {
@@ -188,7 +185,7 @@ fn nearest_sorted<B: Balls>(
         if best.t.simd_lt(f32x8::splat(balls[index].near)).all() {
             break;
         }
-        test(&mut best, index);
+        best.consider(&group, balls, index);
     }
     (best.index, best.t, best.tau)
 }
@@ -200,6 +197,37 @@ struct Best {
     tau: f32x8,
     index: u32x8,
     order: u32x8,
+}
+
+/// A group's rays as the camera-ray test takes them.
+struct Group {
+    q: V3<f32x8>,
+    a2: f32x8,
+    inv_a2: f32x8,
+    qy: f32,
+    qz: f32,
+    mode: crate::HitMode,
+}
+
+impl Best {
+    /// Tests ball `index` and keeps its hits where nearer (an exact tie to
+    /// the sphere first in the scene). Inlined at each of its three call
+    /// sites: as a call, the lanes of `self` went through memory.
+    #[inline(always)]
+    fn consider(&mut self, g: &Group, balls: &[Ball], index: usize) {
+        let ball = &balls[index];
+        let terms = RowTerms::new(ball, g.qy, g.qz);
+        let Some(h) = hit::camera_ray(ball, &terms, g.q, g.a2, g.inv_a2, g.mode) else {
+            return;
+        };
+        let order = u32x8::splat(ball.order);
+        let sooner = h.t.lt(self.t) | (h.t.le(self.t) & f32x8::index_lt(order, self.order));
+        let closer = h.mask & sooner;
+        self.t = closer.select(h.t, self.t);
+        self.tau = closer.select(h.tau, self.tau);
+        self.index = f32x8::select_index(closer, u32x8::splat(index as u32), self.index);
+        self.order = f32x8::select_index(closer, order, self.order);
+    }
 }
 
 /// Per lane of `active`: whether the shadow ray from `o` toward the light

@@ -22,6 +22,9 @@ use crate::prepared::Ball;
 /// Most cells along either axis.
 const MAX_SIDE: u32 = 4096;
 
+/// The finest cell, in mean disc diameters.
+const CELL_PER_DIAMETER: f64 = 0.5;
+
 /// Cell-unit margin of every disc's cell range.
 const CELL_MARGIN: f64 = 0.01;
 
@@ -137,9 +140,10 @@ impl LightGrid {
         };
 
         let (width, height) = (hi.x - lo.x, hi.y - lo.y);
-        // A cell as wide as the mean disc, or wider where the plane is
-        // large for the count.
-        let mut cell = (diameters / n as f64)
+        // A cell half as wide as the mean disc (the finest that pays: the
+        // lists then hold few spheres that miss a point of the cell), or
+        // wider where the plane is large for the count or the words few.
+        let mut cell = (CELL_PER_DIAMETER * diameters / n as f64)
             .max(width.max(height) / f64::from(MAX_SIDE))
             .max(f64::MIN_POSITIVE);
         let chosen = loop {

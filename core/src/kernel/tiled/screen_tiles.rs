@@ -47,6 +47,8 @@ pub(crate) struct ScreenTiles {
     /// Whether the tiles were built; without them every group tests
     /// every sphere.
     pub built: bool,
+    /// Words of the region the tiles take.
+    pub used: usize,
 }
 
 /// What one group of rays tests: the spheres of `always`, then those of
@@ -69,19 +71,21 @@ impl ScreenTiles {
         tile_h: 0,
         rows_per_bit: 0,
         built: false,
+        used: 0,
     };
 
     /// Builds the tiles of `balls` (prepared for `head`'s camera).
     ///
     /// Each ball's `near` is set to its nearest depth `t`; `records`
     /// (four words per ball) is scratch; `region` (at offset `base` of the
-    /// frame's words) holds the lists.
+    /// frame's words) holds the lists, in its first `limit` words (all of
+    /// it is scratch for the sort).
     pub fn build(
         head: &Prepared<()>,
         balls: &mut [Ball],
         records: &mut [u32],
         region: &mut [u32],
-        base: usize,
+        (base, limit): (usize, usize),
     ) -> Self {
         let view = View {
             // Exact: the retina scale is a power of two.
@@ -138,14 +142,15 @@ impl ScreenTiles {
             tile_h: 0,
             rows_per_bit: 0,
             built: false,
+            used: 0,
         };
-        if always_len > region.len() {
+        if always_len > limit.min(region.len()) {
             return tiles;
         }
         let records = &mut records[..boxed];
 
         // The finest tiles whose table and lists fit.
-        let room = region.len() - always_len;
+        let room = limit.min(region.len()) - always_len;
         let mut tile_h = 8;
         let chosen = loop {
             let tiles_y = head.height.div_ceil(tile_h);
@@ -153,7 +158,7 @@ impl ScreenTiles {
             if table <= room {
                 let entries = count_entries(records, tile_h);
                 if entries <= room - table {
-                    break Some((tile_h, tiles_y, table));
+                    break Some((tile_h, tiles_y, table, entries));
                 }
             }
             if tile_h >= head.height.next_power_of_two().max(8) {
@@ -161,9 +166,10 @@ impl ScreenTiles {
             }
             tile_h *= 2;
         };
-        let Some((tile_h, tiles_y, table_len)) = chosen else {
+        let Some((tile_h, tiles_y, table_len, entries_len)) = chosen else {
             return tiles;
         };
+        tiles.used = always_len + table_len + entries_len;
         super::sort::sort_records(records, &mut region[always_len..]);
         tiles.tile_h = tile_h;
         tiles.tiles_y = tiles_y;
