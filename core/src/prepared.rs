@@ -203,9 +203,20 @@ const MIN_ANCHOR_DEPTH: f64 = 1.0 / (1u64 << 20) as f64;
 /// Where a prepared frame keeps its spheres: anything that shows them as
 /// a slice (inline for [`crate::Frame`], the caller's storage for
 /// [`crate::FrameIn`]). The kernels are generic over it.
-pub(crate) trait Balls: Deref<Target = [Ball]> {}
+pub(crate) trait Balls: Deref<Target = [Ball]> {
+    /// Whether the balls are in scene order, so that testing them in turn
+    /// with a strict `<` already gives an exact tie to the first listed
+    /// (a `FrameIn`'s are not, and compare the scene index).
+    const SCENE_ORDER: bool;
+}
 
-impl<T: Deref<Target = [Ball]>> Balls for T {}
+impl<const N: usize> Balls for Vec<Ball, N> {
+    const SCENE_ORDER: bool = true;
+}
+
+impl Balls for &[Ball] {
+    const SCENE_ORDER: bool = false;
+}
 
 /// A validated scene prepared for one camera position; `B` holds the
 /// spheres (`()` while they are being prepared).

@@ -14,7 +14,7 @@
 //!   sphere wholly behind them, or when every lane is blocked.
 //!
 //! Both are conservative for the kernel's own rounding (the SIMD bins'
-//! paddings), and a tie in `t` goes to the lower sphere index whatever
+//! paddings), and a tie in `t` goes to the sphere first in the scene whatever
 //! the order of the lists, so the image is the same bit for bit as the
 //! scalar kernel's, which tests every sphere. A structure that did not
 //! fit the words given is left out: that search tests every sphere.

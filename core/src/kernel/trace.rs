@@ -30,15 +30,21 @@ pub(crate) fn nearest<R: Real, B: Balls>(
         let Some(h) = hit::camera_ray(ball, &terms, q, a2, inv_a2, pre.hit) else {
             continue;
         };
-        // An exact tie goes to the sphere first in the scene: the balls of
-        // a `FrameIn` are not in scene order.
-        let order = R::splat_index(ball.order as usize);
-        let sooner = h.t.lt(best_t) | (h.t.le(best_t) & R::index_lt(order, best_order));
+        // An exact tie goes to the sphere first in the scene: with the
+        // balls in scene order (and candidates in turn) that is the strict
+        // `<`; a `FrameIn`'s balls are not, and compare the scene index.
+        let sooner = if B::SCENE_ORDER {
+            h.t.lt(best_t)
+        } else {
+            let order = R::splat_index(ball.order as usize);
+            let sooner = h.t.lt(best_t) | (h.t.le(best_t) & R::index_lt(order, best_order));
+            best_order = R::select_index(h.mask & sooner, order, best_order);
+            sooner
+        };
         let closer = h.mask & sooner;
         best_t = R::select(closer, h.t, best_t);
         best_tau = R::select(closer, h.tau, best_tau);
         best_index = R::select_index(closer, R::splat_index(index), best_index);
-        best_order = R::select_index(closer, order, best_order);
     }
     (best_index, best_t, best_tau)
 }
