@@ -79,8 +79,9 @@ impl Camera {
 
     /// The rotation in `f64`, before rounding: the frame moves the spheres
     /// into camera space with it, so that the camera's orientation is not
-    /// rounded into every far sphere's position.
-    pub(crate) fn rotation_f64(&self) -> DMat3 {
+    /// rounded into every far sphere's position (and a host fitting the
+    /// view to its spheres can use the same).
+    pub fn rotation_f64(&self) -> DMat3 {
         let (sp, cp) = math::sin_cos_degrees64(self.pan);
         let (st, ct) = math::sin_cos_degrees64(self.tilt);
         let ry = DMat3::from_cols(

@@ -12,7 +12,8 @@ use embedded_graphics_core::geometry::{Point, Size};
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::{Encoding, Error, Frame, Kernel};
+use crate::frame::Search;
+use crate::{Encoding, Error, FrameOf, Kernel};
 
 /// Why [`draw_frame`] stopped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,8 +79,11 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 /// [`DrawError::Render`] with [`Error::BufferSize`] when `row` is not the
 /// frame's width (checked before anything is drawn); [`DrawError::Target`]
 /// with the first error the display returns.
-pub fn draw_frame<const N: usize, D>(
-    frame: &Frame<N>,
+// The bound is the crate's own trait on purpose: the frames it admits are
+// the crate's (`Frame<N>`, `FrameIn<S>`).
+#[allow(private_bounds)]
+pub fn draw_frame<F: Search, D>(
+    frame: &FrameOf<F>,
     kernel: Kernel,
     encoding: Encoding,
     top_left: Point,

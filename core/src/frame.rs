@@ -80,7 +80,7 @@ impl<const N: usize> Frame<N> {
     /// for every kernel.
     ///
     /// # Errors
-    /// The first invalid field of the scene (see [`SceneOf::validate`]).
+    /// The first invalid field of the scene (see [`SceneOf::validate`](crate::SceneOf::validate)).
     pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
         Self::for_kernel(scene, hit, Kernel::Simd)
     }

@@ -93,4 +93,4 @@ pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 
 /// The math types of the public API, re-exported so that users need not
 /// depend on the same `glam` version.
-pub use glam::Vec3;
+pub use glam::{DMat3, Vec3};

@@ -85,7 +85,7 @@ impl View {
         ]
         .map(DVec3::normalize);
         Some(Self {
-            to_world: rotation(camera.pan, camera.tilt),
+            to_world: camera.rotation_f64(),
             planes,
         })
     }
@@ -111,25 +111,6 @@ impl View {
         }
         need
     }
-}
-
-/// MODEL.md's camera-to-world rotation `R = Ry(pan) * Rx(tilt)` in `f64`
-/// (the angles reduced modulo 360 degrees first, as the kernel does).
-fn rotation(pan: f32, tilt: f32) -> DMat3 {
-    let sin_cos = |degrees: f32| (f64::from(degrees) % 360.0).to_radians().sin_cos();
-    let (sp, cp) = sin_cos(pan);
-    let (st, ct) = sin_cos(tilt);
-    let ry = DMat3::from_cols(
-        DVec3::new(cp, 0.0, -sp),
-        DVec3::new(0.0, 1.0, 0.0),
-        DVec3::new(sp, 0.0, cp),
-    );
-    let rx = DMat3::from_cols(
-        DVec3::new(1.0, 0.0, 0.0),
-        DVec3::new(0.0, ct, st),
-        DVec3::new(0.0, -st, ct),
-    );
-    ry * rx
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! The host's prepared frame: whichever of the kernel's two kinds of frame
 //! suits the scene ([`inline_suits`]). Up to [`INLINE_SPHERES`] spheres
-//! that overlap little on the image, a [`Frame`](spherecast_core::Frame)
+//! that overlap little on the image, a [`Frame`]
 //! with its spheres inline (the SIMD kernel's bins, fastest there);
-//! otherwise a [`FrameIn`](spherecast_core::FrameIn) in `Vec`-backed
+//! otherwise a [`FrameIn`] in `Vec`-backed
 //! storage (screen tiles in depth order and a light grid, which scale to
 //! millions of spheres). Both render the same image bit for bit; the host
 //! calls go to either.
@@ -54,6 +54,15 @@ impl VecStorage {
     pub fn bytes(&self) -> usize {
         self.balls.len() * size_of::<PreparedSphere>() + self.words.len() * 4
     }
+}
+
+/// The kernel's frame a [`HostFrame`] holds.
+#[derive(Clone, Copy, Debug)]
+pub enum CoreFrame<'a> {
+    /// Spheres inline, with the bins.
+    Inline(&'a Frame<INLINE_SPHERES>),
+    /// In `Vec` storage, with the tiles and the light grid.
+    Large(&'a FrameIn<VecStorage>),
 }
 
 /// A scene prepared for one camera position (see the module docs).
@@ -125,6 +134,15 @@ impl HostFrame {
                 *self = Self::new(scene, hit)?;
                 Ok(())
             }
+        }
+    }
+
+    /// The kernel's frame inside, for calls that take one of its kinds
+    /// (`draw_frame`, say).
+    pub fn core(&self) -> CoreFrame<'_> {
+        match &self.0 {
+            Kind::Inline(frame) => CoreFrame::Inline(frame),
+            Kind::Large(frame) => CoreFrame::Large(frame),
         }
     }
 

@@ -65,4 +65,4 @@ pub const MAX_SPHERES: usize = 1 << 22;
 /// A host scene: its spheres in a `Vec`, up to [`MAX_SPHERES`].
 pub type HostScene = spherecast_core::SceneOf<Vec<spherecast_core::Sphere>>;
 
-pub use frame::{HostFrame, INLINE_SPHERES, VecStorage};
+pub use frame::{CoreFrame, HostFrame, INLINE_SPHERES, VecStorage};

@@ -15,7 +15,7 @@ use spherecast_core::{DrawError, Encoding, HitMode, Kernel, draw_frame};
 
 use crate::animate::{self, Animation};
 use crate::view::View;
-use crate::{Error, HostFrame};
+use crate::{CoreFrame, Error, HostFrame};
 
 /// The display's width and height in pixels.
 pub const SIZE: u32 = 240;
@@ -73,7 +73,16 @@ pub fn draw_at(
     })?;
     let prepare = start.elapsed();
     let start = Instant::now();
-    draw_frame(&frame, Kernel::Simd, ENCODING, Point::zero(), row, display).map_err(|e| {
+    // The host frame holds one of the kernel's two kinds of frame.
+    let drawn = match frame.core() {
+        CoreFrame::Inline(small) => {
+            draw_frame(small, Kernel::Simd, ENCODING, Point::zero(), row, display)
+        }
+        CoreFrame::Large(large) => {
+            draw_frame(large, Kernel::Simd, ENCODING, Point::zero(), row, display)
+        }
+    };
+    drawn.map_err(|e| {
         Error::Render(match e {
             DrawError::Render(e) => e,
             // The simulator's display never fails.
