@@ -58,8 +58,8 @@ pub use render::MEMORY_CAP;
 /// How many spheres a host scene may hold (`2^22`, 4,194,304): a scene
 /// file or table with more is refused before they are read. The kernel
 /// takes up to [`spherecast_core::MAX_FRAME_SPHERES`]; this bound keeps a
-/// frame's memory (about 160 bytes a sphere, the scene's 40 included)
-/// below 700 MB.
+/// scene and its frame (about 230 bytes a sphere: the scene's 40, a
+/// prepared sphere's 128, the search's 64) below 1 GB.
 pub const MAX_SPHERES: usize = 1 << 22;
 
 /// A host scene: its spheres in a `Vec`, up to [`MAX_SPHERES`].

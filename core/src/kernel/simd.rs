@@ -29,6 +29,7 @@
 //! sphere.
 
 pub(crate) mod light_bins;
+mod order;
 pub(crate) mod screen_bins;
 #[cfg(test)]
 mod tests;

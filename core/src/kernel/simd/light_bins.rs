@@ -20,6 +20,7 @@ use glam::{DVec3, Vec3};
 use heapless::Vec;
 use wide::f32x8;
 
+use super::order;
 use super::screen_bins::PAD_DISC;
 use crate::math;
 use crate::prepared::Ball;
@@ -124,13 +125,17 @@ impl<const N: usize> LightBins<N> {
         let wide = if entries.len() <= WIDE {
             entries.len()
         } else {
-            let mut widths: Vec<f32, N> = entries.iter().map(extent).collect();
-            let k = widths.len() - WIDE - 1;
-            let limit = *widths.select_nth_unstable_by(k, f32::total_cmp).1;
-            entries.sort_unstable_by(|a, b| {
+            // The (WIDE+1)-th widest extent (there are more entries).
+            let limit =
+                order::nth_largest::<_, { WIDE + 1 }>(entries.iter().map(extent), |a, b| {
+                    a.total_cmp(b).is_lt()
+                })
+                .unwrap_or(0.0);
+            order::sort_by(&mut entries, |a, b| {
                 (extent(b) > limit)
                     .cmp(&(extent(a) > limit))
                     .then(a.u_lo.total_cmp(&b.u_lo))
+                    .is_lt()
             });
             entries.iter().take_while(|e| extent(e) > limit).count()
         };

@@ -27,6 +27,7 @@
 
 use heapless::Vec;
 
+use super::order;
 use crate::math;
 use crate::prepared::{Ball, Prepared};
 
@@ -125,10 +126,12 @@ impl<const N: usize> ScreenBins<N> {
         let tall = if by_top.len() <= TALL {
             by_top.len()
         } else {
-            let mut heights: Vec<u16, N> = by_top.iter().map(height).collect();
-            let k = heights.len() - TALL - 1;
-            let limit = *heights.select_nth_unstable(k).1;
-            by_top.sort_unstable_by_key(|i| (height(i) <= limit, boxes[usize::from(*i)].y0, *i));
+            // The (TALL+1)-th tallest height (there are more boxes).
+            let limit =
+                order::nth_largest::<_, { TALL + 1 }>(by_top.iter().map(height), |a, b| a < b)
+                    .unwrap_or(0);
+            let key = |i: &u16| (height(i) <= limit, boxes[usize::from(*i)].y0, *i);
+            order::sort_by(&mut by_top, |a, b| key(a) < key(b));
             by_top.iter().take_while(|i| height(i) > limit).count()
         };
         let reach = by_top[tall..].iter().map(height).max().unwrap_or(0);
@@ -170,7 +173,7 @@ impl<const N: usize> ScreenBins<N> {
         }
         // Sphere order, for the first-listed rule on exact ties. The run is
         // short (the spheres one row crosses), so this is an insertion sort.
-        out.sort_unstable_by_key(|s| s.index);
+        order::sort_by(out, |a, b| a.index < b.index);
     }
 }
 
