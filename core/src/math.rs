@@ -90,16 +90,6 @@ pub fn ceil64(x: f64) -> f64 {
     libm::ceil(x)
 }
 
-/// `atan2(y, x)`, sine and cosine in `f64`, for per-frame set-up.
-pub fn atan2_64(y: f64, x: f64) -> f64 {
-    libm::atan2(y, x)
-}
-
-/// See [`atan2_64`].
-pub fn sin_cos64(x: f64) -> (f64, f64) {
-    (libm::sin(x), libm::cos(x))
-}
-
 /// Sine and cosine of an angle given in degrees, computed in `f64`.
 ///
 /// Degrees are reduced modulo 360 before the conversion so that a pan of
@@ -111,10 +101,62 @@ pub fn sin_cos_degrees(degrees: f32) -> (f32, f32) {
 }
 
 /// [`sin_cos_degrees`] before rounding to `f32`.
+///
+/// The quadrant is taken off in degrees, exactly (`d - 90 q` of an angle
+/// below 360 in magnitude is an `f64` without rounding), which leaves an
+/// angle of at most 45 degrees, whose sine and cosine a short series gives
+/// to `f64` precision. So multiples of 90 degrees come out exact, and the
+/// firmware carries no general argument reduction (`libm`'s `rem_pio2`, 3
+/// KB of code).
 pub fn sin_cos_degrees64(degrees: f32) -> (f64, f64) {
     let reduced = libm::fmod(f64::from(degrees), 360.0);
-    let radians = reduced.to_radians();
-    (libm::sin(radians), libm::cos(radians))
+    let quadrant = libm::round(reduced / 90.0);
+    let (s, c) = sin_cos_small((reduced - 90.0 * quadrant).to_radians());
+    // No negative zeros: `-0.0` of a right angle would only flip signs.
+    let neg = |v: f64| if v == 0.0 { 0.0 } else { -v };
+    match (quadrant as i32).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, neg(s)),
+        2 => (neg(s), neg(c)),
+        _ => (neg(c), s),
+    }
+}
+
+/// Sine and cosine of `|x| <= pi/4` by their Taylor series to `x^19` and
+/// `x^20`: the first term left out is below `10^-21` of the result.
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    // sin x = x (1 - x^2/(2*3) (1 - x^2/(4*5) (1 - ...))), cos alike; the
+    // factors' reciprocals are constants (a division is a long call in a
+    // soft-float f64).
+    let mut sin = 1.0;
+    let mut cos = 1.0;
+    for k in (0..TERMS).rev() {
+        sin = 1.0 - x2 * SIN_FACTORS[k] * sin;
+        cos = 1.0 - x2 * COS_FACTORS[k] * cos;
+    }
+    (x * sin, cos)
+}
+
+/// Terms of [`sin_cos_small`]'s series after the first.
+const TERMS: usize = 10;
+
+/// `1 / ((2k) (2k + 1))` for `k = 1 ..= TERMS`.
+const SIN_FACTORS: [f64; TERMS] = factors(1);
+
+/// `1 / ((2k - 1) (2k))` for `k = 1 ..= TERMS`.
+const COS_FACTORS: [f64; TERMS] = factors(0);
+
+/// `1 / ((2k - 1 + odd) (2k + odd))` for `k = 1 ..= TERMS`.
+const fn factors(odd: u32) -> [f64; TERMS] {
+    let mut out = [0.0; TERMS];
+    let mut k = 0;
+    while k < TERMS {
+        let n = 2 * (k as u32 + 1) + odd;
+        out[k] = 1.0 / ((n - 1) as f64 * n as f64);
+        k += 1;
+    }
+    out
 }
 
 /// The FPU's square root, `vsqrt.f32`, which every hard-float ARM target
@@ -157,4 +199,50 @@ fn vsqrt(x: f32) -> f32 {
         );
     }
     f32::from_bits(bits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_and_cosine_of_degrees_match_libm_and_are_exact_at_right_angles() {
+        // Every tenth of a degree over two turns, both signs, and some
+        // awkward f32 angles.
+        let awkward = [
+            1e-7f32, 44.999_996, 45.0, 45.000_004, 89.999_99, 359.999_97, 12_345.678,
+        ];
+        let angles = (-7200..=7200)
+            .map(|k| k as f32 / 10.0)
+            .chain(awkward)
+            .chain(awkward.map(|a| -a));
+        for degrees in angles {
+            let (s, c) = sin_cos_degrees64(degrees);
+            let radians = libm::fmod(f64::from(degrees), 360.0).to_radians();
+            let (ls, lc) = (libm::sin(radians), libm::cos(radians));
+            // libm is within an ulp of the truth of the angle it is given,
+            // whose conversion to radians rounds by an ulp of its size;
+            // ours reduces in degrees first.
+            let tolerance = 4e-16 + 2.5e-16 * radians.abs();
+            assert!(
+                (s - ls).abs() <= tolerance && (c - lc).abs() <= tolerance,
+                "{degrees}: {s} {c} vs {ls} {lc}"
+            );
+            assert!((s * s + c * c - 1.0).abs() <= 4e-16, "{degrees}");
+        }
+        for (degrees, expected) in [
+            (0.0, (0.0, 1.0)),
+            (90.0, (1.0, 0.0)),
+            (180.0, (0.0, -1.0)),
+            (-90.0, (-1.0, 0.0)),
+            (270.0, (-1.0, 0.0)),
+            (360.0, (0.0, 1.0)),
+            (-720.0, (0.0, 1.0)),
+        ] {
+            let got = sin_cos_degrees64(degrees);
+            assert_eq!(got, expected, "{degrees}");
+            assert!(got.0.is_sign_positive() || got.0 != 0.0, "{degrees}: -0");
+            assert!(got.1.is_sign_positive() || got.1 != 0.0, "{degrees}: -0");
+        }
+    }
 }

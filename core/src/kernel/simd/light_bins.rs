@@ -310,8 +310,20 @@ fn spread_axes(spheres: &[Ball], l: DVec3) -> (DVec3, DVec3) {
     }
     // The principal axis of [[saa, sab], [sab, sbb]] is at angle theta
     // with tan(2 theta) = 2 sab / (saa - sbb).
-    let theta = 0.5 * math::atan2_64(2.0 * sab, saa - sbb);
-    let (s, c) = math::sin_cos64(theta);
+    // Its cosine and sine from those of 2 theta, with square roots only
+    // (an axis, not an angle, is what is wanted).
+    let half = 0.5 * (saa - sbb);
+    let h = math::sqrt64(half * half + sab * sab);
+    let (c, s) = if h > 0.0 {
+        let cos2 = half / h;
+        let s = math::sqrt64(((1.0 - cos2) * 0.5).max(0.0));
+        (
+            math::sqrt64(((1.0 + cos2) * 0.5).max(0.0)),
+            if sab < 0.0 { -s } else { s },
+        )
+    } else {
+        (1.0, 0.0)
+    };
     let u = (a * c + b * s).normalize();
     let w = l.cross(u).normalize();
     if u.is_finite() && w.is_finite() {
