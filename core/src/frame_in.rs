@@ -47,6 +47,8 @@ pub struct Tiled<S> {
     storage: S,
     len: usize,
     search: tiled::Search,
+    /// The kernel the frame was prepared for, which `update` keeps.
+    kernel: Kernel,
 }
 
 impl<S: Storage> FrameSearch for Tiled<S> {
@@ -99,6 +101,7 @@ impl<S: Storage> FrameIn<S> {
             storage,
             len,
             search,
+            kernel,
         }))
     }
 
@@ -114,13 +117,8 @@ impl<S: Storage> FrameIn<S> {
         scene: &SceneOf<T>,
         hit: HitMode,
     ) -> Result<(), Error> {
-        let kernel = if self.data().search.screen.built || self.data().search.light.built {
-            Kernel::Simd
-        } else {
-            Kernel::Scalar
-        };
         let data = self.data_mut();
-        let (head, len, search) = prepare(scene, hit, kernel, &mut data.storage)?;
+        let (head, len, search) = prepare(scene, hit, data.kernel, &mut data.storage)?;
         (data.head, data.len, data.search) = (head, len, search);
         Ok(())
     }
