@@ -84,7 +84,6 @@ pub(crate) fn render_span<B: Balls, P: Paint>(
     let samples = Samples::new(pre.samples);
     let bg = P::background_lanes::<f32x8, _>(pre);
     let background = P::background(pre);
-    let mut hints = Blockers::default();
     for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
         let candidates = search
             .screen
@@ -100,15 +99,7 @@ pub(crate) fn render_span<B: Balls, P: Paint>(
         let mut acc = bg;
         for (k, sample) in samples.positions().enumerate() {
             let rays = Rays::new(pre, row, sample);
-            let s = trace_group(
-                pre,
-                search,
-                words,
-                &rays,
-                x,
-                candidates.as_ref(),
-                &mut hints,
-            );
+            let s = trace_group(pre, search, words, &rays, x, candidates.as_ref());
             acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
         }
         P::store(samples.mean::<P, f32x8>(acc, bg), group);
@@ -125,7 +116,6 @@ fn trace_group<B: Balls>(
     rays: &Rays,
     x: u32,
     candidates: Option<&Candidates<'_>>,
-    hints: &mut Blockers,
 ) -> Surface<f32x8> {
     let q = rays.at::<f32x8>(x);
     let a2 = q.dot(q);
@@ -133,7 +123,7 @@ fn trace_group<B: Balls>(
     let (qy, qz) = rays.yz();
     let found = nearest_sorted(pre, q, a2, inv_a2, (qy, qz), candidates);
     surface(pre, q, a2, found, |o, active| {
-        occluded(pre, search, words, o, active, hints)
+        occluded(pre, search, words, o, active)
     })
 }
 
@@ -239,23 +229,11 @@ fn occluded<B: Balls>(
     words: &[u32],
     o: &Origin<f32x8>,
     active: f32x8,
-    hints: &mut Blockers,
 ) -> f32x8 {
     let l = pre.light;
     let balls = &pre.spheres[..];
     let grid = &search.light;
-    // The spheres that blocked the last groups' shadow rays first: the
-    // points of neighbouring pixels lie close together, and in a dense
-    // cloud the same sphere blocks several (one test instead of a sweep).
-    // Testing a sphere more than once changes nothing: the lanes blocked
-    // are the union.
     let mut blocked = f32x8::ZERO;
-    for &j in &hints.list[..hints.len] {
-        blocked |= hit::shadow_ray(balls, j as usize, o, l);
-    }
-    if (active & !blocked).none() {
-        return blocked;
-    }
     if !grid.built {
         for j in 0..balls.len() {
             blocked |= hit::shadow_ray(balls, j, o, l);
@@ -273,7 +251,7 @@ fn occluded<B: Balls>(
     let cells: [(u32, u32); LANES] = core::array::from_fn(|k| grid.cell(pu[k], pw[k]));
     // The lanes by cell: each sweep serves the lanes whose points lie in
     // one cell (two or three cells for a group, typically).
-    let mut left = (active & !blocked).to_bitmask();
+    let mut left = active.to_bitmask();
     while left != 0 {
         let first = left.trailing_zeros() as usize;
         let cell = cells[first];
@@ -288,17 +266,14 @@ fn occluded<B: Balls>(
         let mask = f32x8::from_bits(u32x8::from_array(core::array::from_fn(|k| {
             if lanes & (1 << k) != 0 { u32::MAX } else { 0 }
         })));
-        if let Some(j) = sweep(grid, words, balls, cell, floor, o, l, mask, &mut blocked) {
-            hints.note(j);
-        }
+        sweep(grid, words, balls, cell, floor, o, l, mask, &mut blocked);
     }
     blocked
 }
 
 /// Tests the spheres of cell `(cu, cw)` that reach beyond `floor` toward
 /// the light against the shadow rays of `active`, into `blocked`, until
-/// every lane of `active` is blocked; returns the last sphere that
-/// blocked one.
+/// every lane of `active` is blocked.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn sweep(
@@ -311,44 +286,16 @@ fn sweep(
     l: Vec3,
     active: f32x8,
     blocked: &mut f32x8,
-) -> Option<u32> {
-    let mut last = None;
+) {
     for &j in grid.list(words, cu, cw) {
         let j = j as usize;
         // Farthest toward the light first: the rest lie behind too.
         if balls[j].l_hi <= floor {
             break;
         }
-        let meets = hit::shadow_ray(balls, j, o, l) & active;
-        if meets.any() {
-            *blocked |= meets;
-            last = Some(j as u32);
-            if (active & !*blocked).none() {
-                break;
-            }
+        *blocked |= hit::shadow_ray(balls, j, o, l) & active;
+        if (active & !*blocked).none() {
+            break;
         }
-    }
-    last
-}
-
-/// The spheres that blocked recent shadow rays, newest first.
-#[derive(Default)]
-struct Blockers {
-    list: [u32; HINTS],
-    len: usize,
-}
-
-/// How many recent blockers a group tests before sweeping.
-const HINTS: usize = 2;
-
-impl Blockers {
-    /// Notes sphere `j` as the newest blocker.
-    fn note(&mut self, j: u32) {
-        if self.list[..self.len].contains(&j) {
-            return;
-        }
-        self.list.copy_within(..HINTS - 1, 1);
-        self.list[0] = j;
-        self.len = (self.len + 1).min(HINTS);
     }
 }

@@ -40,7 +40,6 @@ pub(crate) struct ScreenTiles {
     table: usize,
     entries: usize,
     tiles_x: u32,
-    tiles_y: u32,
     tile_h: u32,
     /// Rows per bit of an entry's row mask (`tile_h / 8`).
     rows_per_bit: u32,
@@ -67,7 +66,6 @@ impl ScreenTiles {
         table: 0,
         entries: 0,
         tiles_x: 0,
-        tiles_y: 0,
         tile_h: 0,
         rows_per_bit: 0,
         built: false,
@@ -138,7 +136,6 @@ impl ScreenTiles {
             table: base + always_len,
             entries: 0,
             tiles_x: head.width.div_ceil(TILE_W),
-            tiles_y: 0,
             tile_h: 0,
             rows_per_bit: 0,
             built: false,
@@ -158,7 +155,7 @@ impl ScreenTiles {
             if table <= room {
                 let entries = count_entries(records, tile_h);
                 if entries <= room - table {
-                    break Some((tile_h, tiles_y, table, entries));
+                    break Some((tile_h, table, entries));
                 }
             }
             if tile_h >= head.height.next_power_of_two().max(8) {
@@ -166,13 +163,12 @@ impl ScreenTiles {
             }
             tile_h *= 2;
         };
-        let Some((tile_h, tiles_y, table_len, entries_len)) = chosen else {
+        let Some((tile_h, table_len, entries_len)) = chosen else {
             return tiles;
         };
         tiles.used = always_len + table_len + entries_len;
         super::sort::sort_records(records, &mut region[always_len..]);
         tiles.tile_h = tile_h;
-        tiles.tiles_y = tiles_y;
         tiles.rows_per_bit = tile_h / MASK_BITS;
         tiles.entries = tiles.table + table_len;
         tiles.built = true;
