@@ -49,8 +49,9 @@ use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 ///
 /// The fields the hit tests read come first. On 64-bit targets (hosts,
 /// with caches) a ball takes two whole cache lines, so that a camera or
-/// shadow ray's test of a sphere reads one: measured 5% faster on the
-/// `2^20` cloud, where the render waits on memory more than it computes.
+/// shadow ray's test of a sphere reads one: the `2^20` cloud rendered 5%
+/// faster (65 -> 61 ms, `benches/README.md`, "A million spheres"), where
+/// the render waits on memory more than it computes.
 /// Microcontrollers have no cache to align to, and keep the RAM.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]

@@ -298,10 +298,12 @@ pub fn inline_suits(scene: &HostScene) -> bool {
 }
 
 /// The depth complexity above which a scene goes to the tiles: measured
-/// on clouds (`tests/host_support/cloud.rs`, one thread), the inline frame
-/// is 1.15x as fast at 64 spheres (0.77), the tiles 1.14x at 256 (1.22) and
-/// 2.6x at 1024 (1.93); the benchmark grids lie at 0.25 to 0.42, where the
-/// inline frame is 1.5x to 3x as fast.
+/// on clouds (`cargo run --release -p spherecast-tests --example cloud --
+/// N DIR`, then `spherecast bench DIR/cloudN.toml --threads 1 --repeat
+/// 10`, each frame kind forced in turn by a temporary switch), the inline
+/// frame is 1.15x as fast at 64 spheres (depth 0.77), the tiles 1.14x at
+/// 256 (1.22) and 2.6x at 1024 (1.93); the benchmark grids lie at 0.25 to
+/// 0.42, where the inline frame is 1.5x to 3x as fast.
 pub const DEEP: f64 = 1.0;
 
 /// How many spheres cover a pixel, on average over the image: the sum of
