@@ -103,6 +103,44 @@ fn lines(stdout: std::process::ChildStdout) -> Receiver<String> {
     rx
 }
 
+/// Starts `spherecast view scene.toml` in `dir` on `display` (one thread,
+/// quitting after 120 s) and waits for its window: the running view,
+/// killed when dropped, the lines it prints and the window's id.
+fn open_view(dir: &Path, display: &str) -> (Killed, Receiver<String>, String) {
+    let mut view = Command::new(env!("CARGO_BIN_EXE_spherecast"))
+        .args([
+            "view",
+            "scene.toml",
+            "--threads",
+            "1",
+            "--quit-after",
+            "120",
+        ])
+        .current_dir(dir)
+        .env("DISPLAY", display)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = view.stdout.take().unwrap();
+    let view = Killed(view);
+    let rx = lines(stdout);
+    let window = run(
+        "timeout",
+        &[
+            "30",
+            "xdotool",
+            "search",
+            "--sync",
+            "--name",
+            "^spherecast view",
+        ],
+        display,
+    );
+    let window = window.lines().next().expect("the window opens").to_owned();
+    (view, rx, window)
+}
+
 /// The next `[camera]` table the view prints (after P).
 fn printed_camera(rx: &Receiver<String>) -> String {
     let mut table = String::new();
@@ -167,37 +205,7 @@ fn keys_move_the_camera_and_the_window_shows_the_render_of_the_printed_camera() 
     fs::write(d.join("scene.toml"), SCENE).unwrap();
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     let (_xvfb, display) = start_xvfb();
-    let mut view = Command::new(env!("CARGO_BIN_EXE_spherecast"))
-        .args([
-            "view",
-            "scene.toml",
-            "--threads",
-            "1",
-            "--quit-after",
-            "120",
-        ])
-        .current_dir(d)
-        .env("DISPLAY", &display)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = view.stdout.take().unwrap();
-    let _view = Killed(view);
-    let rx = lines(stdout);
-    let window = run(
-        "timeout",
-        &[
-            "30",
-            "xdotool",
-            "search",
-            "--sync",
-            "--name",
-            "^spherecast view",
-        ],
-        &display,
-    );
-    let window = window.lines().next().expect("the window opens").to_owned();
+    let (_view, rx, window) = open_view(d, &display);
     let key = |keys: &[&str]| {
         let mut args = vec!["key", "--window", window.as_str(), "--delay", "50"];
         args.extend_from_slice(keys);
@@ -292,37 +300,7 @@ fn a_scene_with_a_camera_path_plays_until_space_pauses_it() {
     fs::write(d.join("scene.toml"), format!("{SCENE}{path}")).unwrap();
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     let (_xvfb, display) = start_xvfb();
-    let mut view = Command::new(env!("CARGO_BIN_EXE_spherecast"))
-        .args([
-            "view",
-            "scene.toml",
-            "--threads",
-            "1",
-            "--quit-after",
-            "120",
-        ])
-        .current_dir(d)
-        .env("DISPLAY", &display)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = view.stdout.take().unwrap();
-    let _view = Killed(view);
-    let rx = lines(stdout);
-    let window = run(
-        "timeout",
-        &[
-            "30",
-            "xdotool",
-            "search",
-            "--sync",
-            "--name",
-            "^spherecast view",
-        ],
-        &display,
-    );
-    let window = window.lines().next().expect("the window opens").to_owned();
+    let (_view, rx, window) = open_view(d, &display);
     let key = |k: &str| run("xdotool", &["key", "--window", &window, k], &display);
     let pan = |table: &str| -> f32 {
         let line = table.lines().find(|l| l.starts_with("pan = ")).unwrap();
