@@ -199,6 +199,18 @@ fn compare(machine: &str) {
         );
         let scalar_f32 = line["f32"].clone();
 
+        // The binned kernel rounds as the reference does: the same bits.
+        let line = output.render(name, Kernel::Binned);
+        assert_eq!(
+            (line["fnv"].as_str(), line["f32"].as_str()),
+            (hex(fnv(&scalar)).as_str(), host_f32.as_str()),
+            "{machine} {name} binned: firmware checksums (8-bit, f32) against the host's scalar ones"
+        );
+        assert_eq!(
+            line["differ"], "0",
+            "{machine} {name}: binned pixels differ from scalar"
+        );
+
         // The firmware's SIMD image, rebuilt from its scalar image (the
         // host's, as just checked) and its list of differing pixels.
         let line = output.render(name, Kernel::Simd);
@@ -226,7 +238,7 @@ fn compare(machine: &str) {
         let worst = apart.iter().copied().max().unwrap_or(0);
         let host_simd_f32 = hex(render_f32(&case, Kernel::Simd));
         eprintln!(
-            "{machine} {name}: scalar bit-identical (8-bit and f32); simd {} ({differ} pixels \
+            "{machine} {name}: scalar and binned bit-identical (8-bit and f32); simd {} ({differ} pixels \
              differ from the host's, by at most {worst}); simd f32 {}",
             if differ == 0 {
                 "bit-identical"
@@ -242,10 +254,10 @@ fn compare(machine: &str) {
 
         // embedded-graphics delivered the same pixels, in whole rows.
         for kernel in Kernel::ALL {
-            let image = if kernel == Kernel::Scalar {
-                &scalar
-            } else {
+            let image = if kernel == Kernel::Simd {
                 &theirs
+            } else {
+                &scalar
             };
             let want = hex(fnv(image));
             let drawn = output.has_line(|_, f| {

@@ -82,20 +82,21 @@ impl<const N: usize> Frame<N> {
     /// # Errors
     /// The first invalid field of the scene (see [`SceneOf::validate`](crate::SceneOf::validate)).
     pub fn new(scene: &Scene<N>, hit: HitMode) -> Result<Self, Error> {
-        Self::for_kernel(scene, hit, Kernel::Simd)
+        Self::for_kernel(scene, hit, Kernel::Auto)
     }
 
     /// Like [`Frame::new`], but builds only what `kernel` needs: for
-    /// [`Kernel::Scalar`] no bins (the SIMD kernel still renders such a
+    /// [`Kernel::Scalar`] no bins (the other kernels still render such a
     /// frame, testing every sphere).
     ///
     /// # Errors
     /// As [`Frame::new`].
     pub fn for_kernel(scene: &Scene<N>, hit: HitMode, kernel: Kernel) -> Result<Self, Error> {
         let pre = Prepared::new(scene, hit)?;
-        let bins = match kernel {
-            Kernel::Simd => Some(Bins::new(&pre)),
-            Kernel::Scalar => None,
+        let bins = if kernel.needs_bins() {
+            Some(Bins::new(&pre))
+        } else {
+            None
         };
         Ok(Self {
             data: Inline { pre, bins },
@@ -290,7 +291,7 @@ impl<D: Search> FrameOf<D> {
     ) -> Result<(), Error> {
         self.check_row(row, out.len())?;
         let map = self.bound_tone().with_encoding(encoding);
-        self.convert_row(
+        self.toned_with(
             kernel,
             row,
             out,
@@ -406,12 +407,35 @@ impl<D: Search> FrameOf<D> {
     }
 
     fn toned_row<P: Pixel>(&self, kernel: Kernel, row: u32, out: &mut [P], map: &ToneMap) {
-        self.convert_row(
+        self.toned_with(
             kernel,
             row,
             out,
             |b| P::from_grey(map, b),
             |c| P::from_rgb(map, c),
+        );
+    }
+
+    /// Fills `out` with row `row` toned by `grey` or `rgb` (whichever the
+    /// scene's channels need).
+    fn toned_with<T: Copy>(
+        &self,
+        kernel: Kernel,
+        row: u32,
+        out: &mut [T],
+        grey: impl Fn(f32) -> T,
+        rgb: impl Fn(Rgb) -> T,
+    ) {
+        // Runs of one value (the background above all, a flat shadow) are
+        // common: a run is toned once. By bits, so a repeat gives exactly
+        // what toning it again would.
+        let (mut last_grey, mut last_rgb) = (None, None);
+        self.convert_row(
+            kernel,
+            row,
+            out,
+            |b| once_per_run(&mut last_grey, b.to_bits(), || grey(b)),
+            |c| once_per_run(&mut last_rgb, RgbBits::of(c), || rgb(c)),
         );
     }
 
@@ -422,8 +446,8 @@ impl<D: Search> FrameOf<D> {
         kernel: Kernel,
         row: u32,
         out: &mut [T],
-        grey: impl Fn(f32) -> T,
-        rgb: impl Fn(Rgb) -> T,
+        mut grey: impl FnMut(f32) -> T,
+        mut rgb: impl FnMut(Rgb) -> T,
     ) {
         self.for_each_chunk(kernel, row, |x0, chunk| {
             let out = &mut out[x0..];
@@ -532,6 +556,44 @@ impl Output for Rgb {
     }
     fn from_rgb(c: Rgb) -> Self {
         c
+    }
+}
+
+/// A colour's bits, compared as one (a tuple's or an array's `==`
+/// compares channel by channel, or calls `memcmp`).
+#[derive(Clone, Copy)]
+struct RgbBits([u32; 3]);
+
+impl RgbBits {
+    #[inline(always)]
+    fn of(c: Rgb) -> Self {
+        Self([c.r.to_bits(), c.g.to_bits(), c.b.to_bits()])
+    }
+}
+
+impl PartialEq for RgbBits {
+    #[inline(always)]
+    fn eq(&self, o: &Self) -> bool {
+        let ([a, b, c], [x, y, z]) = (self.0, o.0);
+        (a ^ x) | (b ^ y) | (c ^ z) == 0
+    }
+}
+
+/// `f()`, the value of input `key`, unless `last` holds it already (the
+/// previous input was the same); `last` then holds `key`'s.
+#[inline(always)]
+fn once_per_run<K: PartialEq + Copy, T: Copy>(
+    last: &mut Option<(K, T)>,
+    key: K,
+    f: impl FnOnce() -> T,
+) -> T {
+    match *last {
+        Some((k, v)) if k == key => v,
+        _ => {
+            let v = f();
+            *last = Some((key, v));
+            v
+        }
     }
 }
 

@@ -13,7 +13,8 @@ use crate::{Error, HitMode, Kernel, SceneOf, Sphere};
 /// kernel's search for large scenes (screen tiles in depth order and a
 /// grid in the light's plane). The render calls are [`FrameOf`]'s, the
 /// same as a [`Frame`](crate::Frame)'s, and so are the images, bit for
-/// bit.
+/// bit. That search is eight lanes wide only: [`Kernel::Binned`] and
+/// [`Kernel::Auto`] render through it too (a frame this large is a host's).
 ///
 /// ```
 /// use spherecast_core::{
@@ -61,9 +62,11 @@ impl<S: Storage> FrameSearch for Tiled<S> {
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
         let (balls, words) = self.storage.parts();
         let pre = self.head.with(&balls[..self.len]);
+        // One search for large scenes, eight lanes wide: every kernel but
+        // the reference renders through it.
         match kernel {
             Kernel::Scalar => kernel::scalar::render_span(&pre, row, x0, out),
-            Kernel::Simd => tiled::render_span(&pre, &self.search, words, row, x0, out),
+            _ => tiled::render_span(&pre, &self.search, words, row, x0, out),
         }
     }
 }
@@ -80,11 +83,11 @@ impl<S: Storage> FrameIn<S> {
         hit: HitMode,
         storage: S,
     ) -> Result<Self, Error> {
-        Self::for_kernel(scene, hit, Kernel::Simd, storage)
+        Self::for_kernel(scene, hit, Kernel::Auto, storage)
     }
 
     /// Like [`FrameIn::new`], but builds only what `kernel` needs: for
-    /// [`Kernel::Scalar`] no search (the SIMD kernel still renders such a
+    /// [`Kernel::Scalar`] no search (the other kernels still render such a
     /// frame, testing every sphere).
     ///
     /// # Errors
@@ -157,10 +160,9 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>>(
     // through the spheres' centres: the spheres a tile or a light cell
     // tests are then near each other in memory too (at a million spheres,
     // the render waits on memory more than it computes).
-    let order = match kernel {
-        Kernel::Simd => Some(curve_order(scene.spheres(), words)),
-        Kernel::Scalar => None,
-    };
+    let order = kernel
+        .needs_bins()
+        .then(|| curve_order(scene.spheres(), words));
     let (order, _) = match order {
         Some(len) => words.split_at(len),
         None => words.split_at(0),
@@ -172,9 +174,10 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>>(
         balls[len] = ball;
         len += 1;
     });
-    let search = match kernel {
-        Kernel::Simd => tiled::Search::build(&head, &mut balls[..len], words),
-        Kernel::Scalar => tiled::Search::NONE,
+    let search = if kernel.needs_bins() {
+        tiled::Search::build(&head, &mut balls[..len], words)
+    } else {
+        tiled::Search::NONE
     };
     Ok((head, len, search))
 }

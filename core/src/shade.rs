@@ -277,6 +277,12 @@ impl Paint for Rgb {
 
     #[inline]
     fn fill(out: &mut [Rgb], v: Rgb) {
+        if !crate::kernel::VECTOR_REGISTERS {
+            // Without vector stores the blocks below are a memcpy call per
+            // eight pixels; three stores a pixel are cheaper.
+            out.fill(v);
+            return;
+        }
         // As a flat run of channels, 24 at a time (eight colours): three
         // vector stores, not three scalar ones per pixel.
         let flat: &mut [f32] = bytemuck::cast_slice_mut(out);

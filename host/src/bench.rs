@@ -114,7 +114,7 @@ pub fn summary(
     format!(
         "spherecast {} {}x{} spheres={spheres} samples={n} {kind} threads={threads}: \
          median {:.3} ms, {:.1} Mrays/s (best {:.3} ms, {:.1} Mrays/s); prepare {:.3} ms [{}]",
-        kernel.name(),
+        kernel.resolve().name(),
         frame.width(),
         frame.height(),
         ms(t.median),

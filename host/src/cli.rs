@@ -389,6 +389,11 @@ enum KernelArg {
     Simd,
     /// one ray at a time: the reference.
     Scalar,
+    /// one ray at a time through the SIMD kernel's bins (the kernel of
+    /// microcontrollers without vector registers).
+    Binned,
+    /// the fastest kernel on this machine (simd here).
+    Auto,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -440,6 +445,8 @@ impl LookArgs {
         match self.kernel {
             KernelArg::Simd => Kernel::Simd,
             KernelArg::Scalar => Kernel::Scalar,
+            KernelArg::Binned => Kernel::Binned,
+            KernelArg::Auto => Kernel::Auto,
         }
     }
 

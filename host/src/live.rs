@@ -335,10 +335,7 @@ pub fn run(
             window.set_title(&format!(
                 "spherecast view - {origin} - {:.2} ms/frame, {fps:.0} fps - {} n={samples} {} - {}{status}",
                 last_frame.as_secs_f64() * 1e3,
-                match kernel {
-                    Kernel::Simd => "simd",
-                    _ => "scalar",
-                },
+                kernel.resolve().name(),
                 match tone {
                     Tone::Bound => "bound",
                     _ => "normalize",

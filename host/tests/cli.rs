@@ -1143,7 +1143,7 @@ fn other_usage_errors_are_one_line_too() {
         &["render", "scene.toml", "-o", "out.png", "--kernel", "gpu"],
         &[
             "invalid value `gpu` for --kernel",
-            "must be simd or scalar",
+            "must be one of simd, scalar, binned, auto",
             render_help,
         ],
     );

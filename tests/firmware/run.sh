@@ -13,7 +13,7 @@
 #   bash tests/firmware/run.sh --measure  # also code size, instructions and
 #                                         # estimated cycles per pixel (a
 #                                         # QEMU TCG plugin; README.md here)
-#   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit]
+#   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit [grey|rgb565]]
 #                                         # instructions per pixel by function
 #   bash tests/firmware/run.sh --check-plugin
 #                                         # the plugin's instruction classes
@@ -34,13 +34,13 @@ case "${1:-}" in
 --check-plugin) check_plugin=true ;;
 --profile)
     [ $# -ge 3 ] || {
-        echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|simd [mps2-an386|mps2-an505|microbit]" >&2
+        echo "usage: $0 --profile fig1|fig8|fig8-far|shadows scalar|binned|simd|auto [mps2-an386|mps2-an505|microbit [grey|rgb565]]" >&2
         exit 2
     }
-    profile=("$2" "$3" "${4:-mps2-an386}")
+    profile=("$2" "$3" "${4:-mps2-an386}" "${5:-grey}")
     ;;
 *)
-    echo "usage: $0 [--measure | --check-plugin | --profile CASE KERNEL [BOARD]]" >&2
+    echo "usage: $0 [--measure | --check-plugin | --profile CASE KERNEL [BOARD [COLOUR]]]" >&2
     exit 2
     ;;
 esac
@@ -109,7 +109,7 @@ if $check_plugin; then
         f=$(elf "$target" bench)
         dumps=()
         for case in fig8 shadows; do
-            for kernel in scalar simd; do
+            for kernel in scalar simd auto; do
                 d=$out/decoder/$board-$case-$kernel.txt
                 qemu "$machine" "$f" fw bench "$case" "$kernel" grey 1 -- \
                     -plugin "$plugin,dump=$d" -d plugin >/dev/null 2>&1
@@ -124,7 +124,7 @@ if $check_plugin; then
 fi
 
 if [ ${#profile[@]} -gt 0 ]; then
-    read -r case kernel board <<<"${profile[*]}"
+    read -r case kernel board colour <<<"${profile[*]}"
     target=
     for b in "${boards[@]}"; do
         read -r _ machine t <<<"$b"
@@ -139,10 +139,10 @@ if [ ${#profile[@]} -gt 0 ]; then
     mkdir -p "$(dirname "$lib")"
     gcc -shared -fPIC -O2 -Wall -Wextra -o "$lib" "$here/plugin/blocks.c"
     for n in 1 3; do
-        qemu "$board" "$f" fw bench "$case" "$kernel" grey "$n" -- \
+        qemu "$board" "$f" fw bench "$case" "$kernel" "$colour" "$n" -- \
             -plugin "$lib,out=$out/blocks-$n.txt" -d plugin >/dev/null
     done
-    echo "== $case, $kernel kernel, $board: instructions per pixel by function (3 frames minus 1)"
+    echo "== $case, $kernel kernel, $colour, $board: instructions per pixel by function (3 frames minus 1)"
     # Symbols by address, then each block's count added to the function
     # that holds it, for the two runs; print the difference per pixel.
     arm-none-eabi-nm -n -S -C "$f" | awk '$3 ~ /^[tTwW]$/' >"$out/symbols.txt"
@@ -327,7 +327,7 @@ for b in "${boards[@]}"; do
     stop=$(marker "$f" spherecast_measure_stop)
     for case in fig8 shadows; do
         for colour in $colours; do
-            for kernel in scalar simd; do
+            for kernel in scalar simd auto; do
                 # The plugin reports on stderr (-d plugin), the bench on
                 # stdout; a bench that fails or faults fails the run.
                 if ! qemu "$machine" "$f" fw bench "$case" "$kernel" "$colour" 1 -- \

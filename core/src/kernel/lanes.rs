@@ -71,6 +71,12 @@ pub(crate) trait Real:
     fn none(m: Self::Mask) -> bool {
         !Self::any(m)
     }
+    /// A mask with no lane set.
+    fn no_lanes() -> Self::Mask;
+    /// The smallest lane (lanes not NaN).
+    fn lowest(self) -> f32;
+    /// The largest lane (lanes not NaN).
+    fn highest(self) -> f32;
 
     /// Every lane `i`.
     fn splat_index(i: usize) -> Self::Index;
@@ -160,6 +166,18 @@ impl Real for f32 {
     #[inline]
     fn any(m: bool) -> bool {
         m
+    }
+    #[inline]
+    fn no_lanes() -> bool {
+        false
+    }
+    #[inline]
+    fn lowest(self) -> f32 {
+        self
+    }
+    #[inline]
+    fn highest(self) -> f32 {
+        self
     }
     #[inline]
     fn splat_index(i: usize) -> u32 {
@@ -261,6 +279,23 @@ impl Real for f32x8 {
     #[inline]
     fn any(m: Self) -> bool {
         m.to_bitmask() != 0
+    }
+    #[inline]
+    fn no_lanes() -> Self {
+        f32x8::ZERO
+    }
+    /// By halving with lane shuffles.
+    #[inline]
+    fn lowest(self) -> f32 {
+        let x = self;
+        let x = x.fast_min(x.shuffle(u32x8::from_array([4, 5, 6, 7, 0, 1, 2, 3])));
+        let x = x.fast_min(x.shuffle(u32x8::from_array([2, 3, 0, 1, 2, 3, 0, 1])));
+        let x = x.fast_min(x.shuffle(u32x8::from_array([1, 0, 1, 0, 1, 0, 1, 0])));
+        x.as_array()[0]
+    }
+    #[inline]
+    fn highest(self) -> f32 {
+        -(-self).lowest()
     }
     #[inline]
     fn splat_index(i: usize) -> u32x8 {

@@ -35,17 +35,19 @@ pub(crate) mod screen_bins;
 mod tests;
 
 use heapless::Vec;
-use wide::{f32x8, u32x8};
+use wide::f32x8;
 
 use self::light_bins::{LightBins, Query};
 use self::screen_bins::{RowSphere, ScreenBins};
+use super::VECTOR_REGISTERS;
 use super::hit::{self, Origin, RowTerms};
-use super::lanes::V3;
+use super::lanes::{Real, V3};
 use super::ray::Rays;
 use super::trace::trace;
 use crate::prepared::{Ball, Prepared};
 use crate::shade::{Paint, Samples, Surface};
 
+/// Lanes of this kernel's groups.
 const LANES: usize = 8;
 
 /// Up to this many spheres, a group's shadow rays test every sphere
@@ -55,7 +57,7 @@ const SHADOW_EVERY_MAX: usize = 4;
 
 /// Pixels of a row that share one candidate list: the row's list is
 /// filtered once per chunk, then each group filters the short result.
-const CHUNK: usize = 64;
+pub(crate) const CHUNK: usize = 64;
 
 /// The SIMD kernel's search structures for one prepared frame.
 #[derive(Clone, Debug)]
@@ -86,6 +88,10 @@ pub(crate) enum Search {
     Every,
 }
 
+// Out of line: inlined beside the other kernels into one caller, the
+// kernels' row buffers can add up on the stack instead of sharing it
+// (the micro:bit's 16 KiB has no room for that).
+#[inline(never)]
 pub(crate) fn render_span<const N: usize, P: Paint>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
@@ -93,12 +99,30 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     x0: u32,
     out: &mut [P],
 ) {
+    render_groups::<f32x8, P, N, { CHUNK / LANES }>(pre, bins, SHADOW_EVERY_MAX, row, x0, out);
+}
+
+/// The binned search at lane width `R`: groups of `R::LANES` pixels, `G`
+/// of them to a chunk (`G * R::LANES == CHUNK`), shadow rays testing every
+/// sphere when there are at most `every_max`. Written once for this kernel
+/// and the binned scalar one ([`super::binned`]).
+#[inline(always)]
+pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
+    pre: &Prepared<Vec<Ball, N>>,
+    bins: Option<&Bins<N>>,
+    every_max: usize,
+    row: u32,
+    x0: u32,
+    out: &mut [P],
+) {
+    debug_assert_eq!(G * R::LANES, CHUNK);
+    let lanes = R::LANES;
     let samples = Samples::new(pre.samples);
-    let bg = P::background_lanes::<f32x8, _>(pre);
+    let bg = P::background_lanes::<R, _>(pre);
     let mut cache = ShadowCache::new();
     let Some(bins) = bins else {
         // Every sphere, one group at a time.
-        for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
+        for (group, x) in out.chunks_mut(lanes).zip((x0..).step_by(lanes)) {
             let mut acc = bg;
             for (k, sample) in samples.positions().enumerate() {
                 let rays = Rays::new(pre, row, sample);
@@ -108,10 +132,10 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
                     .iter()
                     .enumerate()
                     .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
-                let s = trace_group(pre, None, rays.at(x), every, &mut cache);
-                acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
+                let s = trace_group(pre, None, every_max, rays.at(x), every, &mut cache);
+                acc = samples.add::<P, R>(k, acc, P::paint(pre, &s), bg);
             }
-            P::store(samples.mean::<P, f32x8>(acc, bg), group);
+            P::store(samples.mean::<P, R>(acc, bg), group);
         }
         return;
     };
@@ -147,7 +171,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
         // are computed once per chunk, and the shadow cache follows the
         // row as at one sample. A group's sum waits in `acc` (empty, and
         // free, with one sample).
-        let mut acc: Vec<P::Lanes<f32x8>, { CHUNK / LANES }> = Vec::new();
+        let mut acc: Vec<P::Lanes<R>, G> = Vec::new();
         for (k, sample) in samples.positions().enumerate() {
             let rays = Rays::new(pre, row, sample);
             let (qy, qz) = rays.yz();
@@ -161,31 +185,38 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
             let mut x = chunk_x;
-            for (g, group) in chunk.chunks_mut(LANES).enumerate() {
-                let group_last = x + LANES as u32 - 1;
+            for (g, group) in chunk.chunks_mut(lanes).enumerate() {
+                let group_last = x + lanes as u32 - 1;
                 let candidates = local
                     .iter()
                     .zip(&terms)
                     .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|(s, t)| (usize::from(s.index), *t));
-                let s = trace_group(pre, Some(bins), rays.at(x), candidates, &mut cache);
+                let s = trace_group(
+                    pre,
+                    Some(bins),
+                    every_max,
+                    rays.at(x),
+                    candidates,
+                    &mut cache,
+                );
                 let v = P::paint(pre, &s);
                 if samples.single() {
                     // One sample: straight to the output, as it is.
                     P::store(v, group);
                 } else if k == 0 {
                     // Room for every group of the chunk.
-                    let pushed = acc.push(samples.add::<P, f32x8>(0, bg, v, bg));
+                    let pushed = acc.push(samples.add::<P, R>(0, bg, v, bg));
                     debug_assert!(pushed.is_ok());
                 } else {
-                    acc[g] = samples.add::<P, f32x8>(k, acc[g], v, bg);
+                    acc[g] = samples.add::<P, R>(k, acc[g], v, bg);
                 }
-                x += LANES as u32;
+                x += lanes as u32;
             }
         }
         if !samples.single() {
-            for (group, &acc) in chunk.chunks_mut(LANES).zip(&acc) {
-                P::store(samples.mean::<P, f32x8>(acc, bg), group);
+            for (group, &acc) in chunk.chunks_mut(lanes).zip(&acc) {
+                P::store(samples.mean::<P, R>(acc, bg), group);
             }
         }
         chunk_x += chunk.len() as u32;
@@ -211,58 +242,68 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
 
 /// The shared trace, with this kernel's shadow search.
 #[inline]
-fn trace_group<const N: usize>(
+fn trace_group<R: Real, const N: usize>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
-    q: V3<f32x8>,
+    every_max: usize,
+    q: V3<R>,
     candidates: impl Iterator<Item = (usize, RowTerms)>,
     cache: &mut ShadowCache,
-) -> Surface<f32x8> {
+) -> Surface<R> {
     trace(pre, q, candidates, |o, active| {
-        occluded(pre, bins, o, active, cache)
+        occluded(pre, bins, every_max, o, active, cache)
     })
 }
 
 /// Per lane of `active`: whether the shadow ray from `o` toward the light
 /// meets a sphere other than the lane's own.
 #[inline(always)]
-fn occluded<const N: usize>(
+fn occluded<R: Real, const N: usize>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
-    o: &Origin<f32x8>,
-    active: f32x8,
+    every_max: usize,
+    o: &Origin<R>,
+    active: R::Mask,
     cache: &mut ShadowCache,
-) -> f32x8 {
+) -> R::Mask {
     let l = pre.light;
-    let mut blocked = f32x8::ZERO;
+    let mut blocked = R::no_lanes();
     let test = |index: usize| {
         let meets = hit::shadow_ray(&pre.spheres, index, o, l);
-        blocked |= meets;
-        (active & !blocked).none()
+        blocked = blocked | meets;
+        R::none(active & !blocked)
     };
     // Below the crossover, testing every sphere beats finding the few.
-    let bins = bins.filter(|_| pre.spheres.len() > SHADOW_EVERY_MAX);
+    let bins = bins.filter(|_| pre.spheres.len() > every_max);
     let Some(bins) = bins else {
         let _ = (0..pre.spheres.len()).any(test);
         return blocked;
     };
     let bins = &bins.shadow;
-    let (inf, neg_inf) = (f32x8::splat(f32::INFINITY), f32x8::splat(f32::NEG_INFINITY));
+    let (inf, neg_inf) = (R::splat(f32::INFINITY), R::splat(f32::NEG_INFINITY));
     let p = o.p;
     let pu = p.dot_one(bins.u);
     let pw = p.dot_one(bins.w);
     let query = Query {
-        u_lo: lowest(active.select(pu, inf)),
-        u_hi: highest(active.select(pu, neg_inf)),
-        w_lo: lowest(active.select(pw, inf)),
-        w_hi: highest(active.select(pw, neg_inf)),
-        l_lo: lowest(active.select(p.dot_one(l), inf)),
+        u_lo: R::select(active, pu, inf).lowest(),
+        u_hi: R::select(active, pu, neg_inf).highest(),
+        w_lo: R::select(active, pw, inf).lowest(),
+        w_hi: R::select(active, pw, neg_inf).highest(),
+        l_lo: R::select(active, p.dot_one(l), inf).lowest(),
     };
+    if R::LANES == 1 {
+        // One ray's query is a point: the bins' bounds, one by one, sort
+        // out its few candidates for less than the shadow tests of a
+        // wider cached region's (measured on the Cortex-M4F,
+        // tests/firmware/README.md).
+        bins.any(query, true, test);
+        return blocked;
+    }
     if !cache.covers(query) {
         cache.refill(bins, query);
     }
     if cache.overflowed {
-        bins.any(query, test);
+        bins.any(query, !VECTOR_REGISTERS, test);
     } else {
         let _ = cache.list.iter().map(|&i| i as usize).any(test);
     }
@@ -322,21 +363,8 @@ impl ShadowCache {
         };
         self.list.clear();
         let list = &mut self.list;
-        self.overflowed = bins.any(self.bounds, |i| list.push(i as u32).is_err());
+        self.overflowed = bins.any(self.bounds, !VECTOR_REGISTERS, |i| {
+            list.push(i as u32).is_err()
+        });
     }
-}
-
-/// The smallest lane, by halving with lane shuffles.
-#[inline]
-fn lowest(x: f32x8) -> f32 {
-    let x = x.fast_min(x.shuffle(u32x8::from_array([4, 5, 6, 7, 0, 1, 2, 3])));
-    let x = x.fast_min(x.shuffle(u32x8::from_array([2, 3, 0, 1, 2, 3, 0, 1])));
-    let x = x.fast_min(x.shuffle(u32x8::from_array([1, 0, 1, 0, 1, 0, 1, 0])));
-    x.as_array()[0]
-}
-
-/// The largest lane.
-#[inline]
-fn highest(x: f32x8) -> f32 {
-    -lowest(-x)
 }

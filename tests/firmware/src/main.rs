@@ -144,26 +144,32 @@ fn check_case(index: usize, stacks: &mut Stacks) -> Option<bool> {
     stacks.frame_new = stacks.frame_new.max(stack::used_by(|| {
         let _ = core::hint::black_box(Frame::new(&case.scene, case.hit));
     }));
-    let (scalar, simd, mut ok) = compare(&case, &frame, stacks)?;
+    let (scalar, binned, simd, mut ok) = compare(&case, &frame, stacks)?;
     // The same frame through embedded-graphics must arrive unchanged.
-    for (kernel, want) in [(Kernel::Scalar, scalar), (Kernel::Simd, simd)] {
+    for (kernel, want) in [
+        (Kernel::Scalar, scalar),
+        (Kernel::Binned, binned),
+        (Kernel::Simd, simd),
+    ] {
         ok &= draw(&case, &frame, kernel, want);
     }
     Some(ok)
 }
 
-/// Renders `frame` with both kernels, row by row, as 8-bit pixels and as
-/// `f32` brightness; prints the checksums and every pixel where the
-/// kernels differ. Returns the two 8-bit checksums and whether the kernels
-/// kept their contract.
+/// Renders `frame` with the three kernels, row by row, as 8-bit pixels
+/// and as `f32` brightness; prints the checksums and every pixel where the
+/// SIMD kernel differs from the scalar one. Returns the three 8-bit
+/// checksums (scalar, binned, SIMD) and whether the kernels kept their
+/// contract (the binned kernel is the scalar one's bit for bit).
 #[inline(never)]
 fn compare(
     case: &Case,
     frame: &Frame<CAPACITY>,
     stacks: &mut Stacks,
-) -> Option<(Fnv1a, Fnv1a, bool)> {
-    let (mut scalar, mut simd) = (Fnv1a::new(), Fnv1a::new());
-    let (mut scalar_f32, mut simd_f32) = (Fnv1a::new(), Fnv1a::new());
+) -> Option<(Fnv1a, Fnv1a, Fnv1a, bool)> {
+    let (mut scalar, mut binned, mut simd) = (Fnv1a::new(), Fnv1a::new(), Fnv1a::new());
+    let (mut scalar_f32, mut binned_f32, mut simd_f32) = (Fnv1a::new(), Fnv1a::new(), Fnv1a::new());
+    let mut binned_differ = 0u32;
     // One row of linear brightness, reused for both kernels.
     let mut linear = [0f32; ROW];
     let (mut differ, mut worst) = (0u32, 0u8);
@@ -181,6 +187,7 @@ fn compare(
         // The unrounded brightness, which toning to 8 bits would hide.
         for (kernel, sum) in [
             (Kernel::Scalar, &mut scalar_f32),
+            (Kernel::Binned, &mut binned_f32),
             (Kernel::Simd, &mut simd_f32),
         ] {
             if frame.render_row(kernel, j, &mut linear).is_err() {
@@ -206,12 +213,27 @@ fn compare(
             differ += u32::from(d != 0);
             worst = worst.max(d);
         }
+        // The binned kernel, into the SIMD row's buffer (the micro:bit's
+        // stack has no room for a third).
+        if frame.render_row_u8(Kernel::Binned, j, &mut b).is_err() {
+            hprintln!("case={} row={} render failed", case.name, j);
+            return None;
+        }
+        binned.add(&b);
+        binned_differ += a.iter().zip(&b).filter(|(x, y)| x != y).count() as u32;
     }
     hprintln!(
         "case={} kernel=scalar fnv={:#010x} f32={:#010x}",
         case.name,
         scalar.0,
         scalar_f32.0
+    );
+    hprintln!(
+        "case={} kernel=binned fnv={:#010x} f32={:#010x} differ={}",
+        case.name,
+        binned.0,
+        binned_f32.0,
+        binned_differ
     );
     hprintln!(
         "case={} kernel=simd fnv={:#010x} f32={:#010x} differ={} worst={}",
@@ -221,17 +243,23 @@ fn compare(
         differ,
         worst
     );
-    // MODEL.md's contract between the kernels: at most one level apart.
-    let ok = worst <= 1;
+    // MODEL.md's contract between the kernels: at most one level apart;
+    // the binned kernel rounds as the reference does.
+    let ok = worst <= 1 && binned_differ == 0 && binned_f32.0 == scalar_f32.0;
     if !ok {
-        hprintln!("case={} kernels differ by {} levels", case.name, worst);
+        hprintln!(
+            "case={} kernels differ: simd by {} levels, binned in {} pixels",
+            case.name,
+            worst,
+            binned_differ
+        );
     }
     for kernel in Kernel::ALL {
         stacks.row = stacks.row.max(stack::used_by(|| {
             let _ = frame.render_row_u8(kernel, SIDE / 2, &mut a);
         }));
     }
-    Some((scalar, simd, ok))
+    Some((scalar, binned, simd, ok))
 }
 
 /// Draws `frame` with `kernel` through `draw_frame` into a checksumming

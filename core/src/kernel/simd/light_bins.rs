@@ -194,10 +194,13 @@ impl<const N: usize> LightBins<N> {
 
     /// Calls `f` with the index of every sphere a shadow ray of `q` may
     /// meet, in no particular order, until `f` returns `true`; says whether
-    /// it did.
+    /// it did. `one_by_one` tests the bounds entry by entry instead of
+    /// eight at a time: the same entries, in the same order, for less
+    /// where eight lanes are eight times one (no vector registers, or a
+    /// query that is one point and rarely passes).
     #[inline]
-    pub fn any(&self, q: Query, mut f: impl FnMut(usize) -> bool) -> bool {
-        if self.wide > 0 && self.block(0, 0, self.wide, q, &mut f) {
+    pub fn any(&self, q: Query, one_by_one: bool, mut f: impl FnMut(usize) -> bool) -> bool {
+        if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, &mut f) {
             return true;
         }
         let from = q.u_lo - self.reach;
@@ -210,7 +213,7 @@ impl<const N: usize> LightBins<N> {
         };
         let mut k = usize::from(self.start[bucket]).max(self.wide);
         while k < self.len {
-            if self.block(k, k, self.len, q, &mut f) {
+            if self.block(k, k, self.len, q, one_by_one, &mut f) {
                 return true;
             }
             // Sorted: once the block's last u_lo is past the query, so are
@@ -226,7 +229,7 @@ impl<const N: usize> LightBins<N> {
 
     /// Entries `from..to` of the eight starting at `k` (read from
     /// `N - 8` when the arrays end sooner), passed to `f` where their
-    /// bounds meet `q`.
+    /// bounds meet `q`, in entry order.
     #[inline]
     fn block(
         &self,
@@ -234,8 +237,20 @@ impl<const N: usize> LightBins<N> {
         from: usize,
         to: usize,
         q: Query,
+        one_by_one: bool,
         f: &mut impl FnMut(usize) -> bool,
     ) -> bool {
+        if one_by_one {
+            let end = (k + 8).min(to);
+            return (from.max(k)..end).any(|e| {
+                self.u_lo[e] <= q.u_hi
+                    && self.u_hi[e] >= q.u_lo
+                    && self.w_lo[e] <= q.w_hi
+                    && self.w_hi[e] >= q.w_lo
+                    && self.l_hi[e] >= q.l_lo
+                    && f(usize::from(self.index[e]))
+            });
+        }
         let at = if N >= 8 { k.min(N - 8) } else { 0 };
         let near = load(&self.u_lo, at).simd_le(f32x8::splat(q.u_hi))
             & load(&self.u_hi, at).simd_ge(f32x8::splat(q.u_lo))

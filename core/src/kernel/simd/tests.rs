@@ -2,11 +2,13 @@
 //! and light bins against the same kernel testing every sphere, bit for
 //! bit, on random scenes and on scenes built to put rays and shadow rays
 //! within rounding of a sphere's silhouette (where a padding too thin
-//! would show).
+//! would show). The binned scalar kernel, the same search one ray at a
+//! time, is held to the scalar reference on the same scenes, bit for bit.
 
 use glam::{DVec3, Vec3};
 
 use super::{Search, render_span_with};
+use crate::kernel::{binned, scalar};
 use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
 
 const N: usize = 48;
@@ -88,6 +90,22 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
                 assert!(
                     b.to_bits() == e.to_bits(),
                     "{what}: pixel ({}, {j}): binned {b}, every sphere {e}",
+                    x0 + i
+                );
+            }
+        }
+        // The binned scalar kernel against the reference.
+        let mut one = [0.0f32; MAX_WIDTH];
+        let mut reference = [0.0f32; MAX_WIDTH];
+        for x0 in [0, w / 3] {
+            let (b, r) = (&mut one[x0..w], &mut reference[x0..w]);
+            let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
+            binned::render_span(pre, Some(bins), j, x0 as u32, b);
+            scalar::render_span(pre, j, x0 as u32, r);
+            for (i, (b, r)) in b.iter().zip(r.iter()).enumerate() {
+                assert!(
+                    b.to_bits() == r.to_bits(),
+                    "{what}: pixel ({}, {j}): binned scalar {b}, scalar {r}",
                     x0 + i
                 );
             }

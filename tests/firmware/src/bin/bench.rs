@@ -63,7 +63,7 @@ fn main() -> ! {
         }
         None => {
             semihost::print(&[
-                b"usage: bench fig1|fig8|fig8-far|shadows scalar|simd grey|rgb565|prepare FRAMES\n",
+                b"usage: bench fig1|fig8|fig8-far|shadows scalar|binned|simd|auto grey|rgb565|prepare FRAMES\n",
             ]);
             false
         }
@@ -93,7 +93,10 @@ fn parse(cmdline: &str) -> Option<(Case, Kernel, Colour, u32)> {
     let name = words.next()?;
     let mut case = scenes::case(scenes::NAMES.iter().position(|&n| n == name)?)?;
     let kernel_name = words.next()?;
-    let kernel = Kernel::ALL.into_iter().find(|k| k.name() == kernel_name)?;
+    let kernel = Kernel::ALL
+        .into_iter()
+        .chain([Kernel::Auto])
+        .find(|k| k.name() == kernel_name)?;
     let colour_name = words.next()?;
     let colour = Colour::ALL.iter().find(|(n, _)| *n == colour_name)?.1;
     if colour == Colour::Rgb565 {

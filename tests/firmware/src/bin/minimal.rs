@@ -47,8 +47,9 @@ fn main() -> ! {
     let mut row = [0u16; SIDE as usize];
     let mut sum = Fnv1a::new();
     for j in 0..frame.height() {
+        // The board's fastest kernel: the binned one on these MCUs.
         if frame
-            .render_row_rgb565(Kernel::Scalar, j, Encoding::Linear, &mut row)
+            .render_row_rgb565(Kernel::Auto, j, Encoding::Linear, &mut row)
             .is_err()
         {
             fail();
