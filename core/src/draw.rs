@@ -70,7 +70,7 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 /// let frame = Frame::new(&figure::<1>(1).unwrap(), HitMode::Near).map_err(DrawError::Render)?;
 /// let mut row = [[0u8; 3]; 200];
 /// let mut display = Sum(0);
-/// draw_frame(&frame, Kernel::Simd, Encoding::Linear, Point::zero(), &mut row, &mut display)?;
+/// draw_frame(&frame, Kernel::Auto, Encoding::Linear, Point::zero(), &mut row, &mut display)?;
 /// assert!(display.0 > 0);
 /// # Ok::<(), DrawError<Infallible>>(())
 /// ```

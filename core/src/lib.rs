@@ -10,11 +10,14 @@
 //! - **A row is the unit of work.** [`Frame::render_row`] fills one row, so
 //!   firmware with no framebuffer can stream rows to a display and bound
 //!   the time of each call. Whole frames are rows in sequence.
-//! - **Two kernels, one contract.** [`Kernel::Scalar`] follows the
+//! - **Kernels with one contract.** [`Kernel::Scalar`] follows the
 //!   [model] one ray at a time, testing every sphere; [`Kernel::Simd`]
 //!   casts eight rays at once with `wide::f32x8` and narrows the search
-//!   with its own bins. Their mathematics is written once for both lane
-//!   widths, and they are tested against each other pixel by pixel.
+//!   with its own bins; [`Kernel::Binned`] runs that search one ray at a
+//!   time, for microcontrollers, with the reference's rounding. Their
+//!   mathematics is written once for both lane widths, and they are tested
+//!   against each other pixel by pixel. [`Kernel::Auto`], the default,
+//!   picks the fastest for the target.
 //! - **Grey or colour, exact.** A scene may colour its spheres and its
 //!   background ([`Rgb`]) and ask for `n x n` samples per pixel; rows come
 //!   out as linear brightness, 8- or 16-bit grey, RGB, or RGB565 for
@@ -25,7 +28,7 @@
 //! the ranges of the model, at least one sphere) and precomputes what the
 //! inner loops need; after that no render call can panic.
 //!
-//! The model itself, the specification both kernels follow, is [`model`];
+//! The model itself, the specification every kernel follows, is [`model`];
 //! how the crate is built, and where a feature goes, is [`architecture`].
 //!
 //! ```
@@ -42,7 +45,7 @@
 //! let frame = Frame::new(&scene, HitMode::Near)?;
 //! let mut row = [0u8; 32];
 //! for j in 0..frame.height() {
-//!     frame.render_row_u8(Kernel::Simd, j, &mut row)?;
+//!     frame.render_row_u8(Kernel::Auto, j, &mut row)?;
 //!     // ... send `row` to the display ...
 //! }
 //! assert!(row.iter().any(|&p| p > 0));

@@ -109,7 +109,9 @@ pub fn sin_cos_degrees(degrees: f32) -> (f32, f32) {
 /// firmware carries no general argument reduction (`libm`'s `rem_pio2`, 3
 /// KB of code).
 pub fn sin_cos_degrees64(degrees: f32) -> (f64, f64) {
-    let reduced = libm::fmod(f64::from(degrees), 360.0);
+    // In `f32`: `fmod` is exact in any format, and the 32-bit one is the
+    // smaller code on a 32-bit MCU.
+    let reduced = f64::from(libm::fmodf(degrees, 360.0));
     let quadrant = libm::round(reduced / 90.0);
     let (s, c) = sin_cos_small((reduced - 90.0 * quadrant).to_radians());
     // No negative zeros: `-0.0` of a right angle would only flip signs.

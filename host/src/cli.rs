@@ -330,7 +330,8 @@ struct ScaleArgs {
 /// How pixels are computed: the options every rendering command shares.
 #[derive(Args, Default)]
 struct LookArgs {
-    /// Which kernel renders: eight rays at a time, or the scalar reference.
+    /// Which kernel renders: eight rays at a time, the scalar reference, or the
+    /// reference's arithmetic through the SIMD kernel's bins.
     #[arg(long, value_enum, default_value_t)]
     kernel: KernelArg,
     /// Which intersection is shaded: the nearest (correct) or the far one
