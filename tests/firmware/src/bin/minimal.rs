@@ -11,9 +11,9 @@
 //! (`semihost`), and the panic handler prints nothing. (A formatting panic
 //! handler alone links `f32` formatting through core's panic messages.)
 //!
-//! The scalar kernel: on an FPU-only MCU the SIMD kernel's `f32x8` is
-//! eight lanes in memory, and it costs this program 17.6 KB more `.text`
-//! (tests/firmware/README.md, "Size").
+//! `Kernel::Auto`: on these MCUs the binned kernel, one ray at a time
+//! through the bins, because the SIMD kernel's `f32x8` is eight lanes in
+//! memory here (tests/firmware/README.md, "The binned kernel" and "Size").
 //!
 //! Prints the fingerprint of its sources (`build source=...`) and
 //! `minimal fnv=0x........ stack=N`, which the host test compares
