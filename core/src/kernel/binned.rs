@@ -18,8 +18,8 @@ use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 
 /// Up to this many spheres, a shadow ray tests every sphere instead of
-/// querying the light bins. Measured on the Cortex-M4F and M0 under
-/// `tests/firmware/run.sh` (tests/firmware/README.md, "The binned scalar
+/// querying the light bins. Measured on the Cortex-M4F under
+/// `tests/firmware/run.sh` (tests/firmware/README.md, "The binned
 /// kernel"), not carried over from the SIMD kernel's crossover.
 const SHADOW_EVERY_MAX: usize = 4;
 

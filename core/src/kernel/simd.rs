@@ -291,19 +291,22 @@ fn occluded<R: Real, const N: usize>(
         w_hi: R::select(active, pw, neg_inf).highest(),
         l_lo: R::select(active, p.dot_one(l), inf).lowest(),
     };
+    // The bins' bounds eight at a time pay off where that is one vector
+    // operation; a one-ray kernel, or lanes kept in memory, test them
+    // one by one (the same entries, in the same order).
+    let one_by_one = R::LANES == 1 || !VECTOR_REGISTERS;
     if R::LANES == 1 {
-        // One ray's query is a point: the bins' bounds, one by one, sort
-        // out its few candidates for less than the shadow tests of a
-        // wider cached region's (measured on the Cortex-M4F,
-        // tests/firmware/README.md).
-        bins.any(query, true, test);
+        // One ray's query is a point: straight to the bins, no cache to
+        // keep (on the Cortex-M4F's shadows scene 510 instructions a pixel
+        // against 513 through the cache; tests/firmware/README.md).
+        bins.any(query, one_by_one, test);
         return blocked;
     }
     if !cache.covers(query) {
-        cache.refill(bins, query);
+        cache.refill(bins, query, one_by_one);
     }
     if cache.overflowed {
-        bins.any(query, !VECTOR_REGISTERS, test);
+        bins.any(query, one_by_one, test);
     } else {
         let _ = cache.list.iter().map(|&i| i as usize).any(test);
     }
@@ -352,7 +355,7 @@ impl ShadowCache {
 
     /// Fills the list for `q` widened by the bins' margin.
     #[inline(never)]
-    fn refill<const N: usize>(&mut self, bins: &LightBins<N>, q: Query) {
+    fn refill<const N: usize>(&mut self, bins: &LightBins<N>, q: Query, one_by_one: bool) {
         let m = bins.margin();
         self.bounds = Query {
             u_lo: q.u_lo - m,
@@ -363,8 +366,6 @@ impl ShadowCache {
         };
         self.list.clear();
         let list = &mut self.list;
-        self.overflowed = bins.any(self.bounds, !VECTOR_REGISTERS, |i| {
-            list.push(i as u32).is_err()
-        });
+        self.overflowed = bins.any(self.bounds, one_by_one, |i| list.push(i as u32).is_err());
     }
 }
