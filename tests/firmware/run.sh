@@ -15,6 +15,8 @@
 #                                         # QEMU TCG plugin; README.md here)
 #   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit [grey|rgb565]]
 #                                         # instructions per pixel by function
+#   bash tests/firmware/run.sh --count CASE KERNEL [m4f|m33|m0 [grey|rgb565]]
+#                                         # one line of the --measure summary
 #   bash tests/firmware/run.sh --check-plugin
 #                                         # the plugin's instruction classes
 #                                         # against objdump (needs python3)
@@ -28,6 +30,7 @@ root=$(cd "$here/../.." && pwd)
 measure=false
 check_plugin=false
 profile=()
+count=()
 case "${1:-}" in
 "") ;;
 --measure) measure=true ;;
@@ -39,8 +42,15 @@ case "${1:-}" in
     }
     profile=("$2" "$3" "${4:-mps2-an386}" "${5:-grey}")
     ;;
+--count)
+    [ $# -ge 3 ] || {
+        echo "usage: $0 --count fig1|fig8|fig8-far|shadows scalar|binned|simd|auto [m4f|m33|m0 [grey|rgb565]]" >&2
+        exit 2
+    }
+    count=("$2" "$3" "${4:-m4f}" "${5:-grey}")
+    ;;
 *)
-    echo "usage: $0 [--measure | --check-plugin | --profile CASE KERNEL [BOARD [COLOUR]]]" >&2
+    echo "usage: $0 [--measure | --check-plugin | --profile CASE KERNEL [BOARD [COLOUR]] | --count CASE KERNEL [BOARD [COLOUR]]]" >&2
     exit 2
     ;;
 esac
@@ -96,6 +106,57 @@ for b in "${boards[@]}"; do
         cargo build --profile minimal --quiet --target "$target" --bin minimal
     )
 done
+
+pixels=$((240 * 240))
+# The cost tables (tests/firmware/README.md says where each number comes
+# from): the plugin's counts in, "instr low high" per pixel out.
+cost() { # table (m4 or m0) < plugin output
+    awk -v table="$1" -v pixels="$pixels" '
+        NF == 2 { c[$1] = $2 }
+        END {
+            if (table == "m4") {
+                # Cortex-M4 TRM (3.3.1 and the FPU chapter), no wait states.
+                # low: neighbouring single loads/stores pipeline (1 each after
+                # the first), refill P = 1, IT folded, divide 2.
+                # high: no load/store pipelining, P = 3, IT 1 cycle, divide 12.
+                base = 2 * (c["load"] + c["store"] + c["vldr"] + c["vstr"]) \
+                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
+                    + c["vldm"] + c["vldm_regs"] + c["vstm"] + c["vstm_regs"] \
+                    + c["fp"] + 3 * c["fmac"] + 14 * c["fsqrtdiv"] \
+                    + c["mov"] + c["alu"] + c["mul"] + 2 * c["mac"] + c["other"] \
+                    + c["br_not_taken"] + c["br_taken"] + 2 * c["tbb"]
+                low = base - c["ls_follow"] + 2 * c["div"] \
+                    + 1 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
+                high = base + c["it"] + 12 * c["div"] \
+                    + 3 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
+            } else {
+                # Cortex-M0 TRM (ARMv6-M, 3.3): loads and stores 2, no
+                # pipelining; LDM/STM/PUSH/POP 1+N; taken branch 3 (BL 4,
+                # BX and BLX 3);
+                # POP {pc} 4+N; no wait states. low: the single-cycle
+                # multiplier; high: the 32-cycle one (a build option).
+                base = 2 * (c["load"] + c["store"]) \
+                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
+                    + c["mov"] + c["alu"] + c["other"] + c["it"] \
+                    + c["fp"] + c["fmac"] + c["fsqrtdiv"] + c["vldr"] + c["vstr"] \
+                    + c["vldm"] + c["vstm"] + c["mac"] + c["div"] \
+                    + c["br_not_taken"] + 3 * c["br_taken"] + c["calls"] \
+                    + 3 * c["ldpc_taken"] + 4 * c["tbb"]
+                low = base + c["mul"]
+                high = base + 32 * c["mul"]
+            }
+            printf "%.1f %.0f %.0f", c["insns"] / pixels, low / pixels, high / pixels
+            # Per pixel, for the detail table.
+            printf " %.1f %.1f %.1f %.1f %.2f %.1f %.1f %.1f\n", \
+                (c["load"] + c["store"] + c["vldr"] + c["vstr"]) / pixels, \
+                (c["ldm_regs"] + c["stm_regs"] + c["vldm_regs"] + c["vstm_regs"]) / pixels, \
+                c["fp"] / pixels, c["fmac"] / pixels, c["fsqrtdiv"] / pixels, \
+                c["br_taken"] / pixels, c["br_not_taken"] / pixels, c["it"] / pixels
+        }'
+}
+marker() { # elf symbol: its address, from the symbol table
+    arm-none-eabi-nm "$1" | awk -v s="$2" '$3 == s { print "0x" $1 }'
+}
 
 if $check_plugin; then
     # Every instruction the measured renders execute, as the plugin
@@ -170,6 +231,34 @@ if [ ${#profile[@]} -gt 0 ]; then
         END { for (k in cost) if (cost[k] != 0) printf "%9.1f  %s\n", cost[k] / pixels, k }
     ' "$out/lines.txt" "$out/blocks-1.txt" "$out/blocks-3.txt" | sort -rn | head -16
     exit 0
+fi
+
+if [ ${#count[@]} -gt 0 ]; then
+    # One case of the --measure table, as its summary line: what a change
+    # does to one figure, in seconds instead of the whole table's minutes.
+    read -r case kernel board colour <<<"${count[*]}"
+    plugin=$here/target/plugin/libcycles.so
+    mkdir -p "$(dirname "$plugin")"
+    gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/cycles.c"
+    for b in "${boards[@]}"; do
+        read -r name machine target <<<"$b"
+        [ "$name" = "$board" ] || continue
+        f=$(elf "$target" bench)
+        table=m4
+        [ "$board" = m0 ] && table=m0
+        qemu "$machine" "$f" fw bench "$case" "$kernel" "$colour" 1 -- \
+            -plugin "$plugin,start=$(marker "$f" spherecast_measure_start),stop=$(marker "$f" spherecast_measure_stop)" \
+            -d plugin >"$out/bench.txt" 2>"$out/bench-counts.txt"
+        grep -q '^result=ok' "$out/bench.txt" || {
+            cat "$out/bench.txt"
+            exit 1
+        }
+        read -r instr low high _ < <(cost "$table" <"$out/bench-counts.txt")
+        echo "$board $case $colour $kernel: $instr instr/px, $low-$high cycles/px"
+        exit 0
+    done
+    echo "run.sh: no board $board (m4f, m33, m0)" >&2
+    exit 2
 fi
 
 for b in "${boards[@]}"; do
@@ -262,56 +351,6 @@ echo "== instructions and estimated cycles per pixel (what runs between the benc
 plugin=$here/target/plugin/libcycles.so
 mkdir -p "$(dirname "$plugin")"
 gcc -shared -fPIC -O2 -Wall -Wextra -o "$plugin" "$here/plugin/cycles.c"
-pixels=$((240 * 240))
-# The cost tables (tests/firmware/README.md says where each number comes
-# from): the plugin's counts in, "instr low high" per pixel out.
-cost() { # table (m4 or m0) < plugin output
-    awk -v table="$1" -v pixels="$pixels" '
-        NF == 2 { c[$1] = $2 }
-        END {
-            if (table == "m4") {
-                # Cortex-M4 TRM (3.3.1 and the FPU chapter), no wait states.
-                # low: neighbouring single loads/stores pipeline (1 each after
-                # the first), refill P = 1, IT folded, divide 2.
-                # high: no load/store pipelining, P = 3, IT 1 cycle, divide 12.
-                base = 2 * (c["load"] + c["store"] + c["vldr"] + c["vstr"]) \
-                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
-                    + c["vldm"] + c["vldm_regs"] + c["vstm"] + c["vstm_regs"] \
-                    + c["fp"] + 3 * c["fmac"] + 14 * c["fsqrtdiv"] \
-                    + c["mov"] + c["alu"] + c["mul"] + 2 * c["mac"] + c["other"] \
-                    + c["br_not_taken"] + c["br_taken"] + 2 * c["tbb"]
-                low = base - c["ls_follow"] + 2 * c["div"] \
-                    + 1 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
-                high = base + c["it"] + 12 * c["div"] \
-                    + 3 * (c["br_taken"] + c["tbb"] + c["ldpc_taken"])
-            } else {
-                # Cortex-M0 TRM (ARMv6-M, 3.3): loads and stores 2, no
-                # pipelining; LDM/STM/PUSH/POP 1+N; taken branch 3 (BL 4,
-                # BX and BLX 3);
-                # POP {pc} 4+N; no wait states. low: the single-cycle
-                # multiplier; high: the 32-cycle one (a build option).
-                base = 2 * (c["load"] + c["store"]) \
-                    + c["ldm"] + c["ldm_regs"] + c["stm"] + c["stm_regs"] \
-                    + c["mov"] + c["alu"] + c["other"] + c["it"] \
-                    + c["fp"] + c["fmac"] + c["fsqrtdiv"] + c["vldr"] + c["vstr"] \
-                    + c["vldm"] + c["vstm"] + c["mac"] + c["div"] \
-                    + c["br_not_taken"] + 3 * c["br_taken"] + c["calls"] \
-                    + 3 * c["ldpc_taken"] + 4 * c["tbb"]
-                low = base + c["mul"]
-                high = base + 32 * c["mul"]
-            }
-            printf "%.1f %.0f %.0f", c["insns"] / pixels, low / pixels, high / pixels
-            # Per pixel, for the detail table.
-            printf " %.1f %.1f %.1f %.1f %.2f %.1f %.1f %.1f\n", \
-                (c["load"] + c["store"] + c["vldr"] + c["vstr"]) / pixels, \
-                (c["ldm_regs"] + c["stm_regs"] + c["vldm_regs"] + c["vstm_regs"]) / pixels, \
-                c["fp"] / pixels, c["fmac"] / pixels, c["fsqrtdiv"] / pixels, \
-                c["br_taken"] / pixels, c["br_not_taken"] / pixels, c["it"] / pixels
-        }'
-}
-marker() { # elf symbol: its address, from the symbol table
-    arm-none-eabi-nm "$1" | awk -v s="$2" '$3 == s { print "0x" $1 }'
-}
 # Pixel formats measured: 8-bit grey rows and RGB565 display words (of
 # the same scenes; src/bin/bench.rs).
 colours="grey rgb565"
