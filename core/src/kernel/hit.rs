@@ -95,7 +95,7 @@ pub(crate) struct CameraHit<R: Real> {
 /// [`UNSURE`]), so a value below `-16 eps |e|^2` is a miss whatever the
 /// anchor. Lanes that may hit go on to the anchor check and the exact
 /// roots ([`camera_ray_general`] when some lane needs the eye as anchor).
-#[inline]
+#[inline(always)]
 pub(crate) fn camera_ray<R: Real>(
     ball: &Ball,
     terms: &RowTerms,
@@ -252,7 +252,7 @@ pub(crate) struct Origin<R: Real> {
 /// origin lies on the surface to within rounding `c` is taken as 0:
 /// blocked only if the ray heads inside (see
 /// [`ON_SURFACE`](crate::prepared::ON_SURFACE)).
-#[inline]
+#[inline(always)]
 pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Vec3) -> R::Mask {
     let ball = &balls[j];
     let other = R::index_ne(o.index, R::splat_index(j));

@@ -203,8 +203,13 @@ impl<const N: usize> LightBins<N> {
         if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, &mut f) {
             return true;
         }
+        if self.wide == self.len {
+            // Nothing to sweep (at most `WIDE` spheres).
+            return false;
+        }
         let from = q.u_lo - self.reach;
-        let bucket = ((from - self.base) * self.inv_width).max(0.0);
+        // Not `f32::max`, a library call on Cortex-M.
+        let bucket = math::max((from - self.base) * self.inv_width, 0.0);
         // A NaN (a degenerate table) falls to 0 in `max`: sweep all.
         let bucket = if bucket < BUCKETS as f32 {
             bucket as usize
