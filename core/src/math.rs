@@ -81,14 +81,48 @@ pub fn sqrt64(x: f64) -> f64 {
 }
 
 /// Floor and ceiling in `f64`, for per-frame set-up.
+///
+/// Where `f64` is in hardware (x86-64, AArch64) through an integer
+/// conversion: `libm`'s bit-by-bit version was a call per sphere and 7% of
+/// preparing a large frame. Elsewhere `libm`'s, which is smaller code on
+/// a soft-float MCU.
 pub fn floor64(x: f64) -> f64 {
-    libm::floor(x)
+    #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+    {
+        if !(x.abs() < TWO_52) || x == 0.0 {
+            // Already an integer (or 0, whose sign stays, or NaN).
+            return x;
+        }
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        libm::floor(x)
+    }
 }
 
 /// See [`floor64`].
 pub fn ceil64(x: f64) -> f64 {
-    libm::ceil(x)
+    #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+    {
+        if !(x.abs() < TWO_52) || x == 0.0 {
+            return x;
+        }
+        let t = x as i64 as f64;
+        // A result of 0 from below keeps `x`'s sign, as `ceil` does.
+        let up = if t < x { t + 1.0 } else { t };
+        if up == 0.0 { 0.0f64.copysign(x) } else { up }
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        libm::ceil(x)
+    }
 }
+
+/// `2^52`: every `f64` at least this large is an integer.
+#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+const TWO_52: f64 = 4_503_599_627_370_496.0;
 
 /// Sine and cosine of an angle given in degrees, computed in `f64`.
 ///
@@ -246,5 +280,56 @@ mod tests {
             assert!(got.0.is_sign_positive() || got.0 != 0.0, "{degrees}: -0");
             assert!(got.1.is_sign_positive() || got.1 != 0.0, "{degrees}: -0");
         }
+    }
+
+    #[test]
+    fn floor_and_ceiling_equal_libm_bit_for_bit() {
+        let fixed = [
+            0.0f64,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let check = |v: f64| {
+            assert_eq!(
+                floor64(v).to_bits(),
+                libm::floor(v).to_bits(),
+                "floor {v:e}"
+            );
+            assert_eq!(ceil64(v).to_bits(), libm::ceil(v).to_bits(), "ceil {v:e}");
+        };
+        fixed.into_iter().for_each(check);
+        // Deterministic spread over every magnitude, and small values with
+        // every kind of fraction.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = f64::from_bits(x);
+            if v.is_finite() {
+                check(v);
+                check(
+                    f64::from_bits(x >> 12 | 0x3ff0_0000_0000_0000) - 1.0 + (x % 4096) as f64
+                        - 2048.0,
+                );
+            }
+        }
+        assert!(floor64(f64::NAN).is_nan() && ceil64(f64::NAN).is_nan());
     }
 }

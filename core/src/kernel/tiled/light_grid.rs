@@ -250,7 +250,9 @@ impl LightGrid {
 /// margin.
 fn range(cu: f64, cw: f64, r: f64, lo: DVec3, inv: f64, nu: u32, nw: u32) -> Cells {
     let at = |v: f64, origin: f64, n: u32| {
-        let c = math::floor64((v - origin) * inv);
+        // `as` truncates, which is the floor for the non-negative (and
+        // the rest go to 0 either way).
+        let c = (v - origin) * inv;
         (c.max(0.0) as u32).min(n - 1)
     };
     Cells {
