@@ -89,7 +89,7 @@ pub fn sqrt64(x: f64) -> f64 {
 pub fn floor64(x: f64) -> f64 {
     #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
     {
-        if !(x.abs() < TWO_52) || x == 0.0 {
+        if x.is_nan() || x.abs() >= TWO_52 || x == 0.0 {
             // Already an integer (or 0, whose sign stays, or NaN).
             return x;
         }
@@ -106,7 +106,7 @@ pub fn floor64(x: f64) -> f64 {
 pub fn ceil64(x: f64) -> f64 {
     #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
     {
-        if !(x.abs() < TWO_52) || x == 0.0 {
+        if x.is_nan() || x.abs() >= TWO_52 || x == 0.0 {
             return x;
         }
         let t = x as i64 as f64;
