@@ -9,6 +9,7 @@
 //! kernel testing every sphere takes minutes a row.)
 
 use spherecast::HostFrame;
+use spherecast::render::{self, Threads};
 use spherecast_core::{HitMode, Kernel};
 use spherecast_testkit::reference::{Expect, Reference, Slack};
 
@@ -52,4 +53,28 @@ fn the_million_sphere_cloud_matches_the_reference_and_every_sphere() {
         "{hits} of {SAMPLES} samples hit a sphere"
     );
     assert!(lit >= 5, "{lit} of them lit");
+}
+
+#[test]
+fn a_frame_prepared_on_two_threads_renders_the_same_image() {
+    // 2^17 spheres: every pass of the preparation splits between the
+    // threads (the sorts and the lists from 16 Ki records).
+    let mut scene = spherecast_tests::cloud::cloud(1 << 17, 2);
+    scene.camera.width = 256;
+    scene.camera.height = 192;
+    scene.camera.focal_length /= 4.0;
+    let one = HostFrame::new(&scene, HitMode::Near).unwrap();
+    let threads = Threads::new(2).unwrap();
+    let mut two = HostFrame::new_on(&scene, HitMode::Near, &threads).unwrap();
+    let image = |frame: &HostFrame| render::render(frame, Kernel::Simd, &threads).unwrap();
+    let expected = image(&one);
+    let background = scene.ambient.ambient;
+    assert!(expected.iter().filter(|&&b| b != background).count() > 20_000);
+    assert!(image(&two) == expected, "prepared on two threads");
+    // Updated on two threads for a moved camera: as a new frame.
+    scene.camera.eye.x += 40.0;
+    two.update_on(&scene, HitMode::Near, &threads).unwrap();
+    let moved = HostFrame::new(&scene, HitMode::Near).unwrap();
+    assert!(image(&two) == image(&moved), "updated on two threads");
+    assert!(image(&moved) != expected);
 }

@@ -1,5 +1,6 @@
 //! Frames in storage the caller provides, for scenes of any size.
 
+use crate::fork::{self, Fork, Sequential};
 use crate::frame::{FrameOf, Search as FrameSearch};
 use crate::kernel::{self, tiled};
 use crate::prepared::Prepared;
@@ -96,9 +97,25 @@ impl<S: Storage> FrameIn<S> {
         scene: &SceneOf<T>,
         hit: HitMode,
         kernel: Kernel,
+        storage: S,
+    ) -> Result<Self, Error> {
+        Self::for_kernel_on(&Sequential, scene, hit, kernel, storage)
+    }
+
+    /// [`FrameIn::for_kernel`] on the threads of `fork`: each pass of the
+    /// preparation is split between them (see [`Fork`]). The frame is the
+    /// same, bit for bit, as one prepared without.
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn for_kernel_on<T: AsRef<[Sphere]>, F: Fork>(
+        fork: &F,
+        scene: &SceneOf<T>,
+        hit: HitMode,
+        kernel: Kernel,
         mut storage: S,
     ) -> Result<Self, Error> {
-        let (head, len, search) = prepare(scene, hit, kernel, &mut storage)?;
+        let (head, len, search) = prepare(fork, scene, hit, kernel, &mut storage)?;
         Ok(FrameOf::of(Tiled {
             head,
             storage,
@@ -120,8 +137,21 @@ impl<S: Storage> FrameIn<S> {
         scene: &SceneOf<T>,
         hit: HitMode,
     ) -> Result<(), Error> {
+        self.update_on(&Sequential, scene, hit)
+    }
+
+    /// [`FrameIn::update`] on the threads of `fork`.
+    ///
+    /// # Errors
+    /// As [`FrameIn::new`].
+    pub fn update_on<T: AsRef<[Sphere]>, F: Fork>(
+        &mut self,
+        fork: &F,
+        scene: &SceneOf<T>,
+        hit: HitMode,
+    ) -> Result<(), Error> {
         let data = self.data_mut();
-        let (head, len, search) = prepare(scene, hit, data.kernel, &mut data.storage)?;
+        let (head, len, search) = prepare(fork, scene, hit, data.kernel, &mut data.storage)?;
         (data.head, data.len, data.search) = (head, len, search);
         Ok(())
     }
@@ -144,14 +174,28 @@ impl<S: Storage> FrameIn<S> {
 }
 
 /// Validates `scene`, prepares its spheres into `storage` and builds the
-/// search `kernel` needs.
-fn prepare<S: Storage, T: AsRef<[Sphere]>>(
+/// search `kernel` needs, on `fork`'s threads.
+fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
+    fork: &F,
     scene: &SceneOf<T>,
     hit: HitMode,
     kernel: Kernel,
     storage: &mut S,
 ) -> Result<(Prepared<()>, usize, tiled::Search), Error> {
-    scene.validate()?;
+    scene.validate_header()?;
+    // The first bad sphere, whichever piece finds one first.
+    fork::reduce(
+        fork,
+        scene.spheres(),
+        0,
+        &|start, piece| {
+            piece
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, s)| s.validate(start + i))
+        },
+        &|a, b| a.and(b),
+    )?;
     let n = scene.spheres().len();
     storage.make_room(n)?;
     let (balls, words) = storage.parts_mut();
@@ -162,20 +206,16 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>>(
     // the render waits on memory more than it computes).
     let order = kernel
         .needs_bins()
-        .then(|| curve_order(scene.spheres(), words));
+        .then(|| curve_order(fork, scene.spheres(), words));
     let (order, _) = match order {
         Some(len) => words.split_at(len),
         None => words.split_at(0),
     };
     let (order, _) = order.as_chunks::<4>();
-    let mut len = 0;
-    let head = Prepared::prepare_valid(scene, hit, (!order.is_empty()).then_some(order), |ball| {
-        // Cannot overflow: one ball per sphere, and room for every sphere.
-        balls[len] = ball;
-        len += 1;
-    });
+    let order = (!order.is_empty()).then_some(order);
+    let (head, len) = Prepared::prepare_in(fork, scene, hit, order, balls);
     let search = if kernel.needs_bins() {
-        tiled::Search::build(&head, &mut balls[..len], words)
+        tiled::Search::build(fork, &head, &mut balls[..len], words)
     } else {
         tiled::Search::NONE
     };
@@ -185,29 +225,39 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>>(
 /// Writes into `words` one record `[key, index, 0, 0]` per sphere, sorted
 /// by the Morton code of its centre (10 bits an axis over the centres'
 /// bounding box); returns the words the records take.
-fn curve_order(spheres: &[Sphere], words: &mut [u32]) -> usize {
+fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], words: &mut [u32]) -> usize {
     let n = spheres.len();
-    let (lo, hi) = spheres.iter().fold(
-        (
-            glam::Vec3::splat(f32::INFINITY),
-            glam::Vec3::splat(f32::NEG_INFINITY),
-        ),
-        |(lo, hi), s| (lo.min(s.center), hi.max(s.center)),
+    let (lo, hi) = fork::reduce(
+        fork,
+        spheres,
+        0,
+        &|_, piece| {
+            piece.iter().fold(
+                (
+                    glam::Vec3::splat(f32::INFINITY),
+                    glam::Vec3::splat(f32::NEG_INFINITY),
+                ),
+                |(lo, hi), s| (lo.min(s.center), hi.max(s.center)),
+            )
+        },
+        &|(lo_a, hi_a), (lo_b, hi_b)| (lo_a.min(lo_b), hi_a.max(hi_b)),
     );
     let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
     let (records, scratch) = words.split_at_mut(4 * n);
     let (records, _) = records.as_chunks_mut::<4>();
-    for (i, (s, rec)) in spheres.iter().zip(records.iter_mut()).enumerate() {
-        // Finite and inside the box: the scene is valid; `as` saturates.
-        let q = ((s.center - lo) * scale).to_array().map(|v| v as u32);
-        *rec = [
-            spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2,
-            i as u32,
-            0,
-            0,
-        ];
-    }
-    tiled::sort_records(records, scratch);
+    fork::for_each(fork, (spheres, &mut records[..]), &|start, (piece, out)| {
+        for (i, (s, rec)) in piece.iter().zip(out.iter_mut()).enumerate() {
+            // Finite and inside the box: the scene is valid; `as` saturates.
+            let q = ((s.center - lo) * scale).to_array().map(|v| v as u32);
+            *rec = [
+                spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2,
+                (start + i) as u32,
+                0,
+                0,
+            ];
+        }
+    });
+    tiled::sort_records_in(fork, records, scratch);
     4 * n
 }
 

@@ -38,9 +38,10 @@
 
 use core::ops::Deref;
 
-use glam::{DVec3, Vec3};
+use glam::{DMat3, DVec3, Vec3};
 use heapless::Vec;
 
+use crate::fork::{self, Fork};
 use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 
 /// One sphere as the kernels see it, in the frame's camera-space units:
@@ -300,17 +301,113 @@ impl Prepared<()> {
         order: Option<&[[u32; 4]]>,
         mut push: impl FnMut(Ball),
     ) -> Self {
-        let cam = &scene.camera;
-        let eye = cam.eye.as_dvec3();
-        // Camera space: the transpose of the camera-to-world rotation.
-        let to_camera = cam.rotation_f64().transpose();
+        let spheres = scene.spheres();
+        let setup = Setup::new(scene, extent_of(scene.camera.eye.as_dvec3(), spheres));
+        match order {
+            Some(order) => {
+                setup.gather(spheres, order, |_, ball| push(ball));
+            }
+            None => {
+                for (i, s) in spheres.iter().enumerate() {
+                    if let Some(ball) = setup.ball(i, s) {
+                        push(ball);
+                    }
+                }
+            }
+        }
+        Self::head(scene, hit, &setup)
+    }
 
-        // Scene extent seen from the eye, rounded up to a power of two.
-        let extent = scene
-            .spheres()
-            .iter()
-            .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
-            .fold(f64::MIN_POSITIVE, f64::max);
+    /// [`Prepared::prepare_valid`] into `balls` (room for every sphere),
+    /// on `fork`'s threads; returns the header and how many balls it
+    /// wrote. The same balls, in the same order.
+    pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
+        fork: &F,
+        scene: &SceneOf<S>,
+        hit: HitMode,
+        order: Option<&[[u32; 4]]>,
+        balls: &mut [Ball],
+    ) -> (Self, usize) {
+        let spheres = scene.spheres();
+        // The largest of the extents: the same whatever the split.
+        let eye = scene.camera.eye.as_dvec3();
+        let far = fork::reduce(fork, spheres, 0, &|_, s| extent_of(eye, s), &f64::max);
+        let setup = Setup::new(scene, far);
+        let balls = &mut balls[..spheres.len()];
+        let len = match order {
+            Some(order) => fork::compact(fork, balls, order, 0, &|_, out, piece| {
+                let mut k = 0;
+                setup.gather(spheres, piece, |_, ball| {
+                    out[k] = ball;
+                    k += 1;
+                });
+                k
+            }),
+            None => fork::compact(fork, balls, spheres, 0, &|start, out, piece| {
+                let mut k = 0;
+                for (i, s) in piece.iter().enumerate() {
+                    if let Some(ball) = setup.ball(start + i, s) {
+                        out[k] = ball;
+                        k += 1;
+                    }
+                }
+                k
+            }),
+        };
+        (Self::head(scene, hit, &setup), len)
+    }
+
+    /// The header of a frame prepared with `setup`.
+    fn head<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, hit: HitMode, setup: &Setup) -> Self {
+        let cam = &scene.camera;
+        let light = setup.to_camera * scene.light.as_dvec3();
+        let light = (light / light.length()).as_vec3();
+        Self {
+            width: cam.width,
+            height: cam.height,
+            retina_scale: setup.retina_scale as f32,
+            focal: setup.focal,
+            samples: scene.samples,
+            hit,
+            light,
+            background: scene.background(),
+            floor: scene.ambient.surface_ambient * scene.ambient.ambient,
+            white: scene.white(),
+            grey: scene.is_grey(),
+            spheres: (),
+        }
+    }
+}
+
+/// How far the scene reaches from the eye, in the spheres of `spheres`:
+/// their farthest point's distance (at least the smallest normal `f64`).
+fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
+    spheres
+        .iter()
+        .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
+        .fold(f64::MIN_POSITIVE, f64::max)
+}
+
+/// What preparing each sphere needs of the scene's header.
+struct Setup {
+    eye: DVec3,
+    /// Camera space: the transpose of the camera-to-world rotation.
+    to_camera: DMat3,
+    /// One over the scene's extent seen from the eye, rounded up to a power
+    /// of two.
+    inv_scale: f64,
+    retina_scale: f64,
+    focal: f32,
+    /// The corners of the retina, scaled: every ray's q lies between.
+    retina: [DVec3; 4],
+    wide: bool,
+}
+
+impl Setup {
+    /// The set-up of `scene`'s camera, for spheres reaching `extent` from
+    /// the eye.
+    fn new<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, extent: f64) -> Self {
+        let cam = &scene.camera;
         let inv_scale = 1.0 / pow2_at_least(extent);
 
         // The retina: scale q so its largest component is at most 1. A
@@ -321,7 +418,6 @@ impl Prepared<()> {
         let f = f64::from(cam.focal_length).max(half * 1e-6);
         let retina_scale = 1.0 / pow2_at_least(f.max(half));
         let focal = (f * retina_scale) as f32;
-        // The corners of the retina, scaled: every ray's q lies between.
         let (hw, hh) = (
             f64::from(cam.width) / 2.0 * retina_scale,
             f64::from(cam.height) / 2.0 * retina_scale,
@@ -330,90 +426,81 @@ impl Prepared<()> {
             .map(|(x, y)| DVec3::new(x, y, f64::from(focal)));
         let focal2 = f64::from(focal) * f64::from(focal);
         let wide = retina[0].length_squared() > WIDE * focal2;
-
-        let mut prepare = |index: usize, s: &Sphere| {
-            let center: DVec3 = to_camera * (s.center.as_dvec3() - eye) * inv_scale;
-            let r = f64::from(s.radius) * inv_scale;
-            if r < MIN_RELATIVE_RADIUS {
-                return;
-            }
-            let distance = center.length();
-            let reach = 1.0 + distance;
-            // Near a sphere, the plain form is as good as the anchored one
-            // and cheaper: the eye as anchor.
-            let near = distance <= NEAR * r;
-            let (depth, resid_z) = if near {
-                (0.0, center.z as f32)
-            } else {
-                anchor(center, f64::from(focal))
-            };
-            let may_be_far = may_be_far(center, f64::from(depth), &retina);
-            let needs_perp = depth == 0.0 || may_be_far || wide;
-            let ball = Ball {
-                center: center.as_vec3(),
-                center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
-                center2: center.length_squared() as f32,
-                may_be_far,
-                needs_perp,
-                plain: near,
-                c: (center.length_squared() - r * r) as f32,
-                depth,
-                resid_z,
-                r2: (r * r) as f32,
-                inv_r: (1.0 / r) as f32,
-                surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
-                surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
-                shadow_slop: (32.0 * (2.0 * EPS * reach) * (2.0 * EPS * reach)) as f32,
-                albedo: s.material.albedo,
-                specular: s.material.specular,
-                shininess: s.material.shininess,
-                color: s.material.color,
-                near: 0.0,
-                l_hi: 0.0,
-                order: index as u32,
-            };
-            push(ball);
-        };
-        let spheres = scene.spheres();
-        match order {
-            Some(order) => {
-                // Read at random, so in batches: a tight loop of copies
-                // keeps a batch's loads in flight together, where one
-                // load before each sphere's long computation waits alone.
-                let mut batch =
-                    [Sphere::new(glam::Vec3::ZERO, 1.0, crate::Material::matte(0.0)); BATCH];
-                for chunk in order.chunks(BATCH) {
-                    for (slot, rec) in batch.iter_mut().zip(chunk) {
-                        *slot = spheres[rec[1] as usize];
-                    }
-                    for (s, rec) in batch.iter().zip(chunk) {
-                        prepare(rec[1] as usize, s);
-                    }
-                }
-            }
-            None => {
-                for (i, s) in spheres.iter().enumerate() {
-                    prepare(i, s);
-                }
-            }
-        }
-
-        let light = to_camera * scene.light.as_dvec3();
-        let light = (light / light.length()).as_vec3();
-
         Self {
-            width: cam.width,
-            height: cam.height,
-            retina_scale: retina_scale as f32,
+            eye: cam.eye.as_dvec3(),
+            to_camera: cam.rotation_f64().transpose(),
+            inv_scale,
+            retina_scale,
             focal,
-            samples: scene.samples,
-            hit,
-            light,
-            background: scene.background(),
-            floor: scene.ambient.surface_ambient * scene.ambient.ambient,
-            white: scene.white(),
-            grey: scene.is_grey(),
-            spheres: (),
+            retina,
+            wide,
+        }
+    }
+
+    /// Sphere `index` of the scene, `s`, in camera space; `None` when it
+    /// is too small for `f32` in the frame's units.
+    #[inline]
+    fn ball(&self, index: usize, s: &Sphere) -> Option<Ball> {
+        let center: DVec3 = self.to_camera * (s.center.as_dvec3() - self.eye) * self.inv_scale;
+        let r = f64::from(s.radius) * self.inv_scale;
+        if r < MIN_RELATIVE_RADIUS {
+            return None;
+        }
+        let distance = center.length();
+        let reach = 1.0 + distance;
+        // Near a sphere, the plain form is as good as the anchored one
+        // and cheaper: the eye as anchor.
+        let near = distance <= NEAR * r;
+        let (depth, resid_z) = if near {
+            (0.0, center.z as f32)
+        } else {
+            anchor(center, f64::from(self.focal))
+        };
+        let may_be_far = may_be_far(center, f64::from(depth), &self.retina);
+        let needs_perp = depth == 0.0 || may_be_far || self.wide;
+        Some(Ball {
+            center: center.as_vec3(),
+            center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
+            center2: center.length_squared() as f32,
+            may_be_far,
+            needs_perp,
+            plain: near,
+            c: (center.length_squared() - r * r) as f32,
+            depth,
+            resid_z,
+            r2: (r * r) as f32,
+            inv_r: (1.0 / r) as f32,
+            surface_tol: (ON_SURFACE * r * (1.0 + r)) as f32,
+            surface_tol2: ((ON_SURFACE * r) * (ON_SURFACE * r)) as f32,
+            shadow_slop: (32.0 * (2.0 * EPS * reach) * (2.0 * EPS * reach)) as f32,
+            albedo: s.material.albedo,
+            specular: s.material.specular,
+            shininess: s.material.shininess,
+            color: s.material.color,
+            near: 0.0,
+            l_hi: 0.0,
+            order: index as u32,
+        })
+    }
+
+    /// The spheres that the records of `order` name, prepared in that
+    /// order, each handed to `push` with its index.
+    #[inline]
+    fn gather(&self, spheres: &[Sphere], order: &[[u32; 4]], mut push: impl FnMut(usize, Ball)) {
+        // Read at random, so in batches: a tight loop of copies keeps a
+        // batch's loads in flight together, where one load before each
+        // sphere's long computation waits alone.
+        let mut batch = [Sphere::new(glam::Vec3::ZERO, 1.0, crate::Material::matte(0.0)); BATCH];
+        for chunk in order.chunks(BATCH) {
+            for (slot, rec) in batch.iter_mut().zip(chunk) {
+                *slot = spheres[rec[1] as usize];
+            }
+            for (s, rec) in batch.iter().zip(chunk) {
+                let index = rec[1] as usize;
+                if let Some(ball) = self.ball(index, s) {
+                    push(index, ball);
+                }
+            }
         }
     }
 }

@@ -217,6 +217,16 @@ impl<S: AsRef<[Sphere]>> SceneOf<S> {
     /// # Errors
     /// The first bad field found, in file order.
     pub fn validate(&self) -> Result<(), Error> {
+        self.validate_header()?;
+        for (i, s) in self.spheres().iter().enumerate() {
+            s.validate(i)?;
+        }
+        Ok(())
+    }
+
+    /// [`SceneOf::validate`] but for the spheres' own fields: the header,
+    /// and that there is a sphere.
+    pub(crate) fn validate_header(&self) -> Result<(), Error> {
         let at = |field| Location {
             field,
             sphere: None,
@@ -253,9 +263,6 @@ impl<S: AsRef<[Sphere]>> SceneOf<S> {
         }
         if self.spheres().is_empty() {
             return Err(Error::NoSpheres);
-        }
-        for (i, s) in self.spheres().iter().enumerate() {
-            s.validate(i)?;
         }
         Ok(())
     }

@@ -4,11 +4,14 @@
 //! 4096 spheres: both hit modes, the eye outside and inside the cloud and
 //! inside a sphere, spheres across the image border and behind the eye,
 //! coincident spheres of different colours (the first-listed rule), with
-//! samples, and with storage too small for the finest tiles or for any.
+//! samples, and with storage too small for the finest tiles or for any;
+//! and a frame prepared on threads (a [`Fork`]) equals one prepared
+//! without.
 
 use spherecast_core::{
-    Borrowed, Camera, Error, Frame, FrameIn, HitMode, Kernel, Material, PreparedSphere, Rgb,
-    SceneOf, Sphere, Storage, Vec3, min_storage_words, storage_words,
+    Borrowed, Camera, Error, Field, Fork, Frame, FrameIn, HitMode, Kernel, Location, Material,
+    PreparedSphere, Rgb, SceneOf, Sequential, Sphere, Storage, Vec3, min_storage_words,
+    storage_words,
 };
 
 /// A small xorshift generator: the scenes are seeded and reproducible.
@@ -287,4 +290,114 @@ fn borrowed_storage_too_small_is_an_error_and_update_reuses_it() {
     s.spheres[3].radius = -1.0;
     assert!(frame.update(&s, HitMode::Near).is_err());
     assert_eq!(moved, image(&frame, Kernel::Simd));
+}
+
+/// A fork on real threads: `b` on a scoped thread of its own, `a` here.
+struct Spawn;
+
+impl Fork for Spawn {
+    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        std::thread::scope(|scope| {
+            let b = scope.spawn(b);
+            let ra = a();
+            (ra, b.join().expect("no panic in a preparing pass"))
+        })
+    }
+    fn width(&self) -> usize {
+        2
+    }
+}
+
+/// Runs `b` before `a` on one thread, claiming four threads: the sorts and
+/// lists split two levels deep, in the other order.
+struct Backwards;
+
+impl Fork for Backwards {
+    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        let rb = b();
+        (a(), rb)
+    }
+    fn width(&self) -> usize {
+        4
+    }
+}
+
+#[test]
+fn a_frame_prepared_on_threads_is_the_same_frame() {
+    // Enough spheres that every pass splits: the sorts and the lists split
+    // at 16 Ki records.
+    let n = 70_000;
+    let r = 400.0 * (0.3 / n as f32).cbrt();
+    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 10);
+    let mut s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -1200.0), 120.0, 96, 80),
+        1,
+    );
+    let one = FrameIn::new(&s, HitMode::Near, Owned::default()).unwrap();
+    let expected = image(&one, Kernel::Simd);
+    let bg = one.background_rgb();
+    let bg = [bg.r.to_bits(), bg.g.to_bits(), bg.b.to_bits()];
+    assert!(expected.iter().filter(|&&p| p != bg).count() > 3000);
+    assert_close(&expected, &image(&one, Kernel::Scalar), 96);
+    for words_for in [None, Some((|n| 8 * n + 2000) as fn(usize) -> usize)] {
+        let storage = || Owned {
+            words_for,
+            ..Owned::default()
+        };
+        let sequential = FrameIn::new(&s, HitMode::Near, storage()).unwrap();
+        let want = image(&sequential, Kernel::Simd);
+        let threads =
+            FrameIn::for_kernel_on(&Spawn, &s, HitMode::Near, Kernel::Simd, storage()).unwrap();
+        assert!(image(&threads, Kernel::Simd) == want, "two threads");
+        let backwards =
+            FrameIn::for_kernel_on(&Backwards, &s, HitMode::Near, Kernel::Simd, storage()).unwrap();
+        assert!(
+            image(&backwards, Kernel::Simd) == want,
+            "four ways, backwards"
+        );
+        assert_eq!(threads.sphere_count(), sequential.sphere_count());
+    }
+
+    // Update on threads: a moved camera, the same as a new frame.
+    let mut frame =
+        FrameIn::for_kernel_on(&Spawn, &s, HitMode::Near, Kernel::Simd, Owned::default()).unwrap();
+    // The eye inside the cloud: half the spheres are behind it, in no tile.
+    s.camera.eye = Vec3::new(30.0, 10.0, 0.0);
+    frame.update_on(&Spawn, &s, HitMode::Near).unwrap();
+    let moved = FrameIn::for_kernel_on(
+        &Sequential,
+        &s,
+        HitMode::Near,
+        Kernel::Simd,
+        Owned::default(),
+    )
+    .unwrap();
+    let got = image(&frame, Kernel::Simd);
+    assert!(got == image(&moved, Kernel::Simd));
+    // And the same as testing every sphere (no search at all).
+    let every = FrameIn::for_kernel(&s, HitMode::Near, Kernel::Scalar, Owned::default()).unwrap();
+    assert!(got == image(&every, Kernel::Simd), "eye inside the cloud");
+
+    // The error names the first bad sphere, whichever thread finds it.
+    s.spheres[61_000].radius = -1.0;
+    s.spheres[40_000].material.albedo = f32::NAN;
+    let err = frame.update_on(&Spawn, &s, HitMode::Near).unwrap_err();
+    let first = Location {
+        field: Field::Albedo,
+        sphere: Some(40_000),
+    };
+    assert_eq!(err, Error::NotFinite(first));
 }

@@ -757,7 +757,7 @@ impl Renderer {
         if let Some(n) = self.samples {
             scene.samples = n;
         }
-        let frame = prepare(&scene, origin, self.hit)?;
+        let frame = prepare(&scene, origin, self.hit, &self.threads)?;
         let (width, height) = (frame.width(), frame.height());
         let channels = if frame.is_grey() { 1 } else { 3 };
         render::check_memory(width, height, format.bytes_per_pixel_in(channels))?;
@@ -810,22 +810,23 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
     }
     let channels = if scene.is_grey() { 1 } else { 3 };
     render::check_memory(scene.camera.width, scene.camera.height, 4 * channels)?;
-    // The prepare time: the best of a few (the first one also allocates
-    // the frame's storage, which a moving camera's frames reuse).
+    let threads = args.look.threads()?;
+    // The prepare time, on the same threads as the frames: the best of a
+    // few (the first one also allocates the frame's storage, which a
+    // moving camera's frames reuse).
     let start = std::time::Instant::now();
-    let mut frame = prepare(&scene, &origin, args.look.hit())?;
+    let mut frame = prepare(&scene, &origin, args.look.hit(), &threads)?;
     let mut prepare_time = start.elapsed();
     for _ in 0..PREPARE_REPEAT {
         let start = std::time::Instant::now();
         frame
-            .update(&scene, args.look.hit())
+            .update_on(&scene, args.look.hit(), &threads)
             .map_err(|error| Error::Scene {
                 origin: origin.clone(),
                 error,
             })?;
         prepare_time = prepare_time.min(start.elapsed());
     }
-    let threads = args.look.threads()?;
     let kernel = args.look.kernel();
     say(format_args!(
         "timing {} frames of {origin} ({}x{}) after one warm-up frame\n",
@@ -870,8 +871,13 @@ fn bench_scene(target: &str) -> Result<(HostScene, String), Error> {
     }
 }
 
-fn prepare(scene: &HostScene, origin: &str, hit: HitMode) -> Result<HostFrame, Error> {
-    HostFrame::new(scene, hit).map_err(|error| Error::Scene {
+fn prepare(
+    scene: &HostScene,
+    origin: &str,
+    hit: HitMode,
+    threads: &Threads,
+) -> Result<HostFrame, Error> {
+    HostFrame::new_on(scene, hit, threads).map_err(|error| Error::Scene {
         origin: origin.to_owned(),
         error,
     })

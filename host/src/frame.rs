@@ -8,11 +8,12 @@
 //! calls go to either.
 
 use spherecast_core::{
-    Error, Frame, FrameIn, HitMode, Kernel, Pixel, PreparedSphere, Rgb, Storage, Tone, ToneMap,
-    storage_words,
+    Error, Fork, Frame, FrameIn, HitMode, Kernel, Pixel, PreparedSphere, Rgb, Sequential, Storage,
+    Tone, ToneMap, storage_words,
 };
 
 use crate::HostScene;
+use crate::render::Threads;
 
 /// The most spheres a host frame keeps inline: the inline frame is a
 /// value of 41 KB at 256 spheres (164 KB at 1024, which a debug build's
@@ -100,10 +101,20 @@ impl HostFrame {
     /// # Errors
     /// As [`HostFrame::new`].
     pub fn for_kernel(scene: &HostScene, hit: HitMode, kernel: Kernel) -> Result<Self, Error> {
-        Self::prepare(scene, hit, kernel, VecStorage::default())
+        Self::prepare(&Sequential, scene, hit, kernel, VecStorage::default())
     }
 
-    fn prepare(
+    /// [`HostFrame::new`] prepared on `threads` (a large frame's passes
+    /// split between them): the same frame, sooner.
+    ///
+    /// # Errors
+    /// As [`HostFrame::new`].
+    pub fn new_on(scene: &HostScene, hit: HitMode, threads: &Threads) -> Result<Self, Error> {
+        threads.fork(|fork| Self::prepare(fork, scene, hit, Kernel::Simd, VecStorage::default()))
+    }
+
+    fn prepare<F: Fork>(
+        fork: &F,
         scene: &HostScene,
         hit: HitMode,
         kernel: Kernel,
@@ -116,7 +127,9 @@ impl HostFrame {
             });
             Kind::Inline(Box::new(Frame::for_kernel(&small, hit, kernel)?))
         } else {
-            Kind::Large(Box::new(FrameIn::for_kernel(scene, hit, kernel, storage)?))
+            Kind::Large(Box::new(FrameIn::for_kernel_on(
+                fork, scene, hit, kernel, storage,
+            )?))
         };
         Ok(Self(kind))
     }
@@ -128,10 +141,32 @@ impl HostFrame {
     /// # Errors
     /// As [`HostFrame::new`].
     pub fn update(&mut self, scene: &HostScene, hit: HitMode) -> Result<(), Error> {
+        self.update_in(&Sequential, scene, hit)
+    }
+
+    /// [`HostFrame::update`] on `threads`.
+    ///
+    /// # Errors
+    /// As [`HostFrame::new`].
+    pub fn update_on(
+        &mut self,
+        scene: &HostScene,
+        hit: HitMode,
+        threads: &Threads,
+    ) -> Result<(), Error> {
+        threads.fork(|fork| self.update_in(fork, scene, hit))
+    }
+
+    fn update_in<F: Fork>(
+        &mut self,
+        fork: &F,
+        scene: &HostScene,
+        hit: HitMode,
+    ) -> Result<(), Error> {
         match &mut self.0 {
-            Kind::Large(frame) if !inline_suits(scene) => frame.update(scene, hit),
+            Kind::Large(frame) if !inline_suits(scene) => frame.update_on(fork, scene, hit),
             _ => {
-                *self = Self::new(scene, hit)?;
+                *self = Self::prepare(fork, scene, hit, Kernel::Simd, VecStorage::default())?;
                 Ok(())
             }
         }

@@ -7,7 +7,7 @@
 //! the same frame whatever the split.
 
 use rayon::prelude::*;
-use spherecast_core::{Kernel, Rgb, Tone, ToneMap};
+use spherecast_core::{Fork, Kernel, Rgb, Tone, ToneMap};
 
 use crate::{Error, HostFrame};
 
@@ -86,6 +86,47 @@ impl Threads {
     /// How many threads render.
     pub fn count(&self) -> usize {
         self.count
+    }
+
+    /// Runs `f` with a [`Fork`] on these threads, for preparing a frame
+    /// ([`HostFrame::new_on`]): rayon's join inside the pool, or one
+    /// closure after the other on one thread.
+    pub fn fork<R: Send>(&self, f: impl FnOnce(&PoolFork) -> R + Send) -> R {
+        match &self.pool {
+            None => f(&PoolFork { threads: 1 }),
+            Some(pool) => pool.install(|| {
+                f(&PoolFork {
+                    threads: self.count,
+                })
+            }),
+        }
+    }
+}
+
+/// The [`Fork`] of [`Threads::fork`]: `rayon::join` in the pool it runs
+/// in, or sequential for one thread.
+#[derive(Clone, Copy, Debug)]
+pub struct PoolFork {
+    threads: usize,
+}
+
+impl Fork for PoolFork {
+    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        if self.threads > 1 {
+            rayon::join(a, b)
+        } else {
+            (a(), b())
+        }
+    }
+
+    fn width(&self) -> usize {
+        self.threads
     }
 }
 

@@ -20,10 +20,11 @@
 //! fit the words given is left out: that search tests every sphere.
 
 pub(crate) mod light_grid;
+mod lists;
 pub(crate) mod screen_tiles;
 mod sort;
 
-pub(crate) use self::sort::sort_records;
+pub(crate) use self::sort::sort_records_in;
 
 use glam::Vec3;
 use wide::{f32x8, u32x8};
@@ -34,6 +35,7 @@ use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
 use super::trace::surface;
+use crate::fork::Fork;
 use crate::prepared::{Ball, Balls, Prepared};
 use crate::shade::{Paint, Samples, Surface};
 
@@ -54,19 +56,32 @@ impl Search {
     };
 
     /// Builds both structures for `balls` (prepared for `head`) in
-    /// `words`, which holds at least [`min_storage_words`] of them.
+    /// `words`, which holds at least [`min_storage_words`] of them, on
+    /// `fork`'s threads.
     ///
     /// [`min_storage_words`]: crate::storage::min_storage_words
-    pub fn build(head: &Prepared<()>, balls: &mut [Ball], words: &mut [u32]) -> Self {
+    pub fn build<F: Fork>(
+        fork: &F,
+        head: &Prepared<()>,
+        balls: &mut [Ball],
+        words: &mut [u32],
+    ) -> Self {
         let m = balls.len();
         let (records, rest) = words.split_at_mut(4 * m);
         // The screen tiles take what they need of up to 40% of the words
         // left; the light grid, whose finer cells pay off at every shadow
         // ray, the rest.
         let limit = rest.len() / 5 * 2;
-        let screen = ScreenTiles::build(head, balls, records, rest, (4 * m, limit));
+        let screen = ScreenTiles::build(fork, head, balls, records, rest, (4 * m, limit));
         let used = screen.used;
-        let light = LightGrid::build(head.light, balls, records, &mut rest[used..], 4 * m + used);
+        let light = LightGrid::build(
+            fork,
+            head.light,
+            balls,
+            records,
+            &mut rest[used..],
+            4 * m + used,
+        );
         Self { screen, light }
     }
 }

@@ -14,6 +14,8 @@
 
 use glam::{DVec3, Vec3};
 
+use super::lists::{self, Enter};
+use crate::fork::{self, Fork};
 use crate::kernel::simd::light_bins::SLACK;
 use crate::kernel::simd::screen_bins::PAD_DISC;
 use crate::math;
@@ -82,12 +84,14 @@ impl LightGrid {
         built: false,
     };
 
-    /// Builds the grid of `balls` for the unit light `light`.
+    /// Builds the grid of `balls` for the unit light `light`, on `fork`'s
+    /// threads.
     ///
     /// Each ball's `l_hi` is set; `records` (four words per ball) is
     /// scratch; `region` (at offset `base` of the frame's words) holds the
     /// lists.
-    pub fn build(
+    pub fn build<F: Fork>(
+        fork: &F,
         light: Vec3,
         balls: &mut [Ball],
         records: &mut [u32],
@@ -115,25 +119,30 @@ impl LightGrid {
             return grid;
         }
         // Each disc's centre and padded radius, kept in the records (a
-        // pass over them is a sixth of one over the balls); the bounds.
+        // pass over them is a sixth of one over the balls); the bounds and
+        // the sum of the diameters (summed in the same pieces whatever the
+        // fork, so the same to the bit).
         let (records, _) = records.as_chunks_mut::<4>();
         let records = &mut records[..n];
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        let mut diameters = 0.0;
-        for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
-            let c = ball.center.as_dvec3();
-            let reach = 1.0 + c.length();
-            let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * reach * reach) + SLACK;
-            let (cu, cw, cl) = (c.dot(u), c.dot(w), c.dot(l));
-            // In f32 the disc grows by the rounding of its centre (below
-            // 1.2e-7 in the frame's unit ball), so a tenth of SLACK more.
-            let (cu, cw, r) = (cu as f32, cw as f32, (r + SLACK / 10.0) as f32);
-            lo = lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0));
-            hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
-            diameters += 2.0 * f64::from(r);
-            ball.l_hi = (cl + r as f64) as f32;
-            *rec = [cu.to_bits(), cw.to_bits(), r.to_bits(), 0];
-        }
+        let (lo, hi, diameters) = fork::reduce(
+            fork,
+            (&mut *balls, &mut *records),
+            0,
+            &|_, (balls, records)| {
+                let mut lo = DVec3::splat(f64::INFINITY);
+                let mut hi = DVec3::splat(f64::NEG_INFINITY);
+                let mut diameters = 0.0;
+                for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
+                    let (cu, cw, r) = disc(ball, u, w, l);
+                    lo = lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0));
+                    hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
+                    diameters += 2.0 * f64::from(r);
+                    *rec = [cu.to_bits(), cw.to_bits(), r.to_bits(), 0];
+                }
+                (lo, hi, diameters)
+            },
+            &|(lo_a, hi_a, d_a), (lo_b, hi_b, d_b)| (lo_a.min(lo_b), hi_a.max(hi_b), d_a + d_b),
+        );
         let disc = |rec: &[u32; 4]| {
             let f = |k: usize| f64::from(f32::from_bits(rec[k]));
             (f(0), f(1), f(2))
@@ -152,15 +161,23 @@ impl LightGrid {
             let table = (nu * nw) as usize + 1;
             let inv = 1.0 / cell;
             if table <= region.len() {
-                let entries: usize = records
-                    .iter()
-                    .map(|rec| {
-                        let (cu, cw, r) = disc(rec);
-                        range(cu, cw, r, lo, inv, nu, nw).count() as usize
-                    })
-                    .sum();
+                let entries = fork::reduce(
+                    fork,
+                    &records[..],
+                    0,
+                    &|_, piece| {
+                        piece
+                            .iter()
+                            .map(|rec| {
+                                let (cu, cw, r) = disc(rec);
+                                range(cu, cw, r, lo, inv, nu, nw).count() as usize
+                            })
+                            .sum::<usize>()
+                    },
+                    &|a, b| a + b,
+                );
                 if entries <= region.len() - table {
-                    break Some((nu, nw, inv, table));
+                    break Some((nu, nw, inv, table, entries));
                 }
             }
             if nu == 1 && nw == 1 {
@@ -168,21 +185,27 @@ impl LightGrid {
             }
             cell *= 1.5;
         };
-        let Some((nu, nw, inv, table_len)) = chosen else {
+        let Some((nu, nw, inv, table_len, entries_len)) = chosen else {
             return grid;
         };
-        for (i, (ball, rec)) in balls.iter().zip(records.iter_mut()).enumerate() {
-            let (cu, cw, r) = disc(rec);
-            let cells = range(cu, cw, r, lo, inv, nu, nw);
-            // Farthest toward the light first, then sphere order.
-            *rec = [
-                !order_bits(ball.l_hi),
-                i as u32,
-                cells.u0 | cells.u1 << 16,
-                cells.w0 | cells.w1 << 16,
-            ];
-        }
-        super::sort::sort_records(records, region);
+        fork::for_each(
+            fork,
+            (&*balls, &mut *records),
+            &|start, (balls, records)| {
+                for (i, (ball, rec)) in balls.iter().zip(records.iter_mut()).enumerate() {
+                    let (cu, cw, r) = disc(rec);
+                    let cells = range(cu, cw, r, lo, inv, nu, nw);
+                    // Farthest toward the light first, then sphere order.
+                    *rec = [
+                        !order_bits(ball.l_hi),
+                        (start + i) as u32,
+                        cells.u0 | cells.u1 << 16,
+                        cells.w0 | cells.w1 << 16,
+                    ];
+                }
+            },
+        );
+        super::sort::sort_records_in(fork, records, region);
         grid.u0 = lo.x as f32;
         grid.w0 = lo.y as f32;
         grid.inv_cell = inv as f32;
@@ -191,37 +214,9 @@ impl LightGrid {
         grid.entries = base + table_len;
         grid.built = true;
 
-        let (table, entries) = region.split_at_mut(table_len);
-        table.fill(0);
-        let cells_of = |rec: &[u32; 4]| Cells {
-            u0: rec[2] & 0xffff,
-            u1: rec[2] >> 16,
-            w0: rec[3] & 0xffff,
-            w1: rec[3] >> 16,
-        };
-        for rec in records.iter() {
-            let c = cells_of(rec);
-            for cw in c.w0..=c.w1 {
-                for cu in c.u0..=c.u1 {
-                    table[(cw * nu + cu) as usize + 1] += 1;
-                }
-            }
-        }
-        for t in 1..table.len() {
-            table[t] += table[t - 1];
-        }
-        for rec in records.iter() {
-            let c = cells_of(rec);
-            for cw in c.w0..=c.w1 {
-                for cu in c.u0..=c.u1 {
-                    let t = (cw * nu + cu) as usize;
-                    entries[table[t] as usize] = rec[1];
-                    table[t] += 1;
-                }
-            }
-        }
-        table.copy_within(..table.len() - 1, 1);
-        table[0] = 0;
+        let (table, rest) = region.split_at_mut(table_len);
+        let (entries, spare) = rest.split_at_mut(entries_len);
+        lists::fill(fork, &Grid { nu }, records, (nu, nw), table, entries, spare);
         grid
     }
 
@@ -246,8 +241,44 @@ impl LightGrid {
     }
 }
 
+/// The disc of `ball` in the plane of `u` and `w` (perpendicular to the
+/// light `l`), padded, in `f32`: centre `(cu, cw)` and radius; sets the
+/// ball's `l_hi`.
+#[inline(always)]
+fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
+    let c = ball.center.as_dvec3();
+    let reach = 1.0 + c.length();
+    let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * reach * reach) + SLACK;
+    let (cu, cw, cl) = (c.dot(u), c.dot(w), c.dot(l));
+    // In f32 the disc grows by the rounding of its centre (below 1.2e-7 in
+    // the frame's unit ball), so a tenth of SLACK more.
+    let (cu, cw, r) = (cu as f32, cw as f32, (r + SLACK / 10.0) as f32);
+    ball.l_hi = (cl + r as f64) as f32;
+    (cu, cw, r)
+}
+
+/// The light grid as a grid of cells for [`lists::fill`]: rows of `nu`
+/// cells.
+struct Grid {
+    nu: u32,
+}
+
+impl Enter for Grid {
+    #[inline]
+    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(usize, u32)) {
+        let (u0, u1) = (rec[2] & 0xffff, rec[2] >> 16);
+        let (w0, w1) = (rec[3] & 0xffff, rec[3] >> 16);
+        for cw in w0.max(lo)..=w1.min(hi - 1) {
+            for cu in u0..=u1 {
+                emit((cw * self.nu + cu) as usize, rec[1]);
+            }
+        }
+    }
+}
+
 /// The cells a disc of centre `(cu, cw)` and radius `r` meets, with the
 /// margin.
+#[inline(always)]
 fn range(cu: f64, cw: f64, r: f64, lo: DVec3, inv: f64, nu: u32, nw: u32) -> Cells {
     let at = |v: f64, origin: f64, n: u32| {
         // `as` truncates, which is the floor for the non-negative (and

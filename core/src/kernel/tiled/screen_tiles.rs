@@ -15,6 +15,8 @@
 //! tile: every group tests them, from the `always` list. Spheres wholly
 //! behind the eye are in no list at all.
 
+use super::lists::{self, Enter};
+use crate::fork::{self, Fork};
 use crate::kernel::simd::screen_bins::{PAD_ANGLE, PAD_DISC, View, pixel_box_or_whole};
 use crate::math;
 use crate::prepared::{Ball, Prepared};
@@ -72,13 +74,15 @@ impl ScreenTiles {
         used: 0,
     };
 
-    /// Builds the tiles of `balls` (prepared for `head`'s camera).
+    /// Builds the tiles of `balls` (prepared for `head`'s camera), on
+    /// `fork`'s threads.
     ///
     /// Each ball's `near` is set to its nearest depth `t`; `records`
     /// (four words per ball) is scratch; `region` (at offset `base` of the
     /// frame's words) holds the lists, in its first `limit` words (all of
     /// it is scratch for the sort).
-    pub fn build(
+    pub fn build<F: Fork>(
+        fork: &F,
         head: &Prepared<()>,
         balls: &mut [Ball],
         records: &mut [u32],
@@ -94,42 +98,28 @@ impl ScreenTiles {
         let focal_q = f64::from(head.focal);
         let whole = (0, (head.width - 1) as u16, 0, (head.height - 1) as u16);
         let (records, _) = records.as_chunks_mut::<4>();
-        // Classify: boxed (a record of depth key, index and box), always,
-        // or never.
-        let mut boxed = 0;
-        let mut always_len = 0;
-        for (i, ball) in balls.iter_mut().enumerate() {
-            ball.near = f32::INFINITY;
-            let Some(b) = pixel_box_or_whole(ball, &view) else {
-                continue;
-            };
-            let c = ball.center.as_dvec3();
-            let d = math::sqrt64(c.length_squared());
-            let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * d * d) + PAD_ANGLE * d;
-            if c.z + r < 0.0 {
-                // Wholly behind the eye: no ray (t >= 0) reaches it.
-                continue;
-            }
-            let is_whole = (b.x0, b.x1, b.y0, b.y1) == whole;
-            if is_whole && c.z <= r {
-                // Reaches the eye plane: tested everywhere.
-                if always_len < region.len() {
-                    region[always_len] = i as u32;
+        // Classify: boxed (a record of depth key, index and box), always
+        // (a record keyed to sort after every boxed one), or never.
+        let kept = fork::compact(
+            fork,
+            &mut records[..balls.len()],
+            &mut *balls,
+            0,
+            &|start, out, piece| {
+                let mut k = 0;
+                for (i, ball) in piece.iter_mut().enumerate() {
+                    if let Some(rec) = classify(ball, start + i, &view, focal_q, whole) {
+                        out[k] = rec;
+                        k += 1;
+                    }
                 }
-                always_len += 1;
-                continue;
-            }
-            let t_near = ((c.z - r - NEAR_MARGIN * d) / focal_q).max(0.0) as f32;
-            ball.near = t_near;
-            // Non-negative floats sort as their bits.
-            records[boxed] = [
-                t_near.to_bits(),
-                i as u32,
-                u32::from(b.x0) | u32::from(b.x1) << 16,
-                u32::from(b.y0) | u32::from(b.y1) << 16,
-            ];
-            boxed += 1;
-        }
+                k
+            },
+        );
+        let records = &mut records[..kept];
+        super::sort::sort_records_in(fork, records, region);
+        let boxed = records.partition_point(|r| r[0] != ALWAYS);
+        let always_len = kept - boxed;
         let mut tiles = ScreenTiles {
             always: base,
             always_len,
@@ -144,7 +134,10 @@ impl ScreenTiles {
         if always_len > limit.min(region.len()) {
             return tiles;
         }
-        let records = &mut records[..boxed];
+        for (slot, rec) in region.iter_mut().zip(&records[boxed..]) {
+            *slot = rec[1];
+        }
+        let records = &records[..boxed];
 
         // The finest tiles whose table and lists fit.
         let room = limit.min(region.len()) - always_len;
@@ -153,7 +146,13 @@ impl ScreenTiles {
             let tiles_y = head.height.div_ceil(tile_h);
             let table = (tiles.tiles_x * tiles_y) as usize + 1;
             if table <= room {
-                let entries = count_entries(records, tile_h);
+                let entries = fork::reduce(
+                    fork,
+                    records,
+                    0,
+                    &|_, piece| count_entries(piece, tile_h),
+                    &|a, b| a + b,
+                );
                 if entries <= room - table {
                     break Some((tile_h, table, entries));
                 }
@@ -167,34 +166,30 @@ impl ScreenTiles {
             return tiles;
         };
         tiles.used = always_len + table_len + entries_len;
-        super::sort::sort_records(records, &mut region[always_len..]);
         tiles.tile_h = tile_h;
         tiles.rows_per_bit = tile_h / MASK_BITS;
         tiles.entries = tiles.table + table_len;
         tiles.built = true;
 
         let region = &mut region[always_len..];
-        let (table, entries) = region.split_at_mut(table_len);
-        table.fill(0);
-        // Count each tile's entries into table[t + 1], then turn the
-        // counts into starts.
-        for rec in records.iter() {
-            for_each_tile(rec, tile_h, tiles.tiles_x, |t, _| table[t + 1] += 1);
-        }
-        for t in 1..table.len() {
-            table[t] += table[t - 1];
-        }
-        // Scatter in depth order, each tile's start as its cursor; after,
-        // table[t] is tile t's end, shifted back into place below.
-        for rec in records.iter() {
-            for_each_tile(rec, tile_h, tiles.tiles_x, |t, mask| {
-                let at = table[t] as usize;
-                entries[at] = rec[1] << MASK_BITS | mask;
-                table[t] += 1;
-            });
-        }
-        table.copy_within(..table.len() - 1, 1);
-        table[0] = 0;
+        let (table, rest) = region.split_at_mut(table_len);
+        let (entries, spare) = rest.split_at_mut(entries_len);
+        let grid = Tiles {
+            tile_h,
+            tiles_x: tiles.tiles_x,
+        };
+        // The words past the tiles' are the light grid's, free until it is
+        // built.
+        let rows = head.height.div_ceil(tile_h);
+        lists::fill(
+            fork,
+            &grid,
+            records,
+            (tiles.tiles_x, rows),
+            table,
+            entries,
+            spare,
+        );
         tiles
     }
 
@@ -233,21 +228,74 @@ fn count_entries(records: &[[u32; 4]], tile_h: u32) -> usize {
         .sum()
 }
 
-/// Calls `f(tile, row_mask)` for each tile that the box of record `rec`
-/// meets.
-#[inline]
-fn for_each_tile(rec: &[u32; 4], tile_h: u32, tiles_x: u32, mut f: impl FnMut(usize, u32)) {
-    let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
-    let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
-    let per_bit = tile_h / MASK_BITS;
-    for ty in y0 / tile_h..=y1 / tile_h {
-        let top = ty * tile_h;
-        let lo = y0.max(top) - top;
-        let hi = y1.min(top + tile_h - 1) - top;
-        let (b0, b1) = (lo / per_bit, hi / per_bit);
-        let mask = ((1u32 << (b1 + 1)) - 1) & !((1u32 << b0) - 1);
-        for tx in x0 / TILE_W..=x1 / TILE_W {
-            f((ty * tiles_x + tx) as usize, mask);
+/// The key of a record of a sphere every group tests: after every
+/// depth (a finite `t`'s bits are below it).
+const ALWAYS: u32 = u32::MAX;
+
+/// Sets `ball.near` and returns its record: `[t_near bits, index, x0 |
+/// x1 << 16, y0 | y1 << 16]` for a sphere with a box, `[ALWAYS, index, ..]`
+/// for one that reaches the eye plane, `None` for one wholly behind the
+/// eye.
+#[inline(always)]
+fn classify(
+    ball: &mut Ball,
+    index: usize,
+    view: &View,
+    focal_q: f64,
+    whole: (u16, u16, u16, u16),
+) -> Option<[u32; 4]> {
+    ball.near = f32::INFINITY;
+    let b = pixel_box_or_whole(ball, view)?;
+    let c = ball.center.as_dvec3();
+    let d = math::sqrt64(c.length_squared());
+    let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * d * d) + PAD_ANGLE * d;
+    if c.z + r < 0.0 {
+        // Wholly behind the eye: no ray (t >= 0) reaches it.
+        return None;
+    }
+    let is_whole = (b.x0, b.x1, b.y0, b.y1) == whole;
+    if is_whole && c.z <= r {
+        // Reaches the eye plane: tested everywhere.
+        return Some([ALWAYS, index as u32, 0, 0]);
+    }
+    let t_near = ((c.z - r - NEAR_MARGIN * d) / focal_q).max(0.0) as f32;
+    ball.near = t_near;
+    // Non-negative floats sort as their bits.
+    Some([
+        t_near.to_bits(),
+        index as u32,
+        u32::from(b.x0) | u32::from(b.x1) << 16,
+        u32::from(b.y0) | u32::from(b.y1) << 16,
+    ])
+}
+
+/// The tiles as a grid of cells for [`lists::fill`]: rows of tiles.
+struct Tiles {
+    tile_h: u32,
+    tiles_x: u32,
+}
+
+impl Enter for Tiles {
+    /// Each tile of the band that the box of `rec` meets, with the mask of
+    /// the eighths of its rows the box covers.
+    #[inline]
+    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(usize, u32)) {
+        let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
+        let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
+        let tile_h = self.tile_h;
+        let per_bit = tile_h / MASK_BITS;
+        for ty in (y0 / tile_h).max(lo)..=(y1 / tile_h).min(hi - 1) {
+            let top = ty * tile_h;
+            let from = y0.max(top) - top;
+            let to = y1.min(top + tile_h - 1) - top;
+            let (b0, b1) = (from / per_bit, to / per_bit);
+            let mask = ((1u32 << (b1 + 1)) - 1) & !((1u32 << b0) - 1);
+            for tx in x0 / TILE_W..=x1 / TILE_W {
+                emit(
+                    (ty * self.tiles_x + tx) as usize,
+                    rec[1] << MASK_BITS | mask,
+                );
+            }
         }
     }
 }

@@ -1,0 +1,132 @@
+//! Filling the lists of a grid of cells (the screen tiles, the light
+//! grid) from records sorted in list order: count each cell's entries,
+//! turn the counts into starts, scatter.
+//!
+//! With a [`Fork`] of two or more threads, the records are counted in two
+//! halves at once, each into its own table when there are words to spare
+//! for a second one, and the grid is cut into two bands of rows, each
+//! band's entries scattered by its own thread from all the records (a
+//! band writes only its own cells, so the lists are the same as one pass
+//! makes). Scattering the two halves of the records at once instead had
+//! both threads writing into the same cache lines (a cell's list is the
+//! first half's entries, then the second's), which cost more than the
+//! second thread gained.
+
+use crate::fork::Fork;
+
+/// Records below which the fill is not split between threads.
+const SPLIT_AT: usize = 16 * 1024;
+
+/// How records enter a grid's cells.
+pub(crate) trait Enter: Sync {
+    /// Calls `emit(cell, entry)` for each cell of rows `rows.0 .. rows.1`
+    /// that record `rec` enters, in the order of the cells.
+    fn enter(&self, rec: &[u32; 4], rows: (u32, u32), emit: impl FnMut(usize, u32));
+}
+
+/// Fills `entries` and `table` (`cols * rows + 1` words: cell `t`'s list
+/// is `entries[table[t] .. table[t + 1]]`) from `records`, in their order.
+/// `entries` must hold exactly the entries the records make; `spare` is
+/// scratch (a second table of counts, when it holds one).
+pub(crate) fn fill<F: Fork, E: Enter>(
+    fork: &F,
+    grid: &E,
+    records: &[[u32; 4]],
+    (cols, rows): (u32, u32),
+    table: &mut [u32],
+    entries: &mut [u32],
+    spare: &mut [u32],
+) {
+    let cells = table.len() - 1;
+    debug_assert_eq!(cells, (cols * rows) as usize);
+    let all = (0, rows);
+    let split = fork.width() >= 2 && records.len() >= SPLIT_AT && rows >= 2;
+    table.fill(0);
+    if split && spare.len() >= cells {
+        let (front, back) = records.split_at(records.len() / 2);
+        let second = &mut spare[..cells];
+        second.fill(0);
+        let first = &mut table[..cells];
+        fork.join(
+            || count(grid, front, all, first, 0),
+            || count(grid, back, all, second, 0),
+        );
+        for (a, b) in first.iter_mut().zip(second.iter()) {
+            *a += *b;
+        }
+    } else if split {
+        let mid = rows / 2;
+        let (a, b) = table[..cells].split_at_mut((mid * cols) as usize);
+        fork.join(
+            || count(grid, records, (0, mid), a, 0),
+            || count(grid, records, (mid, rows), b, (mid * cols) as usize),
+        );
+    } else {
+        count(grid, records, all, &mut table[..cells], 0);
+    }
+    let mut start = 0;
+    for t in table.iter_mut() {
+        (*t, start) = (start, start + *t);
+    }
+    assert_eq!(table[cells] as usize, entries.len(), "the entries counted");
+    if split {
+        let mid = rows / 2;
+        let (a, b) = table[..cells].split_at_mut((mid * cols) as usize);
+        let (ea, eb) = entries.split_at_mut(b[0] as usize);
+        let base = ea.len();
+        fork.join(
+            || scatter(grid, records, (0, mid), a, ea, 0, 0),
+            || {
+                scatter(
+                    grid,
+                    records,
+                    (mid, rows),
+                    b,
+                    eb,
+                    (mid * cols) as usize,
+                    base,
+                )
+            },
+        );
+    } else {
+        scatter(grid, records, all, &mut table[..cells], entries, 0, 0);
+    }
+    // Each cell's cursor ended at its end, which is the next one's start.
+    table.copy_within(..cells, 1);
+    table[0] = 0;
+}
+
+/// Counts the entries of `records` in rows `rows` into `counts`, the
+/// counts of the cells from `first` on.
+fn count<E: Enter>(
+    grid: &E,
+    records: &[[u32; 4]],
+    rows: (u32, u32),
+    counts: &mut [u32],
+    first: usize,
+) {
+    for rec in records {
+        grid.enter(rec, rows, |t, _| counts[t - first] += 1);
+    }
+}
+
+/// Writes the entries of `records` in rows `rows` at the cursors of
+/// `cursors` (the cells from `first` on) into `entries`, which start at
+/// entry `base`.
+fn scatter<E: Enter>(
+    grid: &E,
+    records: &[[u32; 4]],
+    rows: (u32, u32),
+    cursors: &mut [u32],
+    entries: &mut [u32],
+    first: usize,
+    base: usize,
+) {
+    for rec in records {
+        grid.enter(rec, rows, |t, entry| {
+            let at = &mut cursors[t - first];
+            entries[*at as usize - base] = entry;
+            *at += 1;
+        });
+    }
+}
