@@ -429,14 +429,14 @@ impl<D: Search> FrameOf<D> {
         // Runs of one value (the background above all, a flat shadow) are
         // common: a run is toned once. By bits, so a repeat gives exactly
         // what toning it again would.
-        let (mut last_grey, mut last_rgb) = (None, None);
-        self.convert_row(
-            kernel,
-            row,
-            out,
-            |b| once_per_run(&mut last_grey, b.to_bits(), || grey(b)),
-            |c| once_per_run(&mut last_rgb, RgbBits::of(c), || rgb(c)),
-        );
+        let (mut last_grey, mut last_rgb) = (Runs(None), Runs(None));
+        self.for_each_chunk(kernel, row, |x0, chunk| {
+            let out = &mut out[x0..];
+            match chunk {
+                Chunk::Grey(values) => last_grey.map(values, out, |b| b.to_bits(), &grey),
+                Chunk::Rgb(values) => last_rgb.map(values, out, RgbBits::of, &rgb),
+            }
+        });
     }
 
     /// Fills `out` with row `row` rendered in the scene's own channels,
@@ -579,21 +579,35 @@ impl PartialEq for RgbBits {
     }
 }
 
-/// `f()`, the value of input `key`, unless `last` holds it already (the
-/// previous input was the same); `last` then holds `key`'s.
-#[inline(always)]
-fn once_per_run<K: PartialEq + Copy, T: Copy>(
-    last: &mut Option<(K, T)>,
-    key: K,
-    f: impl FnOnce() -> T,
-) -> T {
-    match *last {
-        Some((k, v)) if k == key => v,
-        _ => {
-            let v = f();
-            *last = Some((key, v));
-            v
+/// The last input's key and value in a row converted run by run: a value
+/// is converted once per run of inputs with equal keys.
+struct Runs<K, T>(Option<(K, T)>);
+
+impl<K: PartialEq + Copy, T: Copy> Runs<K, T> {
+    /// Converts `values` into `out` with `f`, calling it only where the key
+    /// changes (from the last chunk's last value on). The key and value
+    /// are locals in the loop, so they stay in registers (held in `self`,
+    /// a closure's capture, they went through memory at every pixel).
+    #[inline(always)]
+    fn map<V: Copy>(
+        &mut self,
+        values: &[V],
+        out: &mut [T],
+        key: impl Fn(V) -> K,
+        f: impl Fn(V) -> T,
+    ) {
+        let Some(&first) = values.first() else {
+            return;
+        };
+        let (mut k, mut v) = self.0.unwrap_or_else(|| (key(first), f(first)));
+        for (o, &x) in out.iter_mut().zip(values) {
+            let kx = key(x);
+            if kx != k {
+                (k, v) = (kx, f(x));
+            }
+            *o = v;
         }
+        self.0 = Some((k, v));
     }
 }
 

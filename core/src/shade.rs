@@ -222,7 +222,7 @@ impl Paint for f32 {
 impl Paint for Rgb {
     type Lanes<R: Real> = [R; 3];
 
-    #[inline]
+    #[inline(always)]
     fn paint<R: Real, B: Balls>(pre: &Prepared<B>, s: &Surface<R>) -> [R; 3] {
         let balls = &pre.spheres;
         let color = |pick: fn(&Rgb) -> f32| {
@@ -234,6 +234,19 @@ impl Paint for Rgb {
         };
         let floor = R::splat(pre.floor);
         let bg = pre.background;
+        // Misses and points in shadow, as `channel` paints them with no
+        // lane lit: the background, or the colour times the ambient.
+        if R::none(s.hit) {
+            return Self::background_lanes(pre);
+        }
+        if !s.any_lit {
+            let dim = |c: R, bg: f32| R::select(s.hit, c * floor, R::splat(bg));
+            return [
+                dim(color(|c| c.r), bg.r),
+                dim(color(|c| c.g), bg.g),
+                dim(color(|c| c.b), bg.b),
+            ];
+        }
         [
             channel(s, floor, color(|c| c.r), bg.r),
             channel(s, floor, color(|c| c.g), bg.g),
@@ -279,8 +292,14 @@ impl Paint for Rgb {
     fn fill(out: &mut [Rgb], v: Rgb) {
         if !crate::kernel::VECTOR_REGISTERS {
             // Without vector stores the blocks below are a memcpy call per
-            // eight pixels; three stores a pixel are cheaper.
-            out.fill(v);
+            // eight pixels; three stores a pixel are cheaper. As words in
+            // locals: `out.fill(v)` read `v` back from the stack for every
+            // pixel.
+            let words: &mut [[u32; 3]] = bytemuck::cast_slice_mut(out);
+            let v = v.to_array().map(f32::to_bits);
+            for w in words {
+                *w = v;
+            }
             return;
         }
         // As a flat run of channels, 24 at a time (eight colours): three
