@@ -5,6 +5,11 @@
 //! pays per frame: the spheres in camera space, the screen tiles and the
 //! light grid), reusing the frame's storage.
 //!
+//! `image/<n>/<t>` is the whole time to an image on `t` threads of a
+//! rayon pool (one and two): prepare (split between the threads, see
+//! `spherecast_core::Fork`) and render, what a moving camera pays per
+//! frame.
+//!
 //! The scenes take a while to draw (a second for `2^20`); filter to what
 //! is needed, e.g. `cargo bench --bench cloud -- render/1048576`.
 
@@ -12,6 +17,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use spherecast::HostFrame;
+use spherecast::render::{Threads, render_brightness};
 use spherecast_core::{HitMode, Kernel};
 use spherecast_tests::cloud::{SIZES, cloud};
 
@@ -37,6 +43,24 @@ fn clouds(c: &mut Criterion) {
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
             b.iter(|| frame.update(&scene, HitMode::Near).expect("a valid cloud"));
         });
+        group.finish();
+        let mut group = c.benchmark_group("image");
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(3));
+        group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+        for t in [1, 2] {
+            let threads = Threads::new(t).expect("a pool of two threads");
+            group.bench_function(BenchmarkId::new(n.to_string(), t), |b| {
+                b.iter(|| {
+                    frame
+                        .update_on(&scene, HitMode::Near, &threads)
+                        .expect("a valid cloud");
+                    render_brightness(&frame, Kernel::Simd, &threads, &mut out)
+                        .expect("right size");
+                });
+            });
+        }
         group.finish();
     }
 }
