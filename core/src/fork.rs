@@ -154,10 +154,11 @@ where
     ka + kb
 }
 
-/// Runs both closures, the second first, and claims two threads: a fork
-/// whose order differs from the sequential one, for the tests.
+/// Runs both closures, the second first, and claims the given number of
+/// threads: a fork whose order differs from the sequential one, for the
+/// tests.
 #[cfg(test)]
-pub(crate) struct Backwards;
+pub(crate) struct Backwards(pub usize);
 
 #[cfg(test)]
 impl Fork for Backwards {
@@ -172,7 +173,7 @@ impl Fork for Backwards {
         (a(), rb)
     }
     fn width(&self) -> usize {
-        2
+        self.0
     }
 }
 
@@ -184,7 +185,7 @@ mod tests {
     fn reduce_sees_every_item_once_with_its_index() {
         let mut items = [0u32; 3 * GRAIN + 17];
         let sum = reduce(
-            &Backwards,
+            &Backwards(2),
             &mut items[..],
             5,
             &|start, piece: &mut [u32]| {
@@ -207,7 +208,7 @@ mod tests {
         // share.
         let keep = |v: u32| v.is_multiple_of(3) || v.is_multiple_of(5);
         let kept = compact(
-            &Backwards,
+            &Backwards(2),
             &mut out,
             &input[..],
             0,

@@ -176,24 +176,9 @@ mod tests {
             let mut expected = given;
             expected[..n].sort_by_key(key);
             for ways in [1, 2, 3, 4] {
-                struct Ways<'a>(&'a fork::Backwards, usize);
-                impl Fork for Ways<'_> {
-                    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
-                    where
-                        A: FnOnce() -> RA + Send,
-                        B: FnOnce() -> RB + Send,
-                        RA: Send,
-                        RB: Send,
-                    {
-                        self.0.join(a, b)
-                    }
-                    fn width(&self) -> usize {
-                        self.1
-                    }
-                }
                 let mut got = given;
                 let mut scratch = [0u32; 4 * 10_000];
-                sort_records_in(&Ways(&fork::Backwards, ways), &mut got[..n], &mut scratch);
+                sort_records_in(&fork::Backwards(ways), &mut got[..n], &mut scratch);
                 assert!(
                     got[..n] == expected[..n],
                     "n {n}, keys < {spread}, {ways} ways"
