@@ -22,8 +22,8 @@ pub trait Fork: Sync {
         RB: Send;
 
     /// How many closures may run at once (1 for [`Sequential`]). Used only
-    /// where the result does not depend on the split (the sorts), to
-    /// split no finer than pays.
+    /// where the result does not depend on the split (the sorts, the
+    /// lists' scatter), to split no finer than pays.
     fn width(&self) -> usize {
         1
     }
