@@ -183,7 +183,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     storage: &mut S,
 ) -> Result<(Prepared<()>, usize, tiled::Search), Error> {
     scene.validate_header()?;
-    // The first bad sphere, whichever piece finds one first.
+    // The first bad sphere in scene order, whichever thread finds it.
     fork::reduce(
         fork,
         scene.spheres(),
