@@ -286,41 +286,24 @@ impl Prepared<()> {
     pub fn prepare<S: AsRef<[Sphere]>>(
         scene: &SceneOf<S>,
         hit: HitMode,
-        push: impl FnMut(Ball),
+        mut push: impl FnMut(Ball),
     ) -> Result<Self, Error> {
         scene.validate()?;
-        Ok(Self::prepare_valid(scene, hit, None, push))
-    }
-
-    /// [`Prepared::prepare`] for a scene already validated, with the
-    /// spheres in the order of `order` (records whose second word is a
-    /// sphere's index) when given. Each ball keeps its sphere's index.
-    pub fn prepare_valid<S: AsRef<[Sphere]>>(
-        scene: &SceneOf<S>,
-        hit: HitMode,
-        order: Option<&[[u32; 4]]>,
-        mut push: impl FnMut(Ball),
-    ) -> Self {
         let spheres = scene.spheres();
         let setup = Setup::new(scene, extent_of(scene.camera.eye.as_dvec3(), spheres));
-        match order {
-            Some(order) => {
-                setup.gather(spheres, order, |_, ball| push(ball));
-            }
-            None => {
-                for (i, s) in spheres.iter().enumerate() {
-                    if let Some(ball) = setup.ball(i, s) {
-                        push(ball);
-                    }
-                }
+        for (i, s) in spheres.iter().enumerate() {
+            if let Some(ball) = setup.ball(i, s) {
+                push(ball);
             }
         }
-        Self::head(scene, hit, &setup)
+        Ok(Self::head(scene, hit, &setup))
     }
 
-    /// [`Prepared::prepare_valid`] into `balls` (room for every sphere),
-    /// on `fork`'s threads; returns the header and how many balls it
-    /// wrote. The same balls, in the same order.
+    /// [`Prepared::prepare`] for a scene already validated, into `balls`
+    /// (room for every sphere), on `fork`'s threads, with the spheres in
+    /// the order of `order` (records whose second word is a sphere's
+    /// index) when given; returns the header and how many balls it wrote.
+    /// Each ball keeps its sphere's index.
     pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
         fork: &F,
         scene: &SceneOf<S>,
@@ -337,7 +320,7 @@ impl Prepared<()> {
         let len = match order {
             Some(order) => fork::compact(fork, balls, order, 0, &|_, out, piece| {
                 let mut k = 0;
-                setup.gather(spheres, piece, |_, ball| {
+                setup.gather(spheres, piece, |ball| {
                     out[k] = ball;
                     k += 1;
                 });
@@ -484,9 +467,9 @@ impl Setup {
     }
 
     /// The spheres that the records of `order` name, prepared in that
-    /// order, each handed to `push` with its index.
+    /// order, each handed to `push`.
     #[inline]
-    fn gather(&self, spheres: &[Sphere], order: &[[u32; 4]], mut push: impl FnMut(usize, Ball)) {
+    fn gather(&self, spheres: &[Sphere], order: &[[u32; 4]], mut push: impl FnMut(Ball)) {
         // Read at random, so in batches: a tight loop of copies keeps a
         // batch's loads in flight together, where one load before each
         // sphere's long computation waits alone.
@@ -496,9 +479,8 @@ impl Setup {
                 *slot = spheres[rec[1] as usize];
             }
             for (s, rec) in batch.iter().zip(chunk) {
-                let index = rec[1] as usize;
-                if let Some(ball) = self.ball(index, s) {
-                    push(index, ball);
+                if let Some(ball) = self.ball(rec[1] as usize, s) {
+                    push(ball);
                 }
             }
         }
