@@ -15,6 +15,7 @@
 #                                         # QEMU TCG plugin; README.md here)
 #   bash tests/firmware/run.sh --profile CASE KERNEL [mps2-an386|mps2-an505|microbit [grey|rgb565]]
 #                                         # instructions per pixel by function
+#                                         # (PROFILE_LINES=N: N source lines, not 16)
 #   bash tests/firmware/run.sh --count CASE KERNEL [m4f|m33|m0 [grey|rgb565]]
 #                                         # one line of the --measure summary
 #   bash tests/firmware/run.sh --check-plugin
@@ -229,7 +230,7 @@ if [ ${#profile[@]} -gt 0 ]; then
         FILENAME ~ /lines/ { line[$1] = $2; next }
         { cost[line[$1]] += (FILENAME ~ /blocks-3/ ? 1 : -1) * $2 * $3 }
         END { for (k in cost) if (cost[k] != 0) printf "%9.1f  %s\n", cost[k] / pixels, k }
-    ' "$out/lines.txt" "$out/blocks-1.txt" "$out/blocks-3.txt" | sort -rn | head -16
+    ' "$out/lines.txt" "$out/blocks-1.txt" "$out/blocks-3.txt" | sort -rn | head -${PROFILE_LINES:-16}
     exit 0
 fi
 

@@ -268,7 +268,14 @@ fn occluded<R: Real, const N: usize>(
 ) -> R::Mask {
     let l = pre.light;
     let mut blocked = R::no_lanes();
+    let own = R::index_lane(o.index, 0);
     let test = |index: usize| {
+        // One ray never shadows itself: its own sphere (on the floor of a
+        // scene, every pixel's) is skipped before the test, which would
+        // compute the whole miss first.
+        if R::LANES == 1 && index == own {
+            return false;
+        }
         let meets = hit::shadow_ray(&pre.spheres, index, o, l);
         blocked = blocked | meets;
         R::none(active & !blocked)
@@ -295,20 +302,21 @@ fn occluded<R: Real, const N: usize>(
     // operation; a one-ray kernel, or lanes kept in memory, test them
     // one by one (the same entries, in the same order).
     let one_by_one = R::LANES == 1 || !VECTOR_REGISTERS;
-    if R::LANES == 1 {
-        // One ray's query is a point: straight to the bins, no cache to
-        // keep (on the Cortex-M4F's shadows scene 510 instructions a pixel
-        // against 513 through the cache; tests/firmware/README.md).
-        bins.any(query, one_by_one, test);
-        return blocked;
-    }
     if !cache.covers(query) {
         cache.refill(bins, query, one_by_one);
     }
     if cache.overflowed {
         bins.any(query, one_by_one, test);
     } else {
-        let _ = cache.list.iter().map(|&i| i as usize).any(test);
+        // The cache lists the entries of a wider region: their bounds
+        // against this query first, as the bins would check them.
+        let _ = cache
+            .list
+            .iter()
+            .map(|&e| bins.entry(usize::from(e)))
+            .filter(|s| s.meets(&query))
+            .map(|s| usize::from(s.index))
+            .any(test);
     }
     blocked
 }
@@ -322,7 +330,8 @@ const CACHED: usize = 16;
 struct ShadowCache {
     /// The region (and depth) the list is complete for; empty at first.
     bounds: Query,
-    list: Vec<u32, CACHED>,
+    /// Entries of the bins (see [`LightBins::entry`]).
+    list: Vec<u16, CACHED>,
     /// More than `CACHED` candidates: query the bins for each group while
     /// inside `bounds`.
     overflowed: bool,
@@ -366,6 +375,6 @@ impl ShadowCache {
         };
         self.list.clear();
         let list = &mut self.list;
-        self.overflowed = bins.any(self.bounds, one_by_one, |i| list.push(i as u32).is_err());
+        self.overflowed = bins.any_entry(self.bounds, one_by_one, |e| list.push(e as u16).is_err());
     }
 }

@@ -53,6 +53,31 @@ pub(crate) struct Query {
     pub l_lo: f32,
 }
 
+/// One entry of the bins: the bounds of a sphere's shadow, and the sphere.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shadow {
+    u_lo: f32,
+    u_hi: f32,
+    w_lo: f32,
+    w_hi: f32,
+    l_hi: f32,
+    /// The sphere.
+    pub index: u16,
+}
+
+impl Shadow {
+    /// Whether a shadow ray of `q` may meet the sphere: the test the bins
+    /// make.
+    #[inline(always)]
+    pub fn meets(&self, q: &Query) -> bool {
+        self.u_lo <= q.u_hi
+            && self.u_hi >= q.u_lo
+            && self.w_lo <= q.w_hi
+            && self.w_hi >= q.w_lo
+            && self.l_hi >= q.l_lo
+    }
+}
+
 /// The per-frame light-plane bins, structure of arrays: entry `k` is the
 /// bounding square `[u_lo, u_hi] x [w_lo, w_hi]` of one sphere's shadow,
 /// `l_hi` the largest `x . l` over the sphere (a shadow ray that starts
@@ -77,6 +102,8 @@ pub(crate) struct LightBins<const N: usize> {
     wide: usize,
     /// The largest `u_hi - u_lo` among the sorted entries.
     reach: f32,
+    /// See [`margin`](Self::margin).
+    margin: f32,
     /// `start[b]`: the first sorted entry whose `u_lo` is at least
     /// `bucket_lo(b)`, so that a sweep from `u` may begin there.
     start: [u16; BUCKETS],
@@ -141,6 +168,13 @@ impl<const N: usize> LightBins<N> {
         };
         let sorted = &entries[wide..];
         let reach = sorted.iter().map(extent).fold(0.0f32, f32::max) + SLACK as f32;
+        let margin = if sorted.is_empty() {
+            // Every entry is checked by every query: no sweep to size the
+            // margin by, so the smallest shadow does.
+            entries.iter().map(extent).fold(f32::INFINITY, f32::min)
+        } else {
+            reach * 0.5
+        };
 
         // The start table spans the sorted entries' u_lo.
         let (base, top) = match (sorted.first(), sorted.last()) {
@@ -178,6 +212,7 @@ impl<const N: usize> LightBins<N> {
             len: entries.len(),
             wide,
             reach,
+            margin,
             start,
             base,
             inv_width,
@@ -187,9 +222,12 @@ impl<const N: usize> LightBins<N> {
     /// How much wider than one group's query a cached query is: half the
     /// widest swept shadow, a few groups' worth of hit points (measured:
     /// a quarter refills too often on small spheres, a whole one lists
-    /// too many candidates).
+    /// too many candidates). With at most [`WIDE`] spheres, which are not
+    /// swept, the narrowest shadow's width (on the Cortex-M4F's shadows
+    /// scene a half or a double of it costs 0.2 to 1% more; without a
+    /// margin the cache refilled at every pixel).
     pub fn margin(&self) -> f32 {
-        self.reach * 0.5
+        self.margin
     }
 
     /// Calls `f` with the index of every sphere a shadow ray of `q` may
@@ -200,6 +238,13 @@ impl<const N: usize> LightBins<N> {
     /// query that is one point and rarely passes).
     #[inline]
     pub fn any(&self, q: Query, one_by_one: bool, mut f: impl FnMut(usize) -> bool) -> bool {
+        self.any_entry(q, one_by_one, |e| f(usize::from(self.index[e])))
+    }
+
+    /// [`any`](Self::any), handing `f` the position of the entry (see
+    /// [`entry`](Self::entry)) rather than its sphere.
+    #[inline]
+    pub fn any_entry(&self, q: Query, one_by_one: bool, mut f: impl FnMut(usize) -> bool) -> bool {
         if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, &mut f) {
             return true;
         }
@@ -232,6 +277,19 @@ impl<const N: usize> LightBins<N> {
         false
     }
 
+    /// Entry `e`.
+    #[inline(always)]
+    pub fn entry(&self, e: usize) -> Shadow {
+        Shadow {
+            u_lo: self.u_lo[e],
+            u_hi: self.u_hi[e],
+            w_lo: self.w_lo[e],
+            w_hi: self.w_hi[e],
+            l_hi: self.l_hi[e],
+            index: self.index[e],
+        }
+    }
+
     /// Entries `from..to` of the eight starting at `k` (read from
     /// `N - 8` when the arrays end sooner), passed to `f` where their
     /// bounds meet `q`, in entry order.
@@ -247,14 +305,7 @@ impl<const N: usize> LightBins<N> {
     ) -> bool {
         if one_by_one {
             let end = (k + 8).min(to);
-            return (from.max(k)..end).any(|e| {
-                self.u_lo[e] <= q.u_hi
-                    && self.u_hi[e] >= q.u_lo
-                    && self.w_lo[e] <= q.w_hi
-                    && self.w_hi[e] >= q.w_lo
-                    && self.l_hi[e] >= q.l_lo
-                    && f(usize::from(self.index[e]))
-            });
+            return (from.max(k)..end).any(|e| self.entry(e).meets(&q) && f(e));
         }
         let at = if N >= 8 { k.min(N - 8) } else { 0 };
         let near = load(&self.u_lo, at).simd_le(f32x8::splat(q.u_hi))
@@ -273,7 +324,7 @@ impl<const N: usize> LightBins<N> {
         let mut bits = near.to_bitmask() & lanes(to) & !lanes(from);
         while bits != 0 {
             let lane = bits.trailing_zeros() as usize;
-            if f(usize::from(self.index[at + lane])) {
+            if f(at + lane) {
                 return true;
             }
             bits &= bits - 1;
