@@ -266,27 +266,13 @@ fn occluded<R: Real, const N: usize>(
     active: R::Mask,
     cache: &mut ShadowCache,
 ) -> R::Mask {
-    let l = pre.light;
-    let mut blocked = R::no_lanes();
-    let own = R::index_lane(o.index, 0);
-    let test = |index: usize| {
-        // One ray never shadows itself: its own sphere (on the floor of a
-        // scene, every pixel's) is skipped before the test, which would
-        // compute the whole miss first.
-        if R::LANES == 1 && index == own {
-            return false;
-        }
-        let meets = hit::shadow_ray(&pre.spheres, index, o, l);
-        blocked = blocked | meets;
-        R::none(active & !blocked)
-    };
     // Below the crossover, testing every sphere beats finding the few.
     let bins = bins.filter(|_| pre.spheres.len() > every_max);
     let Some(bins) = bins else {
-        let _ = (0..pre.spheres.len()).any(test);
-        return blocked;
+        return blocked_by(pre, 0..pre.spheres.len(), o, active);
     };
     let bins = &bins.shadow;
+    let l = pre.light;
     let (inf, neg_inf) = (R::splat(f32::INFINITY), R::splat(f32::NEG_INFINITY));
     let p = o.p;
     let pu = p.dot_one(bins.u);
@@ -302,24 +288,82 @@ fn occluded<R: Real, const N: usize>(
     // operation; a one-ray kernel, or lanes kept in memory, test them
     // one by one (the same entries, in the same order).
     let one_by_one = R::LANES == 1 || !VECTOR_REGISTERS;
-    if !cache.covers(query) {
-        cache.refill(bins, query, one_by_one);
+    // One ray's own sphere is left out of the list (the floor's pixels
+    // then mostly find it empty); lanes on several spheres keep them all.
+    let skip = if R::LANES == 1 {
+        R::index_lane(o.index, 0)
+    } else {
+        usize::MAX
+    };
+    if !cache.covers(query, skip) {
+        cache.refill(bins, query, one_by_one, skip);
     }
     if cache.overflowed {
-        bins.any(query, one_by_one, test);
-    } else {
-        // The cache lists the entries of a wider region: their bounds
-        // against this query first, as the bins would check them.
-        let _ = cache
-            .list
-            .iter()
-            .map(|&e| bins.entry(usize::from(e)))
-            .filter(|s| s.meets(&query))
-            .map(|s| usize::from(s.index))
-            .any(test);
+        return blocked_in_bins(pre, bins, query, one_by_one, o, active);
+    }
+    // The cache lists the entries of a wider region: their bounds against
+    // this query first, as the bins would check them. A plain loop, so
+    // that nothing of `o` has to be kept in memory for a closure.
+    let mut blocked = R::no_lanes();
+    for &e in &cache.list {
+        let shadow = bins.entry(usize::from(e));
+        if shadow.meets(&query) {
+            blocked = blocked | hit::shadow_ray(&pre.spheres, usize::from(shadow.index), o, l);
+            if R::none(active & !blocked) {
+                break;
+            }
+        }
     }
     blocked
 }
+
+/// Which lanes of `active` the spheres `candidates` block, stopping when
+/// all are.
+#[inline(always)]
+fn blocked_by<R: Real, const N: usize>(
+    pre: &Prepared<Vec<Ball, N>>,
+    candidates: impl IntoIterator<Item = usize>,
+    o: &Origin<R>,
+    active: R::Mask,
+) -> R::Mask {
+    let own = R::index_lane(o.index, 0);
+    let mut blocked = R::no_lanes();
+    for index in candidates {
+        // One ray never shadows itself: its own sphere is skipped before
+        // the test, which would compute the whole miss first.
+        if R::LANES == 1 && index == own {
+            continue;
+        }
+        blocked = blocked | hit::shadow_ray(&pre.spheres, index, o, pre.light);
+        if R::none(active & !blocked) {
+            break;
+        }
+    }
+    blocked
+}
+
+/// [`blocked_by`] the bins' candidates for `query`: where the cache
+/// overflowed, out of line.
+#[inline(never)]
+fn blocked_in_bins<R: Real, const N: usize>(
+    pre: &Prepared<Vec<Ball, N>>,
+    bins: &LightBins<N>,
+    query: Query,
+    one_by_one: bool,
+    o: &Origin<R>,
+    active: R::Mask,
+) -> R::Mask {
+    let own = R::index_lane(o.index, 0);
+    let mut blocked = R::no_lanes();
+    bins.any(query, one_by_one, |index| {
+        if R::LANES > 1 || index != own {
+            blocked = blocked | hit::shadow_ray(&pre.spheres, index, o, pre.light);
+        }
+        R::none(active & !blocked)
+    });
+    blocked
+}
+
 /// Most candidates a [`ShadowCache`] keeps.
 const CACHED: usize = 16;
 
@@ -335,6 +379,8 @@ struct ShadowCache {
     /// More than `CACHED` candidates: query the bins for each group while
     /// inside `bounds`.
     overflowed: bool,
+    /// The sphere left out of `list` (`usize::MAX`: none).
+    skip: usize,
 }
 
 impl ShadowCache {
@@ -349,22 +395,32 @@ impl ShadowCache {
             },
             list: Vec::new(),
             overflowed: false,
+            skip: usize::MAX,
         }
     }
 
     #[inline]
-    fn covers(&self, q: Query) -> bool {
+    fn covers(&self, q: Query, skip: usize) -> bool {
         let b = &self.bounds;
-        b.u_lo <= q.u_lo
+        self.skip == skip
+            && b.u_lo <= q.u_lo
             && q.u_hi <= b.u_hi
             && b.w_lo <= q.w_lo
             && q.w_hi <= b.w_hi
             && b.l_lo <= q.l_lo
     }
 
-    /// Fills the list for `q` widened by the bins' margin.
+    /// Fills the list for `q` widened by the bins' margin, leaving out
+    /// sphere `skip`.
     #[inline(never)]
-    fn refill<const N: usize>(&mut self, bins: &LightBins<N>, q: Query, one_by_one: bool) {
+    fn refill<const N: usize>(
+        &mut self,
+        bins: &LightBins<N>,
+        q: Query,
+        one_by_one: bool,
+        skip: usize,
+    ) {
+        self.skip = skip;
         let m = bins.margin();
         self.bounds = Query {
             u_lo: q.u_lo - m,
@@ -375,6 +431,8 @@ impl ShadowCache {
         };
         self.list.clear();
         let list = &mut self.list;
-        self.overflowed = bins.any_entry(self.bounds, one_by_one, |e| list.push(e as u16).is_err());
+        self.overflowed = bins.any_entry(self.bounds, one_by_one, |e| {
+            usize::from(bins.entry(e).index) != skip && list.push(e as u16).is_err()
+        });
     }
 }
