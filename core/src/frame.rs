@@ -1,7 +1,7 @@
 //! A scene prepared for rendering from one camera position, and the render
 //! calls that fill caller buffers.
 
-use crate::kernel::{self, Bins};
+use crate::kernel::{self, Bins, Span};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 use crate::tone::{Pixel, Rgb565, Tone, ToneMap};
@@ -59,8 +59,10 @@ pub(crate) trait Search {
     type Balls;
     /// The prepared scene.
     fn pre(&self) -> &Prepared<Self::Balls>;
-    /// Pixels `x0 .. x0 + out.len()` of row `row` (`x0` a multiple of 8).
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]);
+    /// Pixels `x0 .. x0 + out.len()` of row `row` (`x0` a multiple of 8),
+    /// or (returning [`Span::Background`]) none where every one is the
+    /// background.
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span;
 }
 
 impl<const N: usize> Search for Inline<N> {
@@ -70,8 +72,8 @@ impl<const N: usize> Search for Inline<N> {
         &self.pre
     }
 
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out);
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span {
+        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out)
     }
 }
 
@@ -291,11 +293,16 @@ impl<D: Search> FrameOf<D> {
     ) -> Result<(), Error> {
         self.check_row(row, out.len())?;
         let map = self.bound_tone().with_encoding(encoding);
-        self.toned_with(
+        // In three channels whatever the scene's: a grey scene's white
+        // twin gives the same words, and a display firmware then carries
+        // one kernel instead of two (2.3 KB of the minimal program's
+        // Cortex-M4F flash, for a grey scene a few cycles a pixel).
+        self.toned_with::<_, _, _, true>(
             kernel,
             row,
             out,
             |b| Rgb565::from_grey(&map, b).0,
+            #[inline(always)]
             |c| Rgb565::from_rgb(&map, c).0,
         );
         Ok(())
@@ -376,8 +383,18 @@ impl<D: Search> FrameOf<D> {
     /// colour scene), found by rendering it once without storing it.
     pub fn normalize_tone(&self, kernel: Kernel) -> ToneMap {
         let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        let background = self.pre().background;
+        let (bg_lo, bg_hi) = if self.pre().grey {
+            (background.r, background.r)
+        } else {
+            (background.min_channel(), background.max_channel())
+        };
         for j in 0..self.pre().height {
-            self.for_each_chunk(kernel, j, |_, chunk| match chunk {
+            self.for_each_chunk::<false>(kernel, j, |_, chunk| match chunk {
+                Chunk::Background(_) => {
+                    lo = lo.min(bg_lo);
+                    hi = hi.max(bg_hi);
+                }
                 Chunk::Grey(values) => {
                     for &b in values {
                         lo = lo.min(b);
@@ -407,7 +424,7 @@ impl<D: Search> FrameOf<D> {
     }
 
     fn toned_row<P: Pixel>(&self, kernel: Kernel, row: u32, out: &mut [P], map: &ToneMap) {
-        self.toned_with(
+        self.toned_with::<_, _, _, false>(
             kernel,
             row,
             out,
@@ -417,24 +434,43 @@ impl<D: Search> FrameOf<D> {
     }
 
     /// Fills `out` with row `row` toned by `grey` or `rgb` (whichever the
-    /// scene's channels need).
-    fn toned_with<T: Copy>(
+    /// scene's channels need; `rgb` alone with `THREE`).
+    fn toned_with<T: Copy, G: Fn(f32) -> T, C: Fn(Rgb) -> T, const THREE: bool>(
         &self,
         kernel: Kernel,
         row: u32,
         out: &mut [T],
-        grey: impl Fn(f32) -> T,
-        rgb: impl Fn(Rgb) -> T,
+        grey: G,
+        rgb: C,
     ) {
         // Runs of one value (the background above all, a flat shadow) are
         // common: a run is toned once. By bits, so a repeat gives exactly
         // what toning it again would.
         let (mut last_grey, mut last_rgb) = (Runs(None), Runs(None));
-        self.for_each_chunk(kernel, row, |x0, chunk| {
+        let background = self.pre().background;
+        let grey_scene = self.pre().grey;
+        self.for_each_chunk::<THREE>(kernel, row, |x0, chunk| {
             let out = &mut out[x0..];
             match chunk {
-                Chunk::Grey(values) => last_grey.map(values, out, |b| b.to_bits(), &grey),
-                Chunk::Rgb(values) => last_rgb.map(values, out, RgbBits::of, &rgb),
+                Chunk::Grey(values) => last_grey.map(values, out, |b| b.to_bits(), |&b| grey(b)),
+                Chunk::Rgb(values) => {
+                    // Inlined into the loop: as a call it saved and restored
+                    // the FP registers at every change of colour.
+                    last_rgb.map(
+                        values,
+                        out,
+                        RgbBits::of,
+                        #[inline(always)]
+                        |c| rgb(*c),
+                    )
+                }
+                // One run: toned once (or not at all, after another).
+                Chunk::Background(n) if grey_scene && !THREE => {
+                    last_grey.fill(&background.r, &mut out[..n], |b| b.to_bits(), |&b| grey(b));
+                }
+                Chunk::Background(n) => {
+                    last_rgb.fill(&background, &mut out[..n], RgbBits::of, |&c| rgb(c));
+                }
             }
         });
     }
@@ -449,7 +485,7 @@ impl<D: Search> FrameOf<D> {
         mut grey: impl FnMut(f32) -> T,
         mut rgb: impl FnMut(Rgb) -> T,
     ) {
-        self.for_each_chunk(kernel, row, |x0, chunk| {
+        self.for_each_chunk::<false>(kernel, row, |x0, chunk| {
             let out = &mut out[x0..];
             match chunk {
                 Chunk::Grey(values) => {
@@ -462,6 +498,16 @@ impl<D: Search> FrameOf<D> {
                         *o = rgb(c);
                     }
                 }
+                Chunk::Background(n) => {
+                    let background = self.pre().background;
+                    for o in &mut out[..n] {
+                        *o = if self.pre().grey {
+                            grey(background.r)
+                        } else {
+                            rgb(background)
+                        };
+                    }
+                }
             }
         });
     }
@@ -469,21 +515,37 @@ impl<D: Search> FrameOf<D> {
     /// Renders row `row` in chunks of at most [`CHUNK`] pixels on the
     /// stack, in the scene's own channels, handing each to `f` with its
     /// first column.
-    fn for_each_chunk(&self, kernel: Kernel, row: u32, mut f: impl FnMut(usize, Chunk<'_>)) {
+    /// With `THREE`, in three channels whatever the scene's.
+    fn for_each_chunk<const THREE: bool>(
+        &self,
+        kernel: Kernel,
+        row: u32,
+        mut f: impl FnMut(usize, Chunk<'_>),
+    ) {
         let width = self.pre().width as usize;
-        if self.pre().grey {
+        if self.pre().grey && !THREE {
             let mut chunk = [0.0f32; CHUNK];
             for x0 in (0..width).step_by(CHUNK) {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
-                self.span(kernel, row, x0 as u32, values);
-                f(x0, Chunk::Grey(values));
+                f(
+                    x0,
+                    match self.data.span(kernel, row, x0 as u32, values) {
+                        Span::Drawn => Chunk::Grey(values),
+                        Span::Background => Chunk::Background(values.len()),
+                    },
+                );
             }
         } else {
             let mut chunk = [Rgb::default(); CHUNK];
             for x0 in (0..width).step_by(CHUNK) {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
-                self.span(kernel, row, x0 as u32, values);
-                f(x0, Chunk::Rgb(values));
+                f(
+                    x0,
+                    match self.data.span(kernel, row, x0 as u32, values) {
+                        Span::Drawn => Chunk::Rgb(values),
+                        Span::Background => Chunk::Background(values.len()),
+                    },
+                );
             }
         }
     }
@@ -491,7 +553,9 @@ impl<D: Search> FrameOf<D> {
     /// Pixels `x0 .. x0 + out.len()` of row `row`: one ray per pixel, or
     /// the mean of the `n x n` samples.
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        self.data.span(kernel, row, x0, out);
+        if self.data.span(kernel, row, x0, out) == Span::Background {
+            P::fill(out, P::background(self.pre()));
+        }
     }
 
     fn check_row(&self, row: u32, len: usize) -> Result<(), Error> {
@@ -530,6 +594,9 @@ const CHUNK: usize = 64;
 enum Chunk<'a> {
     Grey(&'a [f32]),
     Rgb(&'a [Rgb]),
+    /// This many pixels of the background (of either kind of scene): no
+    /// sphere can be seen there, so none was rendered.
+    Background(usize),
 }
 
 /// Linear outputs: brightness in one channel or three.
@@ -566,7 +633,7 @@ struct RgbBits([u32; 3]);
 
 impl RgbBits {
     #[inline(always)]
-    fn of(c: Rgb) -> Self {
+    fn of(c: &Rgb) -> Self {
         Self([c.r.to_bits(), c.g.to_bits(), c.b.to_bits()])
     }
 }
@@ -593,14 +660,16 @@ impl<K: PartialEq + Copy, T: Copy> Runs<K, T> {
         &mut self,
         values: &[V],
         out: &mut [T],
-        key: impl Fn(V) -> K,
-        f: impl Fn(V) -> T,
+        key: impl Fn(&V) -> K,
+        f: impl Fn(&V) -> T,
     ) {
-        let Some(&first) = values.first() else {
+        let Some(first) = values.first() else {
             return;
         };
         let (mut k, mut v) = self.0.unwrap_or_else(|| (key(first), f(first)));
-        for (o, &x) in out.iter_mut().zip(values) {
+        // `f` takes the input where it lies: by value, an `Rgb` was copied
+        // to the stack at every pixel for the call that rarely comes.
+        for (o, x) in out.iter_mut().zip(values) {
             let kx = key(x);
             if kx != k {
                 (k, v) = (kx, f(x));
@@ -608,6 +677,18 @@ impl<K: PartialEq + Copy, T: Copy> Runs<K, T> {
             *o = v;
         }
         self.0 = Some((k, v));
+    }
+
+    /// Fills `out` with `x` converted by `f`: one run.
+    #[inline(always)]
+    fn fill<V>(&mut self, x: &V, out: &mut [T], key: impl Fn(&V) -> K, f: impl Fn(&V) -> T) {
+        let kx = key(x);
+        let v = match self.0 {
+            Some((k, v)) if k == kx => v,
+            _ => f(x),
+        };
+        out.fill(v);
+        self.0 = Some((kx, v));
     }
 }
 

@@ -2,7 +2,7 @@
 
 use crate::fork::{self, Fork, Sequential};
 use crate::frame::{FrameOf, Search as FrameSearch};
-use crate::kernel::{self, tiled};
+use crate::kernel::{self, Span, tiled};
 use crate::prepared::Prepared;
 use crate::shade::Paint;
 use crate::storage::{self, Storage};
@@ -60,7 +60,7 @@ impl<S: Storage> FrameSearch for Tiled<S> {
         &self.head
     }
 
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
+    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span {
         let (balls, words) = self.storage.parts();
         let pre = self.head.with(&balls[..self.len]);
         // One search for large scenes, eight lanes wide: every kernel but
@@ -69,6 +69,7 @@ impl<S: Storage> FrameSearch for Tiled<S> {
             Kernel::Scalar => kernel::scalar::render_span(&pre, row, x0, out),
             _ => tiled::render_span(&pre, &self.search, words, row, x0, out),
         }
+        Span::Drawn
     }
 }
 

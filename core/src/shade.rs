@@ -146,7 +146,7 @@ pub(crate) trait Paint: Copy + Default {
     /// The background in every lane.
     fn background_lanes<R: Real, B: Balls>(pre: &Prepared<B>) -> Self::Lanes<R>;
     /// The pixel of a ray that hits nothing.
-    fn background<B: Balls>(pre: &Prepared<B>) -> Self;
+    fn background<B>(pre: &Prepared<B>) -> Self;
     /// `a + (b - c)`, channel by channel.
     fn add_offset<R: Real>(
         a: Self::Lanes<R>,
@@ -199,7 +199,7 @@ impl Paint for f32 {
         R::splat(pre.background.r)
     }
 
-    fn background<B: Balls>(pre: &Prepared<B>) -> f32 {
+    fn background<B>(pre: &Prepared<B>) -> f32 {
         pre.background.r
     }
 
@@ -264,7 +264,7 @@ impl Paint for Rgb {
         pre.background.to_array().map(R::splat)
     }
 
-    fn background<B: Balls>(pre: &Prepared<B>) -> Rgb {
+    fn background<B>(pre: &Prepared<B>) -> Rgb {
         pre.background
     }
 

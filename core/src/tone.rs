@@ -108,7 +108,10 @@ impl ToneMap {
 
     /// Maps a colour to a display's RGB565 word:
     /// `round(31 r) << 11 | round(63 g) << 5 | round(31 b)`.
-    #[inline]
+    // Always inlined: as a call on the Cortex-M4F it saved and restored
+    // six FP register pairs for every pixel (shadows scene: 592 cycles a
+    // pixel against 471 in grey).
+    #[inline(always)]
     pub fn to_rgb565(&self, c: Rgb) -> u16 {
         let level = |v: f32, max: f32| (self.value(v) * max + 0.5) as u32 as u16;
         (level(c.r, 31.0) << 11) | (level(c.g, 63.0) << 5) | level(c.b, 31.0)

@@ -14,6 +14,7 @@
 use heapless::Vec;
 
 use super::simd::{self, Bins, CHUNK};
+use super::{Span, scalar};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 
@@ -21,7 +22,7 @@ use crate::shade::Paint;
 /// querying the light bins. Measured on the Cortex-M4F under
 /// `tests/firmware/run.sh` (tests/firmware/README.md, "The binned
 /// kernel"), not carried over from the SIMD kernel's crossover.
-const SHADOW_EVERY_MAX: usize = 4;
+const SHADOW_EVERY_MAX: usize = 0;
 
 // Out of line: inlined beside the other kernels into one caller, the
 // kernels' row buffers can add up on the stack instead of sharing it
@@ -33,6 +34,16 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     row: u32,
     x0: u32,
     out: &mut [P],
-) {
-    simd::render_groups::<f32, P, N, CHUNK>(pre, bins, SHADOW_EVERY_MAX, row, x0, out);
+) -> Span {
+    match bins {
+        Some(bins) => {
+            simd::render_groups::<f32, P, N, CHUNK>(pre, bins, SHADOW_EVERY_MAX, row, x0, out)
+        }
+        // Without bins this kernel is the reference, which is compiled in
+        // already: no second copy of the every-sphere search.
+        None => {
+            scalar::render_span(pre, row, x0, out);
+            Span::Drawn
+        }
+    }
 }

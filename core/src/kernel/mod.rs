@@ -96,6 +96,18 @@ pub(crate) const VECTOR_REGISTERS: bool = cfg!(any(
     all(target_arch = "wasm32", target_feature = "simd128"),
 ));
 
+/// What a kernel did with a span of a row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[must_use]
+pub(crate) enum Span {
+    /// Every pixel is written.
+    Drawn,
+    /// No sphere can be seen anywhere in the span: every pixel is the
+    /// background, and none was written (the caller fills or tones the
+    /// background once, where it needs it).
+    Background,
+}
+
 /// Renders pixels `x0 .. x0 + out.len()` of row `row`: each the mean of
 /// its `n x n` samples (one ray through the centre for `n = 1`). The
 /// caller has checked that the span lies inside the image.
@@ -106,9 +118,12 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     row: u32,
     x0: u32,
     out: &mut [P],
-) {
+) -> Span {
     match kernel.resolve() {
-        Kernel::Scalar => scalar::render_span(pre, row, x0, out),
+        Kernel::Scalar => {
+            scalar::render_span(pre, row, x0, out);
+            Span::Drawn
+        }
         Kernel::Binned => binned::render_span(pre, bins, row, x0, out),
         _ => simd::render_span(pre, bins, row, x0, out),
     }

@@ -39,11 +39,11 @@ use wide::f32x8;
 
 use self::light_bins::{LightBins, Query};
 use self::screen_bins::{RowSphere, ScreenBins};
-use super::VECTOR_REGISTERS;
 use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
 use super::trace::trace;
+use super::{Span, VECTOR_REGISTERS};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::{Paint, Samples, Surface};
 
@@ -98,47 +98,68 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     row: u32,
     x0: u32,
     out: &mut [P],
-) {
-    render_groups::<f32x8, P, N, { CHUNK / LANES }>(pre, bins, SHADOW_EVERY_MAX, row, x0, out);
+) -> Span {
+    match bins {
+        Some(bins) => render_groups::<f32x8, P, N, { CHUNK / LANES }>(
+            pre,
+            bins,
+            SHADOW_EVERY_MAX,
+            row,
+            x0,
+            out,
+        ),
+        None => {
+            render_every(pre, row, x0, out);
+            Span::Drawn
+        }
+    }
 }
 
-/// The binned search at lane width `R`: groups of `R::LANES` pixels, `G`
-/// of them to a chunk (`G * R::LANES == CHUNK`), shadow rays testing every
-/// sphere when there are at most `every_max`. Written once for this kernel
-/// and the binned scalar one ([`super::binned`]).
-#[inline(always)]
-pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
+/// Every sphere, one group at a time: a frame without bins.
+fn render_every<const N: usize, P: Paint>(
     pre: &Prepared<Vec<Ball, N>>,
-    bins: Option<&Bins<N>>,
-    every_max: usize,
     row: u32,
     x0: u32,
     out: &mut [P],
 ) {
+    let samples = Samples::new(pre.samples);
+    let bg = P::background_lanes::<f32x8, _>(pre);
+    let mut cache = ShadowCache::new();
+    for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
+        let mut acc = bg;
+        for (k, sample) in samples.positions().enumerate() {
+            let rays = Rays::new(pre, row, sample);
+            let (qy, qz) = rays.yz();
+            let every = pre
+                .spheres
+                .iter()
+                .enumerate()
+                .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
+            let s = trace_group(pre, None, SHADOW_EVERY_MAX, rays.at(x), every, &mut cache);
+            acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
+        }
+        P::store(samples.mean::<P, f32x8>(acc, bg), group);
+    }
+}
+
+/// The binned search at lane width `R`: groups of `R::LANES` pixels, `G`
+/// of them to a chunk (`G * R::LANES == CHUNK`), shadow rays testing every
+/// sphere when there are at most `every_max` (0: never). Written once for
+/// this kernel and the binned scalar one ([`super::binned`]).
+#[inline(always)]
+pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
+    pre: &Prepared<Vec<Ball, N>>,
+    bins: &Bins<N>,
+    every_max: usize,
+    row: u32,
+    x0: u32,
+    out: &mut [P],
+) -> Span {
     debug_assert_eq!(G * R::LANES, CHUNK);
     let lanes = R::LANES;
     let samples = Samples::new(pre.samples);
     let bg = P::background_lanes::<R, _>(pre);
     let mut cache = ShadowCache::new();
-    let Some(bins) = bins else {
-        // Every sphere, one group at a time.
-        for (group, x) in out.chunks_mut(lanes).zip((x0..).step_by(lanes)) {
-            let mut acc = bg;
-            for (k, sample) in samples.positions().enumerate() {
-                let rays = Rays::new(pre, row, sample);
-                let (qy, qz) = rays.yz();
-                let every = pre
-                    .spheres
-                    .iter()
-                    .enumerate()
-                    .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
-                let s = trace_group(pre, None, every_max, rays.at(x), every, &mut cache);
-                acc = samples.add::<P, R>(k, acc, P::paint(pre, &s), bg);
-            }
-            P::store(samples.mean::<P, R>(acc, bg), group);
-        }
-        return;
-    };
     let background = P::background(pre);
     let last = x0 + out.len() as u32 - 1;
     // The lists are filled in place: a `heapless::Vec` of capacity N is
@@ -146,8 +167,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
     let mut row_spheres: Vec<RowSphere, N> = Vec::new();
     bins.screen.row(row, x0, last, &mut row_spheres);
     if row_spheres.is_empty() {
-        P::fill(out, background);
-        return;
+        return Span::Background;
     }
     let mut local: Vec<RowSphere, N> = Vec::new();
     let mut terms: Vec<RowTerms, N> = Vec::new();
@@ -221,6 +241,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
         }
         chunk_x += chunk.len() as u32;
     }
+    Span::Drawn
 }
 
 /// Renders with `search` regardless of the frame's bins, for the tests
@@ -234,9 +255,12 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
     out: &mut [P],
     search: Search,
 ) {
-    match search {
+    let span = match search {
         Search::Binned => render_span(pre, Some(bins), row, x0, out),
         Search::Every => render_span(pre, None, row, x0, out),
+    };
+    if span == Span::Background {
+        P::fill(out, P::background(pre));
     }
 }
 
@@ -267,7 +291,9 @@ fn occluded<R: Real, const N: usize>(
     cache: &mut ShadowCache,
 ) -> R::Mask {
     // Below the crossover, testing every sphere beats finding the few.
-    let bins = bins.filter(|_| pre.spheres.len() > every_max);
+    // (`every_max > 0` first: a kernel without a crossover compiles no
+    // second copy of the search.)
+    let bins = bins.filter(|_| every_max == 0 || pre.spheres.len() > every_max);
     let Some(bins) = bins else {
         return blocked_by(pre, 0..pre.spheres.len(), o, active);
     };
@@ -298,7 +324,9 @@ fn occluded<R: Real, const N: usize>(
     if !cache.covers(query, skip) {
         cache.refill(bins, query, one_by_one, skip);
     }
-    if cache.overflowed {
+    // With room for every sphere the cache cannot overflow: a frame of a
+    // small capacity (firmware's) compiles no second shadow search.
+    if N > CACHED && cache.overflowed {
         return blocked_in_bins(pre, bins, query, one_by_one, o, active);
     }
     // The cache lists the entries of a wider region: their bounds against

@@ -171,7 +171,7 @@ impl<const N: usize> LightBins<N> {
         let margin = if sorted.is_empty() {
             // Every entry is checked by every query: no sweep to size the
             // margin by, so the smallest shadow does.
-            entries.iter().map(extent).fold(f32::INFINITY, f32::min)
+            entries.iter().map(extent).fold(f32::INFINITY, math::min)
         } else {
             reach * 0.5
         };
@@ -245,7 +245,16 @@ impl<const N: usize> LightBins<N> {
     /// [`entry`](Self::entry)) rather than its sphere.
     #[inline]
     pub fn any_entry(&self, q: Query, one_by_one: bool, mut f: impl FnMut(usize) -> bool) -> bool {
-        if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, &mut f) {
+        self.any_dyn(q, one_by_one, &mut f)
+    }
+
+    /// [`any_entry`](Self::any_entry) for any `f`, compiled once: its
+    /// callers (a cache refill, a query past the cache) are rare, and a
+    /// copy of the sweep for each cost a Cortex-M program's flash half a
+    /// kilobyte.
+    #[inline(never)]
+    fn any_dyn(&self, q: Query, one_by_one: bool, f: &mut dyn FnMut(usize) -> bool) -> bool {
+        if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, f) {
             return true;
         }
         if self.wide == self.len {
@@ -263,7 +272,7 @@ impl<const N: usize> LightBins<N> {
         };
         let mut k = usize::from(self.start[bucket]).max(self.wide);
         while k < self.len {
-            if self.block(k, k, self.len, q, one_by_one, &mut f) {
+            if self.block(k, k, self.len, q, one_by_one, f) {
                 return true;
             }
             // Sorted: once the block's last u_lo is past the query, so are
@@ -301,7 +310,7 @@ impl<const N: usize> LightBins<N> {
         to: usize,
         q: Query,
         one_by_one: bool,
-        f: &mut impl FnMut(usize) -> bool,
+        f: &mut dyn FnMut(usize) -> bool,
     ) -> bool {
         if one_by_one {
             let end = (k + 8).min(to);

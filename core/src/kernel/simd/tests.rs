@@ -100,7 +100,10 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
         for x0 in [0, w / 3] {
             let (b, r) = (&mut one[x0..w], &mut reference[x0..w]);
             let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
-            binned::render_span(pre, Some(bins), j, x0 as u32, b);
+            if binned::render_span(pre, Some(bins), j, x0 as u32, b) == Span::Background {
+                // Left to the caller: the background in every pixel.
+                b.fill(<f32 as Paint>::background(pre));
+            }
             scalar::render_span(pre, j, x0 as u32, r);
             for (i, (b, r)) in b.iter().zip(r.iter()).enumerate() {
                 assert!(
