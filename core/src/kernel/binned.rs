@@ -18,10 +18,15 @@ use super::{Span, scalar};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 
-/// Up to this many spheres, a shadow ray tests every sphere instead of
-/// querying the light bins. Measured on the Cortex-M4F under
-/// `tests/firmware/run.sh` (tests/firmware/README.md, "The binned
-/// kernel"), not carried over from the SIMD kernel's crossover.
+/// Up to this many spheres a shadow ray would test every sphere instead of
+/// querying the light bins: none, for this kernel. Measured on the
+/// Cortex-M4F under `tests/firmware/run.sh` (tests/firmware/README.md,
+/// "The binned kernel") with the first 2, 3 and 4 spheres of the shadows
+/// scene: through the bins' row cache, which checks each entry's bounds
+/// before its test and leaves out the ray's own sphere, 443, 448 and 468
+/// cycles a pixel (high estimate) against 432, 490 and 561 with a
+/// crossover of 4, the SIMD kernel's. Zero also keeps the every-sphere
+/// search out of this kernel's code.
 const SHADOW_EVERY_MAX: usize = 0;
 
 // Out of line: inlined beside the other kernels into one caller, the
