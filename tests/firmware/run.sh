@@ -309,7 +309,7 @@ symbols_size() {
 text_size() { arm-none-eabi-size -A "$1" | awk '$1 == ".text" { print $2 }'; }
 thousands() { echo "$1" | sed -e ':a' -e 's/\B[0-9]\{3\}\>/,&/' -e 'ta'; }
 
-echo "== code size (.text; checks and bench: opt-level s, LTO; minimal: opt-level z, LTO)"
+echo "== code size (.text; checks and bench: opt-level 2, LTO; minimal: opt-level z, LTO)"
 minimal_lines=()
 for b in "${boards[@]}"; do
     read -r board _ target <<<"$b"
