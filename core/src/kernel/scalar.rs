@@ -9,9 +9,23 @@ use crate::prepared::{Balls, Prepared};
 use crate::shade::{Paint, Samples};
 
 pub(crate) fn render_span<B: Balls, P: Paint>(pre: &Prepared<B>, row: u32, x0: u32, out: &mut [P]) {
+    every_sphere::<f32, B, P>(pre, row, x0, out, |o, _| occluded(pre, o));
+}
+
+/// Groups of `R::LANES` pixels whose rays test every sphere, shadows by
+/// `occluded` (as [`trace`] takes it): the reference at `f32`, and the
+/// SIMD kernel's search for a frame without bins at `f32x8`.
+#[inline(always)]
+pub(crate) fn every_sphere<R: Real, B: Balls, P: Paint>(
+    pre: &Prepared<B>,
+    row: u32,
+    x0: u32,
+    out: &mut [P],
+    mut occluded: impl FnMut(&Origin<R>, R::Mask) -> R::Mask,
+) {
     let samples = Samples::new(pre.samples);
-    let bg = P::background_lanes::<f32, B>(pre);
-    for (i, px) in (x0..).zip(out.iter_mut()) {
+    let bg = P::background_lanes::<R, B>(pre);
+    for (group, x) in out.chunks_mut(R::LANES).zip((x0..).step_by(R::LANES)) {
         let mut acc = bg;
         for (k, sample) in samples.positions().enumerate() {
             let rays = Rays::new(pre, row, sample);
@@ -21,10 +35,10 @@ pub(crate) fn render_span<B: Balls, P: Paint>(pre: &Prepared<B>, row: u32, x0: u
                 .iter()
                 .enumerate()
                 .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
-            let surface = trace::<f32, B>(pre, rays.at(i), every, |o, _| occluded(pre, o));
-            acc = samples.add::<P, f32>(k, acc, P::paint(pre, &surface), bg);
+            let surface = trace::<R, B>(pre, rays.at(x), every, &mut occluded);
+            acc = samples.add::<P, R>(k, acc, P::paint(pre, &surface), bg);
         }
-        P::store(samples.mean::<P, f32>(acc, bg), core::slice::from_mut(px));
+        P::store(samples.mean::<P, R>(acc, bg), group);
     }
 }
 

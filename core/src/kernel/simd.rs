@@ -43,7 +43,7 @@ use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
 use super::trace::trace;
-use super::{Span, VECTOR_REGISTERS};
+use super::{Span, VECTOR_REGISTERS, scalar};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::{Paint, Samples, Surface};
 
@@ -122,24 +122,10 @@ fn render_every<const N: usize, P: Paint>(
     x0: u32,
     out: &mut [P],
 ) {
-    let samples = Samples::new(pre.samples);
-    let bg = P::background_lanes::<f32x8, _>(pre);
     let mut cache = ShadowCache::new();
-    for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
-        let mut acc = bg;
-        for (k, sample) in samples.positions().enumerate() {
-            let rays = Rays::new(pre, row, sample);
-            let (qy, qz) = rays.yz();
-            let every = pre
-                .spheres
-                .iter()
-                .enumerate()
-                .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
-            let s = trace_group(pre, None, SHADOW_EVERY_MAX, rays.at(x), every, &mut cache);
-            acc = samples.add::<P, f32x8>(k, acc, P::paint(pre, &s), bg);
-        }
-        P::store(samples.mean::<P, f32x8>(acc, bg), group);
-    }
+    scalar::every_sphere::<f32x8, _, P>(pre, row, x0, out, |o, active| {
+        occluded(pre, None, SHADOW_EVERY_MAX, o, active, &mut cache)
+    });
 }
 
 /// The binned search at lane width `R`: groups of `R::LANES` pixels, `G`
