@@ -8,7 +8,8 @@
 use glam::{DVec3, Vec3};
 
 use super::{Search, render_span_with};
-use crate::kernel::{binned, scalar};
+use crate::kernel::{Span, binned, scalar};
+use crate::shade::Paint;
 use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
 
 const N: usize = 48;
