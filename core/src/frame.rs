@@ -296,7 +296,8 @@ impl<D: Search> FrameOf<D> {
         // In three channels whatever the scene's: a grey scene's white
         // twin gives the same words, and a display firmware then carries
         // one kernel instead of two (2.3 KB of the minimal program's
-        // Cortex-M4F flash, for a grey scene a few cycles a pixel).
+        // Cortex-M4F flash; a grey scene's rows cost what its colour
+        // twin's do).
         self.toned_with::<_, _, _, true>(
             kernel,
             row,

@@ -277,8 +277,8 @@ fn occluded<R: Real, const N: usize>(
     cache: &mut ShadowCache,
 ) -> R::Mask {
     // Below the crossover, testing every sphere beats finding the few.
-    // (`every_max > 0` first: a kernel without a crossover compiles no
-    // second copy of the search.)
+    // (`every_max == 0` is decided at compile time: a kernel without a
+    // crossover compiles no every-sphere search.)
     let bins = bins.filter(|_| every_max == 0 || pre.spheres.len() > every_max);
     let Some(bins) = bins else {
         return blocked_by(pre, 0..pre.spheres.len(), o, active);
