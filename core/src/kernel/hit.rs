@@ -127,7 +127,7 @@ pub(crate) fn camera_ray<R: Real>(
     let quick = (r2 - ee) + b2;
     let slack = ee * R::splat(UNSURE);
     if ball.may_be_far && R::any(ee.gt(R::splat(ball.center2))) {
-        return camera_ray_general(ball, q, inv_a2, mode);
+        return camera_ray_general(ball, q.x, q.y, q.z, inv_a2, mode);
     }
     let e = V3 {
         x: ex,
@@ -197,15 +197,24 @@ fn roots<R: Real>(disc: R, b: R, s: R, inv_a2: R, mode: HitMode) -> Option<Camer
     })
 }
 
-/// [`camera_ray`] for any rays, with the anchor chosen per lane by
-/// [`offset`].
+/// [`camera_ray`] for any rays (`q = (qx, qy, qz)`), with the anchor
+/// chosen per lane by [`offset`]. The rays come as three values: as one
+/// `V3` passed by value, the caller kept a copy of it in memory for every
+/// ray (on the Cortex-M4F), for this rare call.
 #[inline]
 pub(crate) fn camera_ray_general<R: Real>(
     ball: &Ball,
-    q: V3<R>,
+    qx: R,
+    qy: R,
+    qz: R,
     inv_a2: R,
     mode: HitMode,
 ) -> Option<CameraHit<R>> {
+    let q = V3 {
+        x: qx,
+        y: qy,
+        z: qz,
+    };
     let (e, s) = offset(ball, q);
     let b = q.dot(e);
     let ee = e.dot(e);
@@ -272,7 +281,8 @@ pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Ve
         return zero.lt(zero);
     }
     let (b, c, disc, on_surface) = if R::any(unsure) {
-        let split = shadow_split(balls, ball, o, l);
+        let f = o.from_centre;
+        let split = shadow_split(balls, ball, o.index, f.x, f.y, f.z, l);
         (
             R::select(unsure, split.0, b),
             R::select(unsure, split.1, c),
@@ -287,21 +297,31 @@ pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Ve
     ((on_surface & inward) | (!on_surface & crosses)) & other
 }
 
-/// `(b, c, disc, on_surface)` of a shadow ray from the split origin: the
-/// rare case, out of line so that the common one stays small enough to
-/// inline into the shadow search.
+/// `(b, c, disc, on_surface)` of a shadow ray from the split origin (the
+/// origin's sphere `index`, its offset from that centre `(fx, fy, fz)`):
+/// the rare case, out of line so that the common one stays small enough
+/// to inline into the shadow search. The origin comes as values: by
+/// reference, the caller kept it in memory for every ray.
 #[cold]
 #[inline(never)]
 fn shadow_split<R: Real>(
     balls: &[Ball],
     ball: &Ball,
-    o: &Origin<R>,
+    index: R::Index,
+    fx: R,
+    fy: R,
+    fz: R,
     l: Vec3,
 ) -> (R, R, R, R::Mask) {
-    let at = |k: usize| &balls[R::index_lane(o.index, k)];
+    let at = |k: usize| &balls[R::index_lane(index, k)];
     let base: V3<R> = V3::from_fn(|k| at(k).center);
     let lo: V3<R> = V3::from_fn(|k| at(k).center_lo);
-    let oc = (base - V3::splat(ball.center)) + ((lo - V3::splat(ball.center_lo)) + o.from_centre);
+    let from_centre = V3 {
+        x: fx,
+        y: fy,
+        z: fz,
+    };
+    let oc = (base - V3::splat(ball.center)) + ((lo - V3::splat(ball.center_lo)) + from_centre);
     let oc2 = oc.dot(oc);
     let b = oc.dot_one(l);
     let perp = oc - V3::splat(l) * b;
