@@ -91,19 +91,35 @@ impl ToneMap {
         }
     }
 
+    /// `round(top * value(b))`, for a level `top` of at most 65535.
+    #[inline(always)]
+    fn level(&self, b: f32, top: f32) -> u32 {
+        match self.encoding {
+            // The clamp after the rounding, in integers: a float-to-u32
+            // cast saturates (below 0 and NaN to 0, one instruction on
+            // ARM), and for a value in [0, 1] the sum is the same as
+            // through `value`. Each clamp of a float is a compare, a move
+            // of the FPU's flags and a select on a Cortex-M4F.
+            Encoding::Linear => {
+                let v = (b - self.low) * self.scale;
+                ((v * top + 0.5) as u32).min(top as u32)
+            }
+            // value in [0, 1], so the sum is in [0.5, top + 0.5];
+            // truncation rounds.
+            _ => (self.value(b) * top + 0.5) as u32,
+        }
+    }
+
     /// Maps one brightness to an 8-bit level, `round(255 * value)`.
     #[inline]
     pub fn to_u8(&self, b: f32) -> u8 {
-        // value in [0, 1], so the sum is in [0.5, 255.5]; truncation rounds.
-        // Through u32: a float-to-u8 cast saturates with two compares that
-        // this range never needs; to u32 it is one instruction on ARM.
-        (self.value(b) * 255.0 + 0.5) as u32 as u8
+        self.level(b, 255.0) as u8
     }
 
     /// Maps one brightness to a 16-bit level, `round(65535 * value)`.
     #[inline]
     pub fn to_u16(&self, b: f32) -> u16 {
-        (self.value(b) * 65535.0 + 0.5) as u16
+        self.level(b, 65535.0) as u16
     }
 
     /// Maps a colour to a display's RGB565 word:
@@ -113,7 +129,7 @@ impl ToneMap {
     // pixel against 471 in grey).
     #[inline(always)]
     pub fn to_rgb565(&self, c: Rgb) -> u16 {
-        let level = |v: f32, max: f32| (self.value(v) * max + 0.5) as u32 as u16;
+        let level = |v: f32, top: f32| self.level(v, top) as u16;
         (level(c.r, 31.0) << 11) | (level(c.g, 63.0) << 5) | level(c.b, 31.0)
     }
 
@@ -221,5 +237,47 @@ impl Pixel for Rgb565 {
     #[inline]
     fn from_rgb(map: &ToneMap, c: Rgb) -> Self {
         Rgb565(map.to_rgb565(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The linear levels clamp after rounding, in integers: the same level
+    /// as rounding the clamped value, for every input (below 0, above 1,
+    /// NaN, the infinities, and a sweep across both edges).
+    #[test]
+    fn linear_levels_equal_rounding_the_clamped_value() {
+        let map = ToneMap::normalize(0.25, 1.75);
+        let clamped = |b: f32, top: f32| {
+            let v = math::min(math::max((b - map.low) * map.scale, 0.0), 1.0);
+            (v * top + 0.5) as u32
+        };
+        let check = |b: f32| {
+            for top in [31.0, 63.0, 255.0, 65535.0] {
+                assert_eq!(map.level(b, top), clamped(b, top), "b = {b:e}, top = {top}");
+            }
+        };
+        for b in [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MAX,
+            -f32::MAX,
+        ] {
+            check(b);
+        }
+        // Steps of an eighth of a 16-bit level, from well below the range
+        // to well above it, and every float near both edges.
+        for k in -40_000..600_000 {
+            check(-0.5 + k as f32 * (1.5 / 65535.0 / 8.0));
+        }
+        for edge in [0.25f32, 1.75] {
+            for d in 1..2000 {
+                check(f32::from_bits(edge.to_bits() + d));
+                check(f32::from_bits(edge.to_bits() - d));
+            }
+        }
     }
 }
