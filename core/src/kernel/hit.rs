@@ -150,7 +150,10 @@ pub(crate) fn camera_ray<R: Real>(
 fn roots_from_eye<R: Real>(d: R, b: R, inv_a2: R, mode: HitMode) -> Option<CameraHit<R>> {
     let zero = R::splat(0.0);
     let inf = R::splat(f32::INFINITY);
-    let root = d.max(zero).sqrt();
+    // One ray only gets here with `d >= 0` (and `d` is never -0: `b^2`
+    // is not), where the `max` changes nothing: it only keeps the lanes
+    // that miss from a NaN.
+    let root = if R::LANES == 1 { d } else { d.max(zero) }.sqrt();
     let t0 = (b - root) * inv_a2;
     let t1 = (b + root) * inv_a2;
     let far_ok = t1.gt(zero);
