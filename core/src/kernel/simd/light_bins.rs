@@ -250,8 +250,8 @@ impl<const N: usize> LightBins<N> {
 
     /// [`any_entry`](Self::any_entry) for any `f`, compiled once: its
     /// callers (a cache refill, a query past the cache) are rare, and a
-    /// copy of the sweep for each cost a Cortex-M program's flash half a
-    /// kilobyte.
+    /// copy of the sweep for each cost the minimal Cortex-M4F program 328
+    /// bytes of flash.
     #[inline(never)]
     fn any_dyn(&self, q: Query, one_by_one: bool, f: &mut dyn FnMut(usize) -> bool) -> bool {
         if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, f) {
