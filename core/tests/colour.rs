@@ -257,3 +257,37 @@ fn pixels_are_toned_encoded_and_packed_as_the_model_says() {
     assert_eq!(map.encoding(), Encoding::Srgb);
     let _: ToneMap = linear;
 }
+
+/// A grey scene's RGB565 rows are rendered in three channels (one kernel
+/// for a display firmware): every word must be the one its grey
+/// brightness, rendered in one channel and toned on its own, packs to.
+/// The background chunks are toned once, so the floor is left out: rows
+/// above and below the two balls show none, and rows with and without
+/// spheres are both checked, with every kernel.
+#[test]
+fn a_grey_scenes_rgb565_rows_pack_its_grey_brightness() {
+    let mut scene = gallery(1);
+    scene.spheres.pop();
+    scene.background = Some(Rgb::grey(0.3));
+    let frame = Frame::new(&scene, HitMode::Near).unwrap();
+    assert!(frame.is_grey());
+    let (w, h) = (frame.width() as usize, frame.height());
+    let map = frame.bound_tone();
+    for kernel in Kernel::ALL {
+        for row in 0..h {
+            let mut grey = vec![0.0f32; w];
+            frame.render_row(kernel, row, &mut grey).unwrap();
+            let mut words = vec![0u16; w];
+            frame
+                .render_row_rgb565(kernel, row, Encoding::Linear, &mut words)
+                .unwrap();
+            for (i, (&b, &word)) in grey.iter().zip(&words).enumerate() {
+                assert_eq!(
+                    word,
+                    map.to_rgb565(Rgb::grey(b)),
+                    "{kernel:?}: pixel ({i}, {row}), brightness {b}"
+                );
+            }
+        }
+    }
+}
