@@ -342,14 +342,8 @@ fn blocked_by<R: Real, const N: usize>(
     o: &Origin<R>,
     active: R::Mask,
 ) -> R::Mask {
-    let own = R::index_lane(o.index, 0);
     let mut blocked = R::no_lanes();
     for index in candidates {
-        // One ray never shadows itself: its own sphere is skipped before
-        // the test, which would compute the whole miss first.
-        if R::LANES == 1 && index == own {
-            continue;
-        }
         blocked = blocked | hit::shadow_ray(&pre.spheres, index, o, pre.light);
         if R::none(active & !blocked) {
             break;
