@@ -500,9 +500,9 @@ impl<D: Search> FrameOf<D> {
                     }
                 }
                 Chunk::Background(n) => {
-                    let background = self.pre().background;
+                    let (background, grey_scene) = (self.pre().background, self.pre().grey);
                     for o in &mut out[..n] {
-                        *o = if self.pre().grey {
+                        *o = if grey_scene {
                             grey(background.r)
                         } else {
                             rgb(background)
