@@ -302,9 +302,9 @@ impl<D: Search> FrameOf<D> {
             kernel,
             row,
             out,
-            |b| Rgb565::from_grey(&map, b).0,
+            move |b| Rgb565::from_grey(&map, b).0,
             #[inline(always)]
-            |c| Rgb565::from_rgb(&map, c).0,
+            move |c| Rgb565::from_rgb(&map, c).0,
         );
         Ok(())
     }
@@ -425,18 +425,19 @@ impl<D: Search> FrameOf<D> {
     }
 
     fn toned_row<P: Pixel>(&self, kernel: Kernel, row: u32, out: &mut [P], map: &ToneMap) {
+        let map = *map;
         self.toned_with::<_, _, _, false>(
             kernel,
             row,
             out,
-            |b| P::from_grey(map, b),
-            |c| P::from_rgb(map, c),
+            move |b| P::from_grey(&map, b),
+            move |c| P::from_rgb(&map, c),
         );
     }
 
     /// Fills `out` with row `row` toned by `grey` or `rgb` (whichever the
     /// scene's channels need; `rgb` alone with `THREE`).
-    fn toned_with<T: Copy, G: Fn(f32) -> T, C: Fn(Rgb) -> T, const THREE: bool>(
+    fn toned_with<T: Copy, G: Fn(f32) -> T + Copy, C: Fn(Rgb) -> T + Copy, const THREE: bool>(
         &self,
         kernel: Kernel,
         row: u32,
@@ -451,6 +452,10 @@ impl<D: Search> FrameOf<D> {
         let background = self.pre().background;
         let grey_scene = self.pre().grey;
         self.for_each_chunk::<THREE>(kernel, row, |x0, chunk| {
+            // Copies, in registers: through the closure's captures, the
+            // tone map was loaded again for every pixel, as each store to
+            // `out` might have changed it.
+            let (grey, rgb) = (grey, rgb);
             let out = &mut out[x0..];
             match chunk {
                 Chunk::Grey(values) => last_grey.map(values, out, |b| b.to_bits(), |&b| grey(b)),
