@@ -41,7 +41,14 @@ pub(crate) fn nearest<R: Real, B: Balls>(
             best_order = R::select_index(h.mask & sooner, order, best_order);
             sooner
         };
-        let closer = h.mask & sooner;
+        // One ray only gets a hit with a root (`camera_ray` returns
+        // `None` otherwise), so its mask is `t < inf`, which `t < best_t`
+        // implies: the branch on the mask is left out.
+        let closer = if R::LANES == 1 && B::SCENE_ORDER {
+            sooner
+        } else {
+            h.mask & sooner
+        };
         best_t = R::select(closer, h.t, best_t);
         best_tau = R::select(closer, h.tau, best_tau);
         best_index = R::select_index(closer, R::splat_index(index), best_index);
@@ -79,7 +86,10 @@ pub(crate) fn surface<R: Real, B: Balls>(
     occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
-    let hit = t.lt(R::splat(f32::INFINITY));
+    // `t < inf` for a `t` that is never NaN, written so that the
+    // Cortex-M4F branches once on it: LLVM turns `t < inf` into `t != inf`,
+    // whose negation takes two branches (equal or unordered).
+    let hit = t.le(R::splat(f32::MAX));
     if R::none(hit) {
         return Surface::miss();
     }
@@ -89,7 +99,7 @@ pub(crate) fn surface<R: Real, B: Balls>(
     let index = R::select_index(hit, index, R::splat_index(first));
     let uniform = R::none(R::index_ne(index, R::splat_index(first)));
     let balls = &pre.spheres[..];
-    let (material, e, inv_r) = if uniform {
+    let (material, e, inv_r): (Lanes<R>, _, _) = if uniform {
         let ball = &balls[first];
         (
             Lanes::splat(ball),
@@ -119,12 +129,24 @@ pub(crate) fn surface<R: Real, B: Balls>(
     let tau = R::select(hit, tau, zero);
     let from_centre = q * tau - e; // P - C, from the anchor
     let m = from_centre * inv_r;
-    let v = shade::toward_eye(q, a2);
     let l = pre.light;
-    let g = Geometry {
-        ml: m.dot_one(l),
-        mv: m.dot(v),
-        vl: v.dot_one(l),
+    let ml = m.dot_one(l);
+    let g = if R::none(material.specular.gt(zero)) {
+        // A matte point's shade does not depend on `v`, only on whether
+        // `m.v < 0`, which the Far mode does not ask: the unit `v` (a
+        // square root and a division) is left out.
+        let mv = match pre.hit {
+            HitMode::Near => sign_of_mv(m, q, a2, hit),
+            HitMode::Far => zero,
+        };
+        Geometry { ml, mv, vl: zero }
+    } else {
+        let v = shade::toward_eye(q, a2);
+        Geometry {
+            ml,
+            mv: m.dot(v),
+            vl: v.dot_one(l),
+        }
     };
     let seen_from_inside = match pre.hit {
         HitMode::Near => g.mv.lt(zero),
@@ -158,6 +180,34 @@ pub(crate) fn surface<R: Real, B: Balls>(
     surface.any_lit = true;
     surface
 }
+
+/// `m.v` where its sign is all that is needed (`v` the unit vector toward
+/// the eye, [`shade::toward_eye`]): a value below zero exactly where
+/// `m.v`, computed, is.
+///
+/// As `v = -q / |q|`, `m.v` has the sign of `-m.q`. Computed, the two can
+/// differ only near zero: `m.v` is within `4 u` (`u = eps / 2`) times
+/// `|q|^-1 sum |m_i q_i|` of its exact value, and `m.q` within `3 u sum
+/// |m_i q_i|`, so where `|m.q|` exceeds `16 eps` times that sum (with
+/// rounding of the sum itself, above `13 u` of it) both have the exact
+/// sign. The retina is scaled so that `|q|^2 <= 3` (and `|q|^-1 >= 0.57`):
+/// underflow adds absolute errors near `2^-149`, which the `2^-100` added
+/// to the bound leaves far behind. A lane short of the bound (a ray
+/// grazing its sphere) gets `m.v` itself.
+#[inline]
+fn sign_of_mv<R: Real>(m: V3<R>, q: V3<R>, a2: R, hit: R::Mask) -> R {
+    let (x, y, z) = (m.x * q.x, m.y * q.y, m.z * q.z);
+    let mq = x + y + z;
+    let size = x.abs() + y.abs() + z.abs();
+    let bound = size * R::splat(16.0 * f32::EPSILON) + R::splat(MQ_MIN);
+    if R::none(hit & !mq.abs().gt(bound)) {
+        return -mq;
+    }
+    m.dot(shade::toward_eye(q, a2))
+}
+
+/// `2^-100`, see [`sign_of_mv`].
+const MQ_MIN: f32 = 1.0 / (1u128 << 100) as f32;
 
 /// Lane `k` of a lane group of vectors, as one vector.
 #[inline]
