@@ -155,20 +155,16 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
     if row_spheres.is_empty() {
         return Span::Background;
     }
-    let mut local: Vec<RowSphere, N> = Vec::new();
-    let mut terms: Vec<RowTerms, N> = Vec::new();
+    // The chunk's spheres with their terms, side by side: as two lists
+    // zipped, each pixel of the one-ray kernel took the shorter length
+    // and rebuilt both pointers per candidate.
+    let mut terms: Vec<(RowSphere, RowTerms), N> = Vec::new();
     let mut chunk_x = x0;
     for chunk in out.chunks_mut(CHUNK) {
         let chunk_last = chunk_x + chunk.len() as u32 - 1;
-        local.clear();
-        // A subset of the row's list, which has room for every sphere.
-        local.extend(
-            row_spheres
-                .iter()
-                .filter(|s| u32::from(s.x0) <= chunk_last && chunk_x <= u32::from(s.x1))
-                .copied(),
-        );
-        if local.is_empty() {
+        let in_chunk =
+            move |s: &&RowSphere| u32::from(s.x0) <= chunk_last && chunk_x <= u32::from(s.x1);
+        if !row_spheres.iter().any(|s| in_chunk(&s)) {
             P::fill(chunk, background);
             chunk_x += chunk.len() as u32;
             continue;
@@ -182,22 +178,23 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
             let rays = Rays::new(pre, row, sample);
             let (qy, qz) = rays.yz();
             terms.clear();
-            terms.extend(
-                local
-                    .iter()
-                    .map(|s| RowTerms::new(&pre.spheres[usize::from(s.index)], qy, qz)),
-            );
+            // A subset of the row's list, which has room for every sphere.
+            terms.extend(row_spheres.iter().filter(in_chunk).map(|s| {
+                (
+                    *s,
+                    RowTerms::new(&pre.spheres[usize::from(s.index)], qy, qz),
+                )
+            }));
             // A last, partial group: the lanes past the end are real rays
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
             let mut x = chunk_x;
             for (g, group) in chunk.chunks_mut(lanes).enumerate() {
                 let group_last = x + lanes as u32 - 1;
-                let candidates = local
+                let candidates = terms
                     .iter()
-                    .zip(&terms)
                     .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
-                    .map(|(s, t)| (usize::from(s.index), *t));
+                    .map(|&(s, t)| (usize::from(s.index), t));
                 let s = trace_group(
                     pre,
                     Some(bins),
