@@ -78,3 +78,58 @@ fn exact_tie_goes_to_the_sphere_listed_first() {
         assert_eq!(index, 0, "{hit:?}");
     }
 }
+
+/// `sign_of_mv` says `m.v < 0` exactly where `m.v`, as computed through
+/// the unit vector toward the eye, is below zero: over random rays and
+/// normals, many of them within a few ulps of perpendicular (where the
+/// sign of `m.q` alone goes wrong), and both signs.
+#[test]
+fn sign_of_mv_agrees_with_the_computed_m_dot_v() {
+    use super::lanes::V3;
+    use crate::shade::toward_eye;
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut unit = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+    };
+    let (mut shortcut, mut by_sign_alone_wrong) = (0, 0);
+    for k in 0..200_000 {
+        // A retina point as the frame scales it: every coordinate at most
+        // 1, q.z (the focal length) positive.
+        let q = Vec3::new(unit(), unit(), unit().abs().max(1e-3));
+        let n = Vec3::new(unit(), unit(), unit()).normalize_or(Vec3::X);
+        // Most normals nearly perpendicular to q, off by a few ulps or more.
+        let tilt = [0.0, 1e-9, 1e-8, 1e-7, 1e-6, 1e-3][k % 6] * if k % 12 < 6 { 1.0 } else { -1.0 };
+        let qn = q.normalize();
+        let m = (n - qn * n.dot(qn) + qn * tilt).normalize_or(Vec3::Y);
+        let (mq, qq) = (
+            V3::<f32> {
+                x: m.x,
+                y: m.y,
+                z: m.z,
+            },
+            V3::<f32> {
+                x: q.x,
+                y: q.y,
+                z: q.z,
+            },
+        );
+        let a2 = qq.dot(qq);
+        let mv = mq.dot(toward_eye(qq, a2));
+        let sign = trace::sign_of_mv(mq, qq, a2, true);
+        assert_eq!(
+            sign < 0.0,
+            mv < 0.0,
+            "m {m} q {q}: m.v {mv:e}, sign_of_mv {sign:e}"
+        );
+        let by_sign = -mq.dot(qq);
+        shortcut += usize::from(sign == by_sign);
+        by_sign_alone_wrong += usize::from((by_sign < 0.0) != (mv < 0.0));
+    }
+    // The test means something: most cases take the shortcut, and on
+    // some the sign of m.q alone would have been wrong.
+    assert!(shortcut > 50_000, "{shortcut} shortcuts");
+    assert!(by_sign_alone_wrong > 0, "no case where the bound matters");
+}

@@ -195,7 +195,7 @@ pub(crate) fn surface<R: Real, B: Balls>(
 /// to the bound leaves far behind. A lane short of the bound (a ray
 /// grazing its sphere) gets `m.v` itself.
 #[inline]
-fn sign_of_mv<R: Real>(m: V3<R>, q: V3<R>, a2: R, hit: R::Mask) -> R {
+pub(crate) fn sign_of_mv<R: Real>(m: V3<R>, q: V3<R>, a2: R, hit: R::Mask) -> R {
     let (x, y, z) = (m.x * q.x, m.y * q.y, m.z * q.z);
     let mq = x + y + z;
     let size = x.abs() + y.abs() + z.abs();
