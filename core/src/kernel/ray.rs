@@ -57,6 +57,20 @@ impl Rays {
         (self.qy, self.qz)
     }
 
+    /// The rays of the `R::LANES` pixels after those of `q` (which
+    /// [`Rays::at`] gave for some column): the same values as `at` gives
+    /// for the next column group, for one addition. Exactly: every
+    /// `q.x / scale` is a multiple of `1 / 32` below `2^15` (columns below
+    /// 16384, at most 16 samples), as is the step, and the scale is a power
+    /// of two, so no sum rounds.
+    #[inline]
+    pub fn next<R: Real>(&self, q: V3<R>) -> V3<R> {
+        V3 {
+            x: q.x + R::splat(R::LANES as f32 * self.scale),
+            ..q
+        }
+    }
+
     /// The rays of the `R::LANES` pixels starting at column `x`.
     #[inline]
     pub fn at<R: Real>(&self, x: u32) -> V3<R> {

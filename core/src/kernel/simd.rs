@@ -189,20 +189,14 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
             // just off the span (harmless to trace), and only the lanes
             // inside are stored.
             let mut x = chunk_x;
+            let mut q = rays.at::<R>(x);
             for (g, group) in chunk.chunks_mut(lanes).enumerate() {
                 let group_last = x + lanes as u32 - 1;
                 let candidates = terms
                     .iter()
                     .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|&(s, t)| (usize::from(s.index), t));
-                let s = trace_group(
-                    pre,
-                    Some(bins),
-                    every_max,
-                    rays.at(x),
-                    candidates,
-                    &mut cache,
-                );
+                let s = trace_group(pre, Some(bins), every_max, q, candidates, &mut cache);
                 let v = P::paint(pre, &s);
                 if samples.single() {
                     // One sample: straight to the output, as it is.
@@ -215,6 +209,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
                     acc[g] = samples.add::<P, R>(k, acc[g], v, bg);
                 }
                 x += lanes as u32;
+                q = rays.next(q);
             }
         }
         if !samples.single() {
