@@ -299,8 +299,12 @@ fn occluded<R: Real, const N: usize>(
     } else {
         usize::MAX
     };
-    if !cache.covers(query, skip) {
-        cache.refill(bins, query, one_by_one, skip);
+    // One ray's cache lists its region's entries whatever their depth
+    // along the light (each entry's depth is checked below anyway): one
+    // comparison fewer per pixel, and the cache seldom holds more.
+    let depth = R::LANES > 1;
+    if !cache.covers(query, skip, depth) {
+        cache.refill(bins, query, one_by_one, skip, depth);
     }
     // With room for every sphere the cache cannot overflow: a frame of a
     // small capacity (firmware's) compiles no second shadow search.
@@ -401,19 +405,21 @@ impl ShadowCache {
         }
     }
 
+    /// Whether the list serves `q` with sphere `skip` left out (`depth`:
+    /// and `q`'s depth, as the list was filled with `depth`).
     #[inline]
-    fn covers(&self, q: Query, skip: usize) -> bool {
+    fn covers(&self, q: Query, skip: usize, depth: bool) -> bool {
         let b = &self.bounds;
         self.skip == skip
             && b.u_lo <= q.u_lo
             && q.u_hi <= b.u_hi
             && b.w_lo <= q.w_lo
             && q.w_hi <= b.w_hi
-            && b.l_lo <= q.l_lo
+            && (!depth || b.l_lo <= q.l_lo)
     }
 
     /// Fills the list for `q` widened by the bins' margin, leaving out
-    /// sphere `skip`.
+    /// sphere `skip`; without `depth`, for any depth along the light.
     #[inline(never)]
     fn refill<const N: usize>(
         &mut self,
@@ -421,6 +427,7 @@ impl ShadowCache {
         q: Query,
         one_by_one: bool,
         skip: usize,
+        depth: bool,
     ) {
         self.skip = skip;
         let m = bins.margin();
@@ -429,7 +436,7 @@ impl ShadowCache {
             u_hi: q.u_hi + m,
             w_lo: q.w_lo - m,
             w_hi: q.w_hi + m,
-            l_lo: q.l_lo - m,
+            l_lo: if depth { q.l_lo - m } else { f32::NEG_INFINITY },
         };
         self.list.clear();
         let list = &mut self.list;
