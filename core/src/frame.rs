@@ -426,6 +426,19 @@ impl<D: Search> FrameOf<D> {
 
     fn toned_row<P: Pixel>(&self, kernel: Kernel, row: u32, out: &mut [P], map: &ToneMap) {
         let map = *map;
+        if map.encoding() == Encoding::Linear {
+            // The encoding a constant in the loop: the common linear map
+            // takes no branch on it per pixel.
+            let linear = move || map.with_encoding(Encoding::Linear);
+            self.toned_with::<_, _, _, false>(
+                kernel,
+                row,
+                out,
+                move |b| P::from_grey(&linear(), b),
+                move |c| P::from_rgb(&linear(), c),
+            );
+            return;
+        }
         self.toned_with::<_, _, _, false>(
             kernel,
             row,
