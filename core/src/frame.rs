@@ -1,7 +1,7 @@
 //! A scene prepared for rendering from one camera position, and the render
 //! calls that fill caller buffers.
 
-use crate::kernel::{self, Bins, Span};
+use crate::kernel::{self, Bins, RowState, Span};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
 use crate::tone::{Pixel, Rgb565, Tone, ToneMap};
@@ -57,23 +57,41 @@ pub(crate) trait Search {
     /// Where the prepared spheres live (`()` where the frame keeps them
     /// apart from the scene's header).
     type Balls;
+    /// What the spans of one row share (see [`kernel::RowState`]): made
+    /// fresh for each row, handed to each of its spans.
+    type Row: Default;
     /// The prepared scene.
     fn pre(&self) -> &Prepared<Self::Balls>;
     /// Pixels `x0 .. x0 + out.len()` of row `row` (`x0` a multiple of 8),
     /// or (returning [`Span::Background`]) none where every one is the
     /// background.
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span;
+    fn span<P: Paint>(
+        &self,
+        kernel: Kernel,
+        state: &mut Self::Row,
+        row: u32,
+        x0: u32,
+        out: &mut [P],
+    ) -> Span;
 }
 
 impl<const N: usize> Search for Inline<N> {
     type Balls = heapless::Vec<Ball, N>;
+    type Row = RowState<N>;
 
     fn pre(&self) -> &Prepared<Self::Balls> {
         &self.pre
     }
 
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span {
-        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), row, x0, out)
+    fn span<P: Paint>(
+        &self,
+        kernel: Kernel,
+        state: &mut RowState<N>,
+        row: u32,
+        x0: u32,
+        out: &mut [P],
+    ) -> Span {
+        kernel::render_span(kernel, &self.pre, self.bins.as_ref(), state, row, x0, out)
     }
 }
 
@@ -542,13 +560,15 @@ impl<D: Search> FrameOf<D> {
         mut f: impl FnMut(usize, Chunk<'_>),
     ) {
         let width = self.pre().width as usize;
+        // One for the row's spans: the kernel keeps what they share.
+        let state = &mut D::Row::default();
         if self.pre().grey && !THREE {
             let mut chunk = [0.0f32; CHUNK];
             for x0 in (0..width).step_by(CHUNK) {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
                 f(
                     x0,
-                    match self.data.span(kernel, row, x0 as u32, values) {
+                    match self.data.span(kernel, state, row, x0 as u32, values) {
                         Span::Drawn => Chunk::Grey(values),
                         Span::Background => Chunk::Background(values.len()),
                     },
@@ -560,7 +580,7 @@ impl<D: Search> FrameOf<D> {
                 let values = &mut chunk[..CHUNK.min(width - x0)];
                 f(
                     x0,
-                    match self.data.span(kernel, row, x0 as u32, values) {
+                    match self.data.span(kernel, state, row, x0 as u32, values) {
                         Span::Drawn => Chunk::Rgb(values),
                         Span::Background => Chunk::Background(values.len()),
                     },
@@ -572,7 +592,8 @@ impl<D: Search> FrameOf<D> {
     /// Pixels `x0 .. x0 + out.len()` of row `row`: one ray per pixel, or
     /// the mean of the `n x n` samples.
     fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) {
-        if self.data.span(kernel, row, x0, out) == Span::Background {
+        let state = &mut D::Row::default();
+        if self.data.span(kernel, state, row, x0, out) == Span::Background {
             P::fill(out, P::background(self.pre()));
         }
     }

@@ -55,12 +55,13 @@ pub struct Tiled<S> {
 
 impl<S: Storage> FrameSearch for Tiled<S> {
     type Balls = ();
+    type Row = ();
 
     fn pre(&self) -> &Prepared<()> {
         &self.head
     }
 
-    fn span<P: Paint>(&self, kernel: Kernel, row: u32, x0: u32, out: &mut [P]) -> Span {
+    fn span<P: Paint>(&self, kernel: Kernel, _: &mut (), row: u32, x0: u32, out: &mut [P]) -> Span {
         let (balls, words) = self.storage.parts();
         let pre = self.head.with(&balls[..self.len]);
         // One search for large scenes, eight lanes wide: every kernel but

@@ -13,7 +13,7 @@
 
 use heapless::Vec;
 
-use super::simd::{self, Bins, CHUNK};
+use super::simd::{self, Bins, CHUNK, RowState};
 use super::{Span, scalar};
 use crate::prepared::{Ball, Prepared};
 use crate::shade::Paint;
@@ -36,14 +36,21 @@ const SHADOW_EVERY_MAX: usize = 0;
 pub(crate) fn render_span<const N: usize, P: Paint>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
+    state: &mut RowState<N>,
     row: u32,
     x0: u32,
     out: &mut [P],
 ) -> Span {
     match bins {
-        Some(bins) => {
-            simd::render_groups::<f32, P, N, CHUNK>(pre, bins, SHADOW_EVERY_MAX, row, x0, out)
-        }
+        Some(bins) => simd::render_groups::<f32, P, N, CHUNK>(
+            pre,
+            bins,
+            SHADOW_EVERY_MAX,
+            state,
+            row,
+            x0,
+            out,
+        ),
         // Without bins this kernel is the reference, which is compiled in
         // already: no second copy of the every-sphere search.
         None => {

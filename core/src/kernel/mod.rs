@@ -21,7 +21,7 @@ pub(crate) mod simd;
 pub(crate) mod tiled;
 pub(crate) mod trace;
 
-pub(crate) use simd::Bins;
+pub(crate) use simd::{Bins, RowState};
 
 use crate::prepared::Prepared;
 use crate::shade::Paint;
@@ -115,6 +115,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
     kernel: Kernel,
     pre: &Prepared<heapless::Vec<crate::prepared::Ball, N>>,
     bins: Option<&Bins<N>>,
+    state: &mut RowState<N>,
     row: u32,
     x0: u32,
     out: &mut [P],
@@ -124,8 +125,8 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             scalar::render_span(pre, row, x0, out);
             Span::Drawn
         }
-        Kernel::Binned => binned::render_span(pre, bins, row, x0, out),
-        _ => simd::render_span(pre, bins, row, x0, out),
+        Kernel::Binned => binned::render_span(pre, bins, state, row, x0, out),
+        _ => simd::render_span(pre, bins, state, row, x0, out),
     }
 }
 

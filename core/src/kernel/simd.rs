@@ -95,6 +95,7 @@ pub(crate) enum Search {
 pub(crate) fn render_span<const N: usize, P: Paint>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
+    state: &mut RowState<N>,
     row: u32,
     x0: u32,
     out: &mut [P],
@@ -104,6 +105,7 @@ pub(crate) fn render_span<const N: usize, P: Paint>(
             pre,
             bins,
             SHADOW_EVERY_MAX,
+            state,
             row,
             x0,
             out,
@@ -128,6 +130,32 @@ fn render_every<const N: usize, P: Paint>(
     });
 }
 
+/// What the spans of one row share, kept by the caller from one span to
+/// the next (a row is often rendered in short spans, into a small buffer):
+/// the row's spheres, found once, and the shadow cache, which stays warm.
+pub(crate) struct RowState<const N: usize> {
+    /// The row `spheres` is for (`u32::MAX`: none yet), and from which
+    /// column to the row's end.
+    row: u32,
+    x0: u32,
+    /// The spheres whose box meets the row at `x0` or right of it. Filled
+    /// in place: a `heapless::Vec` of capacity N is large, and returning
+    /// one by value copies all of it.
+    spheres: Vec<RowSphere, N>,
+    cache: ShadowCache,
+}
+
+impl<const N: usize> Default for RowState<N> {
+    fn default() -> Self {
+        Self {
+            row: u32::MAX,
+            x0: 0,
+            spheres: Vec::new(),
+            cache: ShadowCache::new(),
+        }
+    }
+}
+
 /// The binned search at lane width `R`: groups of `R::LANES` pixels, `G`
 /// of them to a chunk (`G * R::LANES == CHUNK`), shadow rays testing every
 /// sphere when there are at most `every_max` (0: never). Written once for
@@ -137,6 +165,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: &Bins<N>,
     every_max: usize,
+    state: &mut RowState<N>,
     row: u32,
     x0: u32,
     out: &mut [P],
@@ -145,16 +174,25 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
     let lanes = R::LANES;
     let samples = Samples::new(pre.samples);
     let bg = P::background_lanes::<R, _>(pre);
-    let mut cache = ShadowCache::new();
     let background = P::background(pre);
     let last = x0 + out.len() as u32 - 1;
-    // The lists are filled in place: a `heapless::Vec` of capacity N is
-    // large, and returning one by value copies all of it.
-    let mut row_spheres: Vec<RowSphere, N> = Vec::new();
-    bins.screen.row(row, x0, last, &mut row_spheres);
-    if row_spheres.is_empty() {
+    if state.row != row || x0 < state.x0 {
+        // The rest of the row, for the spans that follow.
+        bins.screen.row(row, x0, pre.width - 1, &mut state.spheres);
+        (state.row, state.x0) = (row, x0);
+    }
+    let row_spheres = &state.spheres;
+    if !row_spheres
+        .iter()
+        .any(|s| u32::from(s.x0) <= last && x0 <= u32::from(s.x1))
+    {
         return Span::Background;
     }
+    // A local copy for the span, handed back at its end: through the
+    // state's reference (which the stores to `out` might alias, as far as
+    // the compiler knows) every pixel loaded it again.
+    let mut local_cache = state.cache.clone();
+    let cache = &mut local_cache;
     // The chunk's spheres with their terms, side by side: as two lists
     // zipped, each pixel of the one-ray kernel took the shorter length
     // and rebuilt both pointers per candidate.
@@ -196,7 +234,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
                     .iter()
                     .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
                     .map(|&(s, t)| (usize::from(s.index), t));
-                let s = trace_group(pre, Some(bins), every_max, q, candidates, &mut cache);
+                let s = trace_group(pre, Some(bins), every_max, q, candidates, cache);
                 let v = P::paint(pre, &s);
                 if samples.single() {
                     // One sample: straight to the output, as it is.
@@ -219,6 +257,7 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
         }
         chunk_x += chunk.len() as u32;
     }
+    state.cache = local_cache;
     Span::Drawn
 }
 
@@ -233,9 +272,10 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
     out: &mut [P],
     search: Search,
 ) {
+    let state = &mut RowState::default();
     let span = match search {
-        Search::Binned => render_span(pre, Some(bins), row, x0, out),
-        Search::Every => render_span(pre, None, row, x0, out),
+        Search::Binned => render_span(pre, Some(bins), state, row, x0, out),
+        Search::Every => render_span(pre, None, state, row, x0, out),
     };
     if span == Span::Background {
         P::fill(out, P::background(pre));
@@ -377,6 +417,7 @@ const CACHED: usize = 16;
 /// next groups of a row: neighbouring pixels' shadow rays start close
 /// together, so a query a little wider than one group's serves several.
 /// A superset of each group's own candidates, so nothing is lost.
+#[derive(Clone)]
 struct ShadowCache {
     /// The region (and depth) the list is complete for; empty at first.
     bounds: Query,

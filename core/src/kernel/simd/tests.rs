@@ -7,7 +7,7 @@
 
 use glam::{DVec3, Vec3};
 
-use super::{Search, render_span_with};
+use super::{CHUNK, RowState, Search, render_span_with};
 use crate::kernel::{Span, binned, scalar};
 use crate::shade::Paint;
 use crate::{Camera, Frame, HitMode, Material, Scene, Sphere};
@@ -95,13 +95,27 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
                 );
             }
         }
-        // The binned scalar kernel against the reference.
+        // The binned scalar kernel against the reference: each span with a
+        // row state of its own, then the row's spans sharing one state as
+        // the toned renderers share it (the span from w / 3 first, so that
+        // the whole row's spans must find its spheres again).
         let mut one = [0.0f32; MAX_WIDTH];
         let mut reference = [0.0f32; MAX_WIDTH];
-        for x0 in [0, w / 3] {
-            let (b, r) = (&mut one[x0..w], &mut reference[x0..w]);
-            let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
-            if binned::render_span(pre, Some(bins), j, x0 as u32, b) == Span::Background {
+        let (pre, bins) = (frame.prepared(), frame.bins().unwrap());
+        let shared = &mut RowState::default();
+        let spans = (0..w).step_by(CHUNK).map(|x0| (x0, (x0 + CHUNK).min(w)));
+        let fresh = [(0, w), (w / 3, w)].map(|s| (s, false));
+        let in_turn = [((w / 3, w), true)]
+            .into_iter()
+            .chain(spans.map(|s| (s, true)));
+        for ((x0, x1), share) in fresh.into_iter().chain(in_turn) {
+            let (b, r) = (&mut one[x0..x1], &mut reference[x0..x1]);
+            let state = if share {
+                &mut *shared
+            } else {
+                &mut RowState::default()
+            };
+            if binned::render_span(pre, Some(bins), state, j, x0 as u32, b) == Span::Background {
                 // Left to the caller: the background in every pixel.
                 b.fill(<f32 as Paint>::background(pre));
             }
@@ -109,7 +123,7 @@ fn assert_same(frame: &Frame<N>, what: impl core::fmt::Display, seen: &mut Seen)
             for (i, (b, r)) in b.iter().zip(r.iter()).enumerate() {
                 assert!(
                     b.to_bits() == r.to_bits(),
-                    "{what}: pixel ({}, {j}): binned scalar {b}, scalar {r}",
+                    "{what}: pixel ({}, {j}): binned scalar {b}, scalar {r} (shared state {share})",
                     x0 + i
                 );
             }
