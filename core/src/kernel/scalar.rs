@@ -34,7 +34,7 @@ pub(crate) fn every_sphere<R: Real, B: Balls, P: Paint>(
                 .spheres
                 .iter()
                 .enumerate()
-                .map(|(index, ball)| (index, RowTerms::new(ball, qy, qz)));
+                .map(|(index, ball)| (index, ball, RowTerms::new(ball, qy, qz)));
             let surface = trace::<R, B>(pre, rays.at(x), every, &mut occluded);
             acc = samples.add::<P, R>(k, acc, P::paint(pre, &surface), bg);
         }

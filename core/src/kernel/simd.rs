@@ -193,10 +193,11 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
     // the compiler knows) every pixel loaded it again.
     let mut local_cache = state.cache.clone();
     let cache = &mut local_cache;
-    // The chunk's spheres with their terms, side by side: as two lists
-    // zipped, each pixel of the one-ray kernel took the shorter length
-    // and rebuilt both pointers per candidate.
-    let mut terms: Vec<(RowSphere, RowTerms), N> = Vec::new();
+    // The chunk's spheres with their balls and terms, side by side: as
+    // two lists zipped, each pixel of the one-ray kernel took the shorter
+    // length and rebuilt both pointers per candidate, and by index alone
+    // it checked the index and multiplied it out per candidate.
+    let mut terms: Vec<(RowSphere, &Ball, RowTerms), N> = Vec::new();
     let mut chunk_x = x0;
     for chunk in out.chunks_mut(CHUNK) {
         let chunk_last = chunk_x + chunk.len() as u32 - 1;
@@ -218,10 +219,8 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
             terms.clear();
             // A subset of the row's list, which has room for every sphere.
             terms.extend(row_spheres.iter().filter(in_chunk).map(|s| {
-                (
-                    *s,
-                    RowTerms::new(&pre.spheres[usize::from(s.index)], qy, qz),
-                )
+                let ball = &pre.spheres[usize::from(s.index)];
+                (*s, ball, RowTerms::new(ball, qy, qz))
             }));
             // A last, partial group: the lanes past the end are real rays
             // just off the span (harmless to trace), and only the lanes
@@ -232,8 +231,8 @@ pub(crate) fn render_groups<R: Real, P: Paint, const N: usize, const G: usize>(
                 let group_last = x + lanes as u32 - 1;
                 let candidates = terms
                     .iter()
-                    .filter(move |(s, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
-                    .map(|&(s, t)| (usize::from(s.index), t));
+                    .filter(move |(s, _, _)| u32::from(s.x0) <= group_last && x <= u32::from(s.x1))
+                    .map(|&(s, ball, t)| (usize::from(s.index), ball, t));
                 let s = trace_group(pre, Some(bins), every_max, q, candidates, cache);
                 let v = P::paint(pre, &s);
                 if samples.single() {
@@ -284,12 +283,12 @@ pub(crate) fn render_span_with<const N: usize, P: Paint>(
 
 /// The shared trace, with this kernel's shadow search.
 #[inline]
-fn trace_group<R: Real, const N: usize>(
+fn trace_group<'a, R: Real, const N: usize>(
     pre: &Prepared<Vec<Ball, N>>,
     bins: Option<&Bins<N>>,
     every_max: usize,
     q: V3<R>,
-    candidates: impl Iterator<Item = (usize, RowTerms)>,
+    candidates: impl Iterator<Item = (usize, &'a Ball, RowTerms)>,
     cache: &mut ShadowCache,
 ) -> Surface<R> {
     trace(pre, q, candidates, |o, active| {

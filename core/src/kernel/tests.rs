@@ -18,7 +18,7 @@ fn centre_ray(scene: &Scene<2>, hit: HitMode) -> (Vec3, Option<(usize, f32)>) {
         .spheres
         .iter()
         .enumerate()
-        .map(|(k, ball)| (k, RowTerms::new(ball, q.y, q.z)));
+        .map(|(k, ball)| (k, ball, RowTerms::new(ball, q.y, q.z)));
     let (index, t, _) = trace::nearest(&pre, q, q.dot(q), 1.0 / q.dot(q), every);
     (d, t.is_finite().then_some((index as usize, t)))
 }

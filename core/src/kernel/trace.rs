@@ -6,27 +6,27 @@
 use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use crate::HitMode;
-use crate::prepared::{Balls, Prepared};
+use crate::prepared::{Ball, Balls, Prepared};
 use crate::shade::{self, Geometry, Lanes, Surface};
 
 /// Per lane: the sphere with the smallest hit `t` among `candidates` (an
-/// exact tie to the one first in the scene, whatever the order; each with
-/// its [`RowTerms`] for these rays), its `t` and its `tau` (see
+/// exact tie to the one first in the scene, whatever the order; each its
+/// index, its ball, so that the search indexes no slice per candidate,
+/// and its [`RowTerms`] for these rays), its `t` and its `tau` (see
 /// [`hit::CameraHit`]); `t` is infinity for a miss.
 #[inline]
-pub(crate) fn nearest<R: Real, B: Balls>(
+pub(crate) fn nearest<'a, R: Real, B: Balls>(
     pre: &Prepared<B>,
     q: V3<R>,
     a2: R,
     inv_a2: R,
-    candidates: impl Iterator<Item = (usize, RowTerms)>,
+    candidates: impl Iterator<Item = (usize, &'a Ball, RowTerms)>,
 ) -> (R::Index, R, R) {
     let mut best_t = R::splat(f32::INFINITY);
     let mut best_tau = R::splat(0.0);
     let mut best_index = R::splat_index(0);
     let mut best_order = R::splat_index(0);
-    for (index, terms) in candidates {
-        let ball = &pre.spheres[index];
+    for (index, ball, terms) in candidates {
         let Some(h) = hit::camera_ray(ball, &terms, q, a2, inv_a2, pre.hit) else {
             continue;
         };
@@ -62,10 +62,10 @@ pub(crate) fn nearest<R: Real, B: Balls>(
 /// shadow ray from the hit point `origin` toward the light meets another
 /// sphere than the one it lies on.
 #[inline]
-pub(crate) fn trace<R: Real, B: Balls>(
+pub(crate) fn trace<'a, R: Real, B: Balls>(
     pre: &Prepared<B>,
     q: V3<R>,
-    candidates: impl Iterator<Item = (usize, RowTerms)>,
+    candidates: impl Iterator<Item = (usize, &'a Ball, RowTerms)>,
     occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let a2 = q.dot(q);
