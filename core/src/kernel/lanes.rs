@@ -50,6 +50,8 @@ pub(crate) trait Real:
     fn gt(self, o: Self) -> Self::Mask;
     /// See [`Real::lt`].
     fn ge(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self < inf`, for lanes that are never NaN or below zero.
+    fn below_infinity(self) -> Self::Mask;
     /// `a` where `m`, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// The smaller of the two, `o` not NaN (a NaN `self` gives `o`).
@@ -134,6 +136,13 @@ impl Real for f32 {
     #[inline]
     fn ge(self, o: Self) -> bool {
         self >= o
+    }
+    /// By the bits, which order non-negative floats as integers: one
+    /// integer comparison on a Cortex-M4F, where `t < inf` became `t !=
+    /// inf` and two branches (equal or unordered).
+    #[inline]
+    fn below_infinity(self) -> bool {
+        self.to_bits() < f32::INFINITY.to_bits()
     }
     #[inline]
     fn select(m: bool, a: Self, b: Self) -> Self {
@@ -247,6 +256,10 @@ impl Real for f32x8 {
     #[inline]
     fn ge(self, o: Self) -> Self {
         self.simd_ge(o)
+    }
+    #[inline]
+    fn below_infinity(self) -> Self {
+        self.simd_lt(f32x8::splat(f32::INFINITY))
     }
     #[inline]
     fn select(m: Self, a: Self, b: Self) -> Self {

@@ -23,7 +23,9 @@ pub(crate) fn nearest<'a, R: Real, B: Balls>(
     candidates: impl Iterator<Item = (usize, &'a Ball, RowTerms)>,
 ) -> (R::Index, R, R) {
     let mut best_t = R::splat(f32::INFINITY);
-    let mut best_tau = R::splat(0.0);
+    // Any value: a miss's `tau` is never used (see `surface`), and 1 is
+    // an immediate on the Cortex-M4F where 0 is a load.
+    let mut best_tau = R::splat(1.0);
     let mut best_index = R::splat_index(0);
     let mut best_order = R::splat_index(0);
     for (index, ball, terms) in candidates {
@@ -86,10 +88,8 @@ pub(crate) fn surface<R: Real, B: Balls>(
     occluded: impl FnOnce(&Origin<R>, R::Mask) -> R::Mask,
 ) -> Surface<R> {
     let zero = R::splat(0.0);
-    // `t < inf` for a `t` that is never NaN, written so that the
-    // Cortex-M4F branches once on it: LLVM turns `t < inf` into `t != inf`,
-    // whose negation takes two branches (equal or unordered).
-    let hit = t.le(R::splat(f32::MAX));
+    // `t` is positive or infinite, never NaN.
+    let hit = t.below_infinity();
     if R::none(hit) {
         return Surface::miss();
     }
@@ -133,13 +133,14 @@ pub(crate) fn surface<R: Real, B: Balls>(
     let ml = m.dot_one(l);
     let g = if R::none(material.specular.gt(zero)) {
         // A matte point's shade does not depend on `v`, only on whether
-        // `m.v < 0`, which the Far mode does not ask: the unit `v` (a
-        // square root and a division) is left out.
-        let mv = match pre.hit {
-            HitMode::Near => sign_of_mv(m, q, a2, hit),
-            HitMode::Far => zero,
-        };
-        Geometry { ml, mv, vl: zero }
+        // `m.v < 0`: the unit `v` (a square root and a division) is left
+        // out. (The Far mode does not ask, but a branch on the mode would
+        // cost the Near mode more than the test costs the Far.)
+        Geometry {
+            ml,
+            mv: sign_of_mv(m, q, a2, hit),
+            vl: zero,
+        }
     } else {
         let v = shade::toward_eye(q, a2);
         Geometry {
