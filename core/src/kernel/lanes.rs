@@ -50,7 +50,8 @@ pub(crate) trait Real:
     fn gt(self, o: Self) -> Self::Mask;
     /// See [`Real::lt`].
     fn ge(self, o: Self) -> Self::Mask;
-    /// Lane-wise `self < inf`, for lanes that are never NaN or below zero.
+    /// Lane-wise `self < inf`, for lanes that are never NaN and have the
+    /// sign bit clear (hit distances: positive, or infinite for a miss).
     fn below_infinity(self) -> Self::Mask;
     /// `a` where `m`, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
