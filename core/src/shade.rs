@@ -302,17 +302,23 @@ impl Paint for Rgb {
             }
             return;
         }
-        // As a flat run of channels, 24 at a time (eight colours): three
-        // vector stores, not three scalar ones per pixel.
-        let flat: &mut [f32] = bytemuck::cast_slice_mut(out);
-        let block: [f32; 24] = core::array::from_fn(|k| v.to_array()[k % 3]);
-        let mut blocks = flat.chunks_exact_mut(24);
-        for b in &mut blocks {
-            b.copy_from_slice(&block);
-        }
-        for (k, x) in blocks.into_remainder().iter_mut().enumerate() {
-            *x = block[k];
-        }
+        fill_blocks(bytemuck::cast_slice_mut(out), v);
+    }
+}
+
+/// Fills the channels `flat` with colour `v`, 24 at a time (eight
+/// colours): three vector stores, not three scalar ones per pixel. Not
+/// inlined: inside a kernel's span LLVM split each block into 24 scalar
+/// stores (perf: a third of a mostly-background colour frame).
+#[inline(never)]
+fn fill_blocks(flat: &mut [f32], v: Rgb) {
+    let block: [f32; 24] = core::array::from_fn(|k| v.to_array()[k % 3]);
+    let mut blocks = flat.chunks_exact_mut(24);
+    for b in &mut blocks {
+        b.copy_from_slice(&block);
+    }
+    for (k, x) in blocks.into_remainder().iter_mut().enumerate() {
+        *x = block[k];
     }
 }
 
