@@ -27,7 +27,7 @@ mod sort;
 pub(crate) use self::sort::sort_records_in;
 
 use glam::Vec3;
-use wide::{f32x8, u32x8};
+use wide::{f32x8, i32x8, u32x8};
 
 use self::light_grid::LightGrid;
 use self::screen_tiles::{Candidates, ScreenTiles, entry_index};
@@ -258,35 +258,24 @@ fn occluded<B: Balls>(
         }
         return blocked;
     }
-    let (pu, pw, pl) = (
-        o.p.dot_one(grid.u).to_array(),
-        o.p.dot_one(grid.w).to_array(),
-        o.p.dot_one(l).to_array(),
-    );
-    let cells: [(u32, u32); LANES] = core::array::from_fn(|k| grid.cell(pu[k], pw[k]));
+    let pl = o.p.dot_one(l);
+    let cells = grid.cells(o.p.dot_one(grid.u), o.p.dot_one(grid.w));
+    let ids = cells.to_array();
     // The lanes by cell: each sweep serves the lanes whose points lie in
     // one cell (two or three cells for a group, typically).
-    let mut left = active.to_bitmask();
-    while left != 0 {
-        let first = left.trailing_zeros() as usize;
-        let cell = cells[first];
-        let (mut lanes, mut floor) = (0u32, f32::INFINITY);
-        for k in first..LANES {
-            if left & (1 << k) != 0 && cells[k] == cell {
-                lanes |= 1 << k;
-                floor = floor.min(pl[k]);
-            }
-        }
-        left &= !lanes;
-        let mask = f32x8::from_bits(u32x8::from_array(core::array::from_fn(|k| {
-            if lanes & (1 << k) != 0 { u32::MAX } else { 0 }
-        })));
-        sweep(grid, words, balls, cell, floor, o, l, mask, &mut blocked);
+    let mut left = active;
+    while let first @ 0..LANES = left.to_bitmask().trailing_zeros() as usize {
+        let id = ids[first];
+        let same: f32x8 = bytemuck::cast(cells.simd_eq(i32x8::splat(id)));
+        let mask = same & left;
+        left &= !mask;
+        let floor = mask.select(pl, f32x8::splat(f32::INFINITY)).reduce_min();
+        sweep(grid, words, balls, id, floor, o, l, mask, &mut blocked);
     }
     blocked
 }
 
-/// Tests the spheres of cell `(cu, cw)` that reach beyond `floor` toward
+/// Tests the spheres of cell `id` that reach beyond `floor` toward
 /// the light against the shadow rays of `active`, into `blocked`, until
 /// every lane of `active` is blocked.
 #[allow(clippy::too_many_arguments)]
@@ -295,14 +284,14 @@ fn sweep(
     grid: &LightGrid,
     words: &[u32],
     balls: &[Ball],
-    (cu, cw): (u32, u32),
+    id: i32,
     floor: f32,
     o: &Origin<f32x8>,
     l: Vec3,
     active: f32x8,
     blocked: &mut f32x8,
 ) {
-    for &j in grid.list(words, cu, cw) {
+    for &j in grid.list(words, id) {
         let j = j as usize;
         // Farthest toward the light first: the rest lie behind too.
         if balls[j].l_hi <= floor {

@@ -13,6 +13,7 @@
 //! query's cell coordinate (`f32`, at most 4096 cells a side).
 
 use glam::{DVec3, Vec3};
+use wide::{f32x8, i32x8};
 
 use super::lists::{self, Enter};
 use crate::fork::{self, Fork};
@@ -220,22 +221,32 @@ impl LightGrid {
         grid
     }
 
-    /// The cell of the point with `(P . u, P . w) = (pu, pw)` (clamped to
-    /// the grid).
+    /// The cells, as `cw * nu + cu`, of the points with `(P . u, P . w) =
+    /// (pu, pw)` in each lane, clamped to the grid: the cell of `(cu, cw)`
+    /// with `cu = floor((pu - u0) / cell)`, negatives (and NaN) to 0.
+    ///
+    /// Clamped as floats before the conversion, eight lanes at once: one
+    /// lane at a time, the saturating `as u32` took about eight
+    /// instructions a coordinate, a seventh of a shadowed group's work in a
+    /// cloud of 2^14 spheres.
     #[inline]
-    pub fn cell(&self, pu: f32, pw: f32) -> (u32, u32) {
-        let at = |v: f32, origin: f32, n: u32| {
-            // Negatives (and NaN) to 0: `as` saturates.
-            let c = ((v - origin) * self.inv_cell) as u32;
-            c.min(n - 1)
+    pub fn cells(&self, pu: f32x8, pw: f32x8) -> i32x8 {
+        let at = |v: f32x8, origin: f32, n: u32| {
+            let c = (v - f32x8::splat(origin)) * f32x8::splat(self.inv_cell);
+            // `max` takes 0 where `c` is NaN; the clamped value (below
+            // 4096) truncates as `as u32` would have.
+            let c = c.max(f32x8::ZERO).min(f32x8::splat((n - 1) as f32));
+            c.fast_trunc_int()
         };
-        (at(pu, self.u0, self.nu), at(pw, self.w0, self.nw))
+        let nu = i32x8::splat(self.nu as i32);
+        at(pw, self.w0, self.nw) * nu + at(pu, self.u0, self.nu)
     }
 
-    /// Cell `(cu, cw)`'s spheres, reaching farthest toward the light first.
+    /// The spheres of cell `id` (`cw * nu + cu`, as [`cells`](Self::cells)
+    /// gives it), reaching farthest toward the light first.
     #[inline]
-    pub fn list<'w>(&self, words: &'w [u32], cu: u32, cw: u32) -> &'w [u32] {
-        let t = (cw * self.nu + cu) as usize;
+    pub fn list<'w>(&self, words: &'w [u32], id: i32) -> &'w [u32] {
+        let t = id as usize;
         let table = &words[self.table..];
         &words[self.entries + table[t] as usize..self.entries + table[t + 1] as usize]
     }
@@ -298,4 +309,79 @@ fn range(cu: f64, cw: f64, r: f64, lo: DVec3, inv: f64, nu: u32, nw: u32) -> Cel
 fn order_bits(x: f32) -> u32 {
     let b = x.to_bits();
     if b >> 31 == 1 { !b } else { b | 1 << 31 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cell of one coordinate as one lane at a time found it (before
+    /// `cells` clamped eight at once): `as u32` saturating, then clamped.
+    fn one_lane(v: f32, origin: f32, inv_cell: f32, n: u32) -> u32 {
+        (((v - origin) * inv_cell) as u32).min(n - 1)
+    }
+
+    #[test]
+    fn cells_match_the_one_lane_saturating_cell() {
+        let grid = LightGrid {
+            u0: -3.25,
+            w0: 0.5,
+            inv_cell: 7.3,
+            nu: 40,
+            nw: 4096,
+            ..LightGrid::NONE
+        };
+        // Inside, on the corner, just below it, far out either way or not
+        // a number (saturated by `as`), among random points in and around
+        // the grid.
+        let special = [
+            -3.25,
+            -3.250_000_2,
+            0.5,
+            0.499_999_97,
+            -1e30,
+            1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -0.0,
+            561.5,
+        ];
+        let mut x = 0x9e37_79b9u32;
+        let mut random = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x as f32 / u32::MAX as f32) * 1200.0 - 300.0
+        };
+        for round in 0..20_000 {
+            let pu = f32x8::from_array(core::array::from_fn(|k| {
+                if (round + k) % 5 == 0 {
+                    special[(round + k) % special.len()]
+                } else {
+                    random() / 100.0
+                }
+            }));
+            let pw = f32x8::from_array(core::array::from_fn(|k| {
+                if (round + 3 * k) % 4 == 0 {
+                    special[(round / 3 + k) % special.len()]
+                } else {
+                    random()
+                }
+            }));
+            let got = grid.cells(pu, pw).to_array();
+            let (pu, pw) = (pu.to_array(), pw.to_array());
+            for k in 0..8 {
+                let cu = one_lane(pu[k], grid.u0, grid.inv_cell, grid.nu);
+                let cw = one_lane(pw[k], grid.w0, grid.inv_cell, grid.nw);
+                assert_eq!(
+                    got[k] as u32,
+                    cw * grid.nu + cu,
+                    "lane {k}: pu {} pw {}",
+                    pu[k],
+                    pw[k]
+                );
+            }
+        }
+    }
 }
