@@ -185,6 +185,36 @@ fn pixel_box(sphere: &Ball, view: &View) -> PixelBox {
 
 /// The box, `None` when no pixel can see the sphere.
 pub(crate) fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox> {
+    pixel_box_within(sphere, view, Reach::of(sphere))
+}
+
+/// A sphere's distance from the eye and its radius padded for the
+/// rounding of the kernels' tests, in `f64`: what its pixel box and the
+/// screen tiles' depth bound both start from (found once for the two).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reach {
+    /// `|C|`, the centre's distance from the eye.
+    pub distance: f64,
+    /// The padded radius.
+    pub radius: f64,
+}
+
+impl Reach {
+    #[inline]
+    pub fn of(sphere: &Ball) -> Self {
+        let distance2 = sphere.center.as_dvec3().length_squared();
+        let distance = math::sqrt64(distance2);
+        let r2 = f64::from(sphere.r2);
+        Reach {
+            distance,
+            radius: math::sqrt64(r2 + PAD_DISC * distance2) + PAD_ANGLE * distance,
+        }
+    }
+}
+
+/// [`pixel_box_or_whole`] for a sphere of reach `reach`.
+#[inline]
+pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Option<PixelBox> {
     let whole = PixelBox {
         x0: 0,
         x1: (view.width - 1) as u16,
@@ -192,11 +222,12 @@ pub(crate) fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox>
         y1: (view.height - 1) as u16,
     };
     // The centre relative to the eye, in camera space.
-    let centre = sphere.center.as_dvec3();
-    let (cx, cy, cz) = (centre.x, centre.y, centre.z);
-    let distance2 = centre.length_squared();
-    let r2 = f64::from(sphere.r2);
-    let r = math::sqrt64(r2 + PAD_DISC * distance2) + PAD_ANGLE * math::sqrt64(distance2);
+    let (cx, cy, cz) = (
+        f64::from(sphere.center.x),
+        f64::from(sphere.center.y),
+        f64::from(sphere.center.z),
+    );
+    let r = reach.radius;
 
     // Tangent planes through the eye containing the camera's y axis bound
     // the columns (x = k z); those containing the x axis bound the rows.
@@ -204,9 +235,13 @@ pub(crate) fn pixel_box_or_whole(sphere: &Ball, view: &View) -> Option<PixelBox>
     if !(cz > r && denom > 0.0 && denom.is_finite()) {
         return Some(whole);
     }
+    // One division for the four slopes: the box's margin of a pixel each
+    // way is far above the few ulps this rounds differently (and in
+    // software `f64`, on the Cortex-M, a division costs several products).
+    let inv = 1.0 / denom;
     let slopes = |c: f64| {
         let root = math::sqrt64(c * c + denom);
-        ((c * cz - r * root) / denom, (c * cz + r * root) / denom)
+        ((c * cz - r * root) * inv, (c * cz + r * root) * inv)
     };
     let span = |c: f64, size: u32| -> Option<Option<(u16, u16)>> {
         let (lo, hi) = slopes(c);

@@ -17,8 +17,7 @@
 
 use super::lists::{self, Enter};
 use crate::fork::{self, Fork};
-use crate::kernel::simd::screen_bins::{PAD_ANGLE, PAD_DISC, View, pixel_box_or_whole};
-use crate::math;
+use crate::kernel::simd::screen_bins::{Reach, View, pixel_box_within};
 use crate::prepared::{Ball, Prepared};
 
 /// Columns of a tile: one lane group.
@@ -95,7 +94,9 @@ impl ScreenTiles {
             width: head.width,
             height: head.height,
         };
-        let focal_q = f64::from(head.focal);
+        // A product per sphere, not a division: the depth bound's margin
+        // (NEAR_MARGIN) is far above the ulp this rounds differently.
+        let inv_focal_q = 1.0 / f64::from(head.focal);
         let whole = (0, (head.width - 1) as u16, 0, (head.height - 1) as u16);
         let (records, _) = records.as_chunks_mut::<4>();
         // Classify: boxed (a record of depth key, index and box), always
@@ -108,7 +109,7 @@ impl ScreenTiles {
             &|start, out, piece| {
                 let mut k = 0;
                 for (i, ball) in piece.iter_mut().enumerate() {
-                    if let Some(rec) = classify(ball, start + i, &view, focal_q, whole) {
+                    if let Some(rec) = classify(ball, start + i, &view, inv_focal_q, whole) {
                         out[k] = rec;
                         k += 1;
                     }
@@ -241,14 +242,14 @@ fn classify(
     ball: &mut Ball,
     index: usize,
     view: &View,
-    focal_q: f64,
+    inv_focal_q: f64,
     whole: (u16, u16, u16, u16),
 ) -> Option<[u32; 4]> {
     ball.near = f32::INFINITY;
-    let b = pixel_box_or_whole(ball, view)?;
+    let reach = Reach::of(ball);
+    let b = pixel_box_within(ball, view, reach)?;
     let c = ball.center.as_dvec3();
-    let d = math::sqrt64(c.length_squared());
-    let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * d * d) + PAD_ANGLE * d;
+    let (d, r) = (reach.distance, reach.radius);
     if c.z + r < 0.0 {
         // Wholly behind the eye: no ray (t >= 0) reaches it.
         return None;
@@ -258,7 +259,7 @@ fn classify(
         // Reaches the eye plane: tested everywhere.
         return Some([ALWAYS, index as u32, 0, 0]);
     }
-    let t_near = ((c.z - r - NEAR_MARGIN * d) / focal_q).max(0.0) as f32;
+    let t_near = ((c.z - r - NEAR_MARGIN * d) * inv_focal_q).max(0.0) as f32;
     ball.near = t_near;
     // Non-negative floats sort as their bits.
     Some([
