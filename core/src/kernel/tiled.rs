@@ -99,11 +99,9 @@ pub(crate) fn render_span<B: Balls, P: Paint>(
     let samples = Samples::new(pre.samples);
     let bg = P::background_lanes::<f32x8, _>(pre);
     let background = P::background(pre);
+    let tiles = search.screen.built.then(|| search.screen.row(words, row));
     for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
-        let candidates = search
-            .screen
-            .built
-            .then(|| search.screen.candidates(words, x, row));
+        let candidates = tiles.as_ref().map(|t| t.candidates(x));
         if let Some(c) = &candidates
             && c.always.is_empty()
             && c.list.is_empty()

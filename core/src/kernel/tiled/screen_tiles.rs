@@ -194,19 +194,43 @@ impl ScreenTiles {
         tiles
     }
 
-    /// The candidates of the group of rays at column `x` (a multiple of
-    /// 8) of row `row`, from the frame's `words`.
+    /// The tiles of row `row`, from the frame's `words`: what the row's
+    /// groups look up their candidates in.
     #[inline]
-    pub fn candidates<'w>(&self, words: &'w [u32], x: u32, row: u32) -> Candidates<'w> {
-        let always = &words[self.always..self.always + self.always_len];
+    pub fn row<'w>(&self, words: &'w [u32], row: u32) -> TileRow<'w> {
+        // Two divisions a row, not a group (as a group's, with the lookup
+        // out of line, they were about 60 instructions a group).
         let ty = row / self.tile_h;
-        let t = (ty * self.tiles_x + x / TILE_W) as usize;
-        let table = &words[self.table..];
-        let (from, to) = (table[t] as usize, table[t + 1] as usize);
-        Candidates {
-            always,
-            list: &words[self.entries + from..self.entries + to],
+        let first = (ty * self.tiles_x) as usize;
+        TileRow {
+            always: &words[self.always..self.always + self.always_len],
+            table: &words[self.table + first..self.table + first + self.tiles_x as usize + 1],
+            entries: &words[self.entries..],
             bit: 1 << ((row - ty * self.tile_h) / self.rows_per_bit),
+        }
+    }
+}
+
+/// One row's tiles (see [`ScreenTiles::row`]).
+pub(crate) struct TileRow<'w> {
+    always: &'w [u32],
+    /// The offsets of the row's tiles' lists, and the one after them.
+    table: &'w [u32],
+    entries: &'w [u32],
+    bit: u32,
+}
+
+impl<'w> TileRow<'w> {
+    /// The candidates of the group of rays at column `x` (a multiple of
+    /// 8).
+    #[inline]
+    pub fn candidates(&self, x: u32) -> Candidates<'w> {
+        let t = (x / TILE_W) as usize;
+        let (from, to) = (self.table[t] as usize, self.table[t + 1] as usize);
+        Candidates {
+            always: self.always,
+            list: &self.entries[from..to],
+            bit: self.bit,
         }
     }
 }
