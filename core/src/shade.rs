@@ -56,6 +56,17 @@ impl<R: Real> Lanes<R> {
         }
     }
 
+    /// `a` in the lanes of `m`, `b` elsewhere.
+    #[inline]
+    pub fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        Self {
+            albedo: R::select(m, a.albedo, b.albedo),
+            specular: R::select(m, a.specular, b.specular),
+            shininess: R::select(m, a.shininess, b.shininess),
+            uniform_shininess: None,
+        }
+    }
+
     /// Lane `k` from sphere `index[k]`.
     #[inline]
     pub fn gather(balls: &[Ball], index: R::Index) -> Self {

@@ -106,6 +106,8 @@ pub(crate) fn surface<R: Real, B: Balls>(
             hit::offset(ball, q).0,
             R::splat(ball.inv_r),
         )
+    } else if let Some(blended) = blended(balls, index, first, q) {
+        blended
     } else {
         let at = |k: usize| &balls[R::index_lane(index, k)];
         let e = if (0..R::LANES).any(|k| at(k).may_be_far) {
@@ -209,6 +211,44 @@ pub(crate) fn sign_of_mv<R: Real>(m: V3<R>, q: V3<R>, a2: R, hit: R::Mask) -> R 
 
 /// `2^-100`, see [`sign_of_mv`].
 const MQ_MIN: f32 = 1.0 / (1u128 << 100) as f32;
+
+/// Spheres a group's shading data are blended from before a gather lane
+/// by lane is cheaper.
+const MAX_BLENDED: usize = 3;
+
+/// The material, anchor offset and `1 / r` of each lane's sphere
+/// (`index`, the first lane's `first`), formed a sphere at a time and
+/// blended into its lanes, as the one-sphere path forms them; `None` for
+/// a group that sees more than [`MAX_BLENDED`] spheres. Most groups that
+/// see two spheres lie across a silhouette: there a splat and a blend per
+/// sphere cost less than loading eight lanes of each field.
+#[inline]
+fn blended<R: Real>(
+    balls: &[Ball],
+    index: R::Index,
+    first: usize,
+    q: V3<R>,
+) -> Option<(Lanes<R>, V3<R>, R)> {
+    let ball = &balls[first];
+    let mut material = Lanes::splat(ball);
+    material.uniform_shininess = None;
+    let mut e = hit::offset(ball, q).0;
+    let mut inv_r = R::splat(ball.inv_r);
+    let mut left = R::index_ne(index, R::splat_index(first));
+    for _ in 1..MAX_BLENDED {
+        let next = R::first_index(index, left);
+        let ball = &balls[next];
+        let lanes = !R::index_ne(index, R::splat_index(next));
+        material = Lanes::select(lanes, Lanes::splat(ball), material);
+        e = V3::select(lanes, hit::offset(ball, q).0, e);
+        inv_r = R::select(lanes, R::splat(ball.inv_r), inv_r);
+        left = left & !lanes;
+        if R::none(left) {
+            return Some((material, e, inv_r));
+        }
+    }
+    None
+}
 
 /// Lane `k` of a lane group of vectors, as one vector.
 #[inline]
