@@ -7,10 +7,12 @@
 //! from `P` sweeps its cell's list and stops at the first sphere that
 //! lies wholly behind `P` (`l_hi <= P . l`): all after it do too.
 //!
-//! The discs are padded as the SIMD kernel's light bins pad them (for the
-//! rounding of the shadow test and of the projections), and each disc's
-//! cell range by a hundredth of a cell more, far above the rounding of a
-//! query's cell coordinate (`f32`, at most 4096 cells a side).
+//! The discs are padded for the rounding of the shadow test and of the
+//! projections, by what the shadow test's own error bounds allow (see
+//! [`shadow_radius`]: a few millionths of the frame, where the SIMD
+//! kernel's light bins pad by the plain test's worst case), and each
+//! disc's cell range by a hundredth of a cell more, far above the rounding
+//! of a query's cell coordinate (`f32`, at most 4096 cells a side).
 
 use glam::{DVec3, Vec3};
 use wide::{f32x8, i32x8};
@@ -18,7 +20,6 @@ use wide::{f32x8, i32x8};
 use super::lists::{self, Enter};
 use crate::fork::{self, Fork};
 use crate::kernel::simd::light_bins::SLACK;
-use crate::kernel::simd::screen_bins::PAD_DISC;
 use crate::math;
 use crate::prepared::Ball;
 
@@ -100,9 +101,7 @@ impl LightGrid {
         base: usize,
     ) -> Self {
         let l = light.as_dvec3();
-        let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-        let u = (helper - l * helper.dot(l)).normalize();
-        let w = l.cross(u).normalize();
+        let (u, w) = plane(l);
         let mut grid = LightGrid {
             u: u.as_vec3(),
             w: w.as_vec3(),
@@ -252,14 +251,51 @@ impl LightGrid {
     }
 }
 
+/// Unit vectors `u`, `w` spanning the plane perpendicular to the unit
+/// light `l`.
+fn plane(l: DVec3) -> (DVec3, DVec3) {
+    let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let u = (helper - l * helper.dot(l)).normalize();
+    (u, l.cross(u).normalize())
+}
+
+/// How far from a sphere's centre a shadow ray it blocks can pass,
+/// measured across the light: the radius of its shadow's disc.
+///
+/// The shadow test reports "blocked" only where the disc it decided on is
+/// not negative (or where the ray starts on the sphere and heads in):
+///
+/// - the plain `b^2 - c` from the rounded point, where it is clear of its
+///   rounding bound: then the exact disc of that point and the ball's
+///   `f32` centre is not negative either, and the ray passes within `r`;
+/// - else the split origin's `r^2 - |perp|^2`: its `perp` is off by a few
+///   `eps |P - C|` (below `1e-6` in the frame's unit ball), and its
+///   origin and centre lie within a few `eps` of the rounded point and
+///   centre, so the ray passes within `r (1 + eps) + 1e-6`;
+/// - a start on the surface, within `ON_SURFACE r` of it.
+///
+/// So `r (1 + 1e-5)` and two `SLACK`s (`8e-6`, with the projections'
+/// rounding) hold every blocked ray. The SIMD kernel's light bins pad for
+/// the plain test alone, `sqrt(r^2 + 32 eps (1 + |C|)^2)`: for the
+/// spheres of a million-sphere cloud (`r` about `1e-3` in frame units)
+/// that is twice the radius, and a sweep met four times as many spheres
+/// that do not block. `shadow_discs_hold_every_blocked_ray` checks the
+/// bound against the shadow test near the edge of the disc: the farthest
+/// blocked ray it finds passes 5e-8 beyond `r`.
+fn shadow_radius(ball: &Ball) -> f64 {
+    math::sqrt64(f64::from(ball.r2)) * (1.0 + SHADOW_REL) + 2.0 * SLACK
+}
+
+/// Relative margin of a shadow's disc (see [`shadow_radius`]).
+const SHADOW_REL: f64 = 1e-5;
+
 /// The disc of `ball` in the plane of `u` and `w` (perpendicular to the
 /// light `l`), padded, in `f32`: centre `(cu, cw)` and radius; sets the
 /// ball's `l_hi`.
 #[inline(always)]
 fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
     let c = ball.center.as_dvec3();
-    let reach = 1.0 + c.length();
-    let r = math::sqrt64(f64::from(ball.r2) + PAD_DISC * reach * reach) + SLACK;
+    let r = shadow_radius(ball);
     let (cu, cw, cl) = (c.dot(u), c.dot(w), c.dot(l));
     // In f32 the disc grows by the rounding of its centre (below 1.2e-7 in
     // the frame's unit ball), so a tenth of SLACK more.
@@ -383,5 +419,135 @@ mod tests {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod shadow_tests {
+    use super::*;
+    use crate::kernel::hit::{self, Origin, RowTerms};
+    use crate::kernel::ray::{Rays, Sample};
+    use crate::kernel::trace;
+    use crate::prepared::Prepared;
+    use crate::{Camera, HitMode, Material, Scene, Sphere};
+
+    /// Where the centre ray of a 1x1 image (along the view axis) hits,
+    /// as the shadow test gets it, when the point faces the light.
+    fn origin(scene: &Scene<3>) -> Option<(Origin<f32>, Prepared<heapless::Vec<Ball, 3>>)> {
+        let pre = Prepared::new(scene, HitMode::Near).unwrap();
+        let q = Rays::new(&pre, 0, Sample::CENTRE).at::<f32>(0);
+        let a2 = q.dot(q);
+        let every = pre
+            .spheres
+            .iter()
+            .enumerate()
+            .map(|(k, ball)| (k, ball, RowTerms::new(ball, q.y, q.z)));
+        let found = trace::nearest(&pre, q, a2, 1.0 / a2, every);
+        let mut seen = None;
+        trace::surface(&pre, q, a2, found, |o, _| {
+            seen = Some(*o);
+            false
+        });
+        seen.map(|o| (o, pre))
+    }
+
+    /// Spheres placed across the light from a shaded point by their radius
+    /// and a few millionths of the frame more or less: wherever the shadow
+    /// test says blocked, the point lies inside the sphere's shadow disc
+    /// (as the grid pads it) and in front of its `l_hi`, so the grid lists
+    /// the sphere in the point's cell and the sweep reaches it.
+    #[test]
+    fn shadow_discs_hold_every_blocked_ray() {
+        let mut x = 0x2545_f491_9e37_79b9u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f64 / (1u64 << 24) as f64
+        };
+        let mut range = move |lo: f64, hi: f64| lo + (hi - lo) * next();
+        let (mut blocked, mut beyond_r, mut tried) = (0, 0, 0);
+        for _ in 0..200_000 {
+            let ra = range(0.5, 8.0);
+            let a = DVec3::new(
+                range(-0.4, 0.4) * ra,
+                range(-0.4, 0.4) * ra,
+                range(10.0, 40.0),
+            );
+            let light = DVec3::new(range(-1.0, 1.0), range(-1.0, 1.0), range(-1.0, -0.2));
+            let mut scene = Scene::<3>::new(Camera::new(Vec3::ZERO, 1.0, 1, 1), light.as_vec3());
+            let push = |scene: &mut Scene<3>, c: DVec3, r: f64| {
+                let sphere = Sphere::new(c.as_vec3(), r as f32, Material::matte(1.0));
+                scene.push(sphere).unwrap();
+            };
+            push(&mut scene, a, ra);
+            // Pins the frame's scale (a power of two) whatever the rest.
+            push(&mut scene, DVec3::new(0.0, 0.0, 60.0), 1.0);
+            let Some((_, pre)) = origin(&scene) else {
+                continue;
+            };
+            let scale = f64::from(pre.spheres[1].center.length()) / 60.0;
+            // The hit point and the light in world units, in f64.
+            let sphere_a = scene.spheres[0];
+            let (ac, ar) = (sphere_a.center.as_dvec3(), f64::from(sphere_a.radius));
+            let p = DVec3::new(
+                0.0,
+                0.0,
+                ac.z - (ar * ar - ac.x * ac.x - ac.y * ac.y).sqrt(),
+            );
+            let l = scene.light.as_dvec3().normalize();
+            let (u, w) = plane(l);
+            let turn = range(0.0, core::f64::consts::TAU);
+            let across = u * turn.cos() + w * turn.sin();
+            // Radii from a millionth of the frame to a hundredth of it, the
+            // centre across the light by the radius and -1e-6 to 3e-6 of
+            // the frame more (where the shadow test's rounding decides).
+            let rb = 10f64.powf(range(-6.0, -2.0)) / scale;
+            let margin = range(-1e-6, 3e-6) / scale;
+            let along = range(-2.0 * rb, 40.0);
+            push(&mut scene, p + l * along + across * (rb + margin), rb);
+            let Some((o, pre)) = origin(&scene) else {
+                continue;
+            };
+            if o.index != 0 {
+                continue;
+            }
+            tried += 1;
+            let lf = pre.light;
+            if !hit::shadow_ray(&pre.spheres, 2, &o, lf) {
+                continue;
+            }
+            blocked += 1;
+            // As the grid places the point and the disc.
+            let (u, w) = plane(lf.as_dvec3());
+            let mut ball = pre.spheres[2];
+            let (cu, cw, r) = disc(&mut ball, u, w, lf.as_dvec3());
+            let pu = o.p.dot_one(u.as_vec3());
+            let pw = o.p.dot_one(w.as_vec3());
+            let pl = o.p.dot_one(lf);
+            let (du, dw) = (f64::from(pu) - f64::from(cu), f64::from(pw) - f64::from(cw));
+            let d = (du * du + dw * dw).sqrt();
+            assert!(
+                d <= f64::from(r),
+                "blocked {d:e} from the centre, disc {r:e} (r {:e})",
+                f64::from(ball.r2).sqrt()
+            );
+            assert!(
+                pl < ball.l_hi,
+                "blocked from {pl} beyond l_hi {}",
+                ball.l_hi
+            );
+            beyond_r += usize::from(d > f64::from(ball.r2).sqrt());
+        }
+        // The cases mean something: many shadow tests, many blocked, and
+        // some blocked rays pass outside the sphere's own radius (where the
+        // padding decides).
+        // (Seen: 195,098 tried, 48,290 blocked, 214 beyond r, the farthest
+        // 5e-8 beyond it; the disc allows 8e-6 more.)
+        assert!(
+            tried > 150_000 && blocked > 30_000,
+            "{tried} tried, {blocked} blocked"
+        );
+        assert!(beyond_r > 100, "{beyond_r} blocked rays passed beyond r");
     }
 }

@@ -1,6 +1,6 @@
 //! Which spheres a camera ray can hit, by tile of the image, for scenes of
 //! any size: each sphere's pixel box (the SIMD kernel's conservative box,
-//! [`pixel_box_or_whole`]) is entered in every tile it meets, the tiles'
+//! [`pixel_box_or_whole`](crate::kernel::simd::screen_bins::pixel_box_or_whole)) is entered in every tile it meets, the tiles'
 //! lists in order of the spheres' nearest possible depth, so that a group
 //! of rays can stop at the first candidate that lies behind everything it
 //! has already hit.
