@@ -13,10 +13,12 @@
 //!   first: a group's shadow rays sweep their cells and stop at the first
 //!   sphere wholly behind them, or when every lane is blocked.
 //!
-//! Both are conservative for the kernel's own rounding (the SIMD bins'
-//! paddings), and a tie in `t` goes to the sphere first in the scene whatever
-//! the order of the lists, so the image is the same bit for bit as the
-//! scalar kernel's, which tests every sphere. A structure that did not
+//! Both are conservative for the kernel's own rounding (the screen tiles
+//! with the SIMD bins' paddings, the light grid with the shadow test's
+//! own error bounds: see `light_grid::shadow_radius`), and a tie in `t`
+//! goes to the sphere first in the scene whatever the order of the
+//! lists, so the image is the same bit for bit as the scalar kernel's,
+//! which tests every sphere. A structure that did not
 //! fit the words given is left out: that search tests every sphere.
 
 pub(crate) mod light_grid;
