@@ -18,6 +18,7 @@ use glam::{DVec3, Vec3};
 use wide::{f32x8, i32x8};
 
 use super::lists::{self, Enter};
+use super::screen_tiles::KEY_LOW;
 use crate::fork::{self, Fork};
 use crate::kernel::simd::light_bins::SLACK;
 use crate::math;
@@ -300,7 +301,10 @@ fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
     // In f32 the disc grows by the rounding of its centre (below 1.2e-7 in
     // the frame's unit ball), so a tenth of SLACK more.
     let (cu, cw, r) = (cu as f32, cw as f32, (r + SLACK / 10.0) as f32);
-    ball.l_hi = (cl + r as f64) as f32;
+    // Rounded up to a multiple of 256 in the order of the floats' bits
+    // (still an upper bound, by 3e-5 of itself at most): the sort's keys
+    // then share their lowest byte, a radix pass fewer.
+    ball.l_hi = from_order_bits(order_bits((cl + r as f64) as f32) | KEY_LOW);
     (cu, cw, r)
 }
 
@@ -347,6 +351,11 @@ fn order_bits(x: f32) -> u32 {
     if b >> 31 == 1 { !b } else { b | 1 << 31 }
 }
 
+/// The float whose [`order_bits`] are `k`.
+fn from_order_bits(k: u32) -> f32 {
+    f32::from_bits(if k >> 31 == 1 { k & !(1 << 31) } else { !k })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -355,6 +364,22 @@ mod tests {
     /// `cells` clamped eight at once): `as u32` saturating, then clamped.
     fn one_lane(v: f32, origin: f32, inv_cell: f32, n: u32) -> u32 {
         (((v - origin) * inv_cell) as u32).min(n - 1)
+    }
+
+    /// `from_order_bits` undoes `order_bits`, and rounding the bits up
+    /// to a multiple of 256 never lowers a bound.
+    #[test]
+    fn order_bits_round_trip_and_round_up() {
+        for x in [
+            0.0f32, -0.0, 1.0, -1.0, 1e-30, -1e-30, 0.3, -0.3, 1e30, -1e30,
+        ] {
+            assert_eq!(from_order_bits(order_bits(x)).to_bits(), x.to_bits());
+            let up = from_order_bits(order_bits(x) | KEY_LOW);
+            assert!(
+                up >= x && (up - x).abs() <= 3.1e-5 * x.abs().max(1e-37),
+                "{x} -> {up}"
+            );
+        }
     }
 
     #[test]

@@ -26,6 +26,9 @@ pub(crate) const TILE_W: u32 = 8;
 /// Bits of an entry below the sphere's index: the row mask.
 const MASK_BITS: u32 = 8;
 
+/// The bits a sort key leaves out (see `classify`).
+pub(crate) const KEY_LOW: u32 = 0xff;
+
 /// Relative margin of a sphere's nearest depth, against the rounding of
 /// the kernel's `t` (a few `eps` of the distance).
 const NEAR_MARGIN: f64 = 1e-5;
@@ -284,6 +287,11 @@ fn classify(
         return Some([ALWAYS, index as u32, 0, 0]);
     }
     let t_near = ((c.z - r - NEAR_MARGIN * d) * inv_focal_q).max(0.0) as f32;
+    // Rounded down to 15 bits of mantissa (a non-negative float's bits
+    // order as the floats, and clearing low bits moves toward zero): the
+    // bound stays a lower bound, 3e-5 looser, and the sort's keys share
+    // their lowest byte, a radix pass fewer.
+    let t_near = f32::from_bits(t_near.to_bits() & !KEY_LOW);
     ball.near = t_near;
     // Non-negative floats sort as their bits.
     Some([
