@@ -280,7 +280,7 @@ fn plane(l: DVec3) -> (DVec3, DVec3) {
 /// the plain test alone, `sqrt(r^2 + 32 eps (1 + |C|)^2)`: for the
 /// spheres of a million-sphere cloud (`r` about `1e-3` in frame units)
 /// that is twice the radius, and a sweep met four times as many spheres
-/// that do not block. `shadow_discs_hold_every_blocked_ray` checks the
+/// that do not block (counted in `benches/README.md`). `shadow_discs_hold_every_blocked_ray` checks the
 /// bound against the shadow test near the edge of the disc: the farthest
 /// blocked ray it finds passes 5e-8 beyond `r`.
 fn shadow_radius(ball: &Ball) -> f64 {
