@@ -14,7 +14,7 @@
 //! disc's cell range by a hundredth of a cell more, far above the rounding
 //! of a query's cell coordinate (`f32`, at most 4096 cells a side).
 
-use glam::{DVec3, Vec3};
+use glam::{DVec2, DVec3, Vec3};
 use wide::{f32x8, i32x8};
 
 use super::lists::{self, Enter};
@@ -29,6 +29,11 @@ const MAX_SIDE: u32 = 4096;
 
 /// The finest cell, in mean disc diameters.
 const CELL_PER_DIAMETER: f64 = 0.5;
+
+/// A grid is tried when its lists are expected to take at most this
+/// times the words left (they vary about the expectation with the discs'
+/// places in the grid).
+const TRY_ABOVE_EXPECTED: f64 = 1.05;
 
 /// Cell-unit margin of every disc's cell range.
 const CELL_MARGIN: f64 = 0.01;
@@ -63,13 +68,6 @@ pub(crate) struct Cells {
     pub u1: u32,
     pub w0: u32,
     pub w1: u32,
-}
-
-impl Cells {
-    /// How many cells the range covers.
-    pub fn count(self) -> u32 {
-        (self.u1 - self.u0 + 1) * (self.w1 - self.w0 + 1)
-    }
 }
 
 impl LightGrid {
@@ -132,19 +130,21 @@ impl LightGrid {
             &|_, (balls, records)| {
                 let mut lo = DVec3::splat(f64::INFINITY);
                 let mut hi = DVec3::splat(f64::NEG_INFINITY);
-                let mut diameters = 0.0;
+                // The sum of the diameters and of their squares.
+                let mut diameters = DVec2::ZERO;
                 for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
                     let (cu, cw, r) = disc(ball, u, w, l);
                     lo = lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0));
                     hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
-                    diameters += 2.0 * f64::from(r);
+                    let d = 2.0 * f64::from(r);
+                    diameters += DVec2::new(d, d * d);
                     *rec = [cu.to_bits(), cw.to_bits(), r.to_bits(), 0];
                 }
                 (lo, hi, diameters)
             },
             &|(lo_a, hi_a, d_a), (lo_b, hi_b, d_b)| (lo_a.min(lo_b), hi_a.max(hi_b), d_a + d_b),
         );
-        let disc = |rec: &[u32; 4]| {
+        let kept = |rec: &[u32; 4]| {
             let f = |k: usize| f64::from(f32::from_bits(rec[k]));
             (f(0), f(1), f(2))
         };
@@ -153,32 +153,57 @@ impl LightGrid {
         // A cell half as wide as the mean disc (the finest that pays: the
         // lists then hold few spheres that miss a point of the cell), or
         // wider where the plane is large for the count or the words few.
-        let mut cell = (CELL_PER_DIAMETER * diameters / n as f64)
+        let mut cell = (CELL_PER_DIAMETER * diameters.x / n as f64)
             .max(width.max(height) / f64::from(MAX_SIDE))
             .max(f64::MIN_POSITIVE);
+        // The finest grid whose table and lists fit. Each try writes every
+        // record's sort key and cell range over its disc and counts the
+        // entries into the table; a try after one that did so finds the
+        // discs again from the balls. A grid whose lists are expected to
+        // take clearly more words than are left is not tried: a disc of
+        // diameter `d` meets `(d / cell + 2 CELL_MARGIN + 1)^2` cells on
+        // average over its place in the grid.
+        let mut discs_kept = true;
+        let b = 1.0 + 2.0 * CELL_MARGIN;
+        let expected =
+            |inv: f64| n as f64 * b * b + 2.0 * b * diameters.x * inv + diameters.y * inv * inv;
         let chosen = loop {
             let nu = (math::ceil64(width / cell) as u32).clamp(1, MAX_SIDE);
             let nw = (math::ceil64(height / cell) as u32).clamp(1, MAX_SIDE);
-            let table = (nu * nw) as usize + 1;
+            let table_len = (nu * nw) as usize + 1;
             let inv = 1.0 / cell;
-            if table <= region.len() {
-                let entries = fork::reduce(
+            if table_len <= region.len()
+                && expected(inv) <= TRY_ABOVE_EXPECTED * (region.len() - table_len) as f64
+            {
+                fork::for_each(
                     fork,
-                    &records[..],
-                    0,
-                    &|_, piece| {
-                        piece
-                            .iter()
-                            .map(|rec| {
-                                let (cu, cw, r) = disc(rec);
-                                range(cu, cw, r, lo, inv, nu, nw).count() as usize
-                            })
-                            .sum::<usize>()
+                    (&mut *balls, &mut *records),
+                    &|start, (balls, records)| {
+                        for (i, (ball, rec)) in balls.iter_mut().zip(records.iter_mut()).enumerate()
+                        {
+                            let (cu, cw, r) = if discs_kept {
+                                kept(rec)
+                            } else {
+                                let (cu, cw, r) = disc(ball, u, w, l);
+                                (f64::from(cu), f64::from(cw), f64::from(r))
+                            };
+                            let cells = range(cu, cw, r, lo, inv, nu, nw);
+                            // Farthest toward the light first, then sphere
+                            // order.
+                            *rec = [
+                                !order_bits(ball.l_hi),
+                                (start + i) as u32,
+                                cells.u0 | cells.u1 << 16,
+                                cells.w0 | cells.w1 << 16,
+                            ];
+                        }
                     },
-                    &|a, b| a + b,
                 );
-                if entries <= region.len() - table {
-                    break Some((nu, nw, inv, table, entries));
+                discs_kept = false;
+                let (table, spare) = region.split_at_mut(table_len);
+                let entries = lists::count(fork, &Grid { nu }, records, (nu, nw), table, spare);
+                if entries <= region.len() - table_len {
+                    break Some((nu, nw, inv, table_len, entries));
                 }
             }
             if nu == 1 && nw == 1 {
@@ -189,24 +214,11 @@ impl LightGrid {
         let Some((nu, nw, inv, table_len, entries_len)) = chosen else {
             return grid;
         };
-        fork::for_each(
-            fork,
-            (&*balls, &mut *records),
-            &|start, (balls, records)| {
-                for (i, (ball, rec)) in balls.iter().zip(records.iter_mut()).enumerate() {
-                    let (cu, cw, r) = disc(rec);
-                    let cells = range(cu, cw, r, lo, inv, nu, nw);
-                    // Farthest toward the light first, then sphere order.
-                    *rec = [
-                        !order_bits(ball.l_hi),
-                        (start + i) as u32,
-                        cells.u0 | cells.u1 << 16,
-                        cells.w0 | cells.w1 << 16,
-                    ];
-                }
-            },
-        );
-        super::sort::sort_records_in(fork, records, region);
+        // The sort's scratch is the words past the table (the lists' to
+        // be, and more than the records need in any grid that fits a
+        // frame's words; with less, the sort sorts in place).
+        let (table, rest) = region.split_at_mut(table_len);
+        super::sort::sort_records_in(fork, records, rest);
         grid.u0 = lo.x as f32;
         grid.w0 = lo.y as f32;
         grid.inv_cell = inv as f32;
@@ -214,10 +226,14 @@ impl LightGrid {
         grid.nw = nw;
         grid.entries = base + table_len;
         grid.built = true;
-
-        let (table, rest) = region.split_at_mut(table_len);
-        let (entries, spare) = rest.split_at_mut(entries_len);
-        lists::fill(fork, &Grid { nu }, records, (nu, nw), table, entries, spare);
+        lists::scatter(
+            fork,
+            &Grid { nu },
+            records,
+            (nu, nw),
+            table,
+            &mut rest[..entries_len],
+        );
         grid
     }
 
@@ -308,7 +324,7 @@ fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
     (cu, cw, r)
 }
 
-/// The light grid as a grid of cells for [`lists::fill`]: rows of `nu`
+/// The light grid as a grid of cells for [`lists`]: rows of `nu`
 /// cells.
 struct Grid {
     nu: u32,
@@ -359,6 +375,7 @@ fn from_order_bits(k: u32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fork::Sequential;
 
     /// The cell of one coordinate as one lane at a time found it (before
     /// `cells` clamped eight at once): `as u32` saturating, then clamped.
@@ -442,6 +459,82 @@ mod tests {
                     pu[k],
                     pw[k]
                 );
+            }
+        }
+    }
+    /// Balls of a cloud in a unit ball: centres and radii from `seed`.
+    fn cloud<const N: usize>(seed: u32) -> [Ball; N] {
+        let mut x = seed;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32 * 2.0 - 1.0
+        };
+        core::array::from_fn(|_| {
+            let center = Vec3::new(next(), next(), next()) * 0.5;
+            let r = 0.01 + 0.02 * next().abs();
+            Ball {
+                center,
+                r2: r * r,
+                ..Ball::EMPTY
+            }
+        })
+    }
+
+    /// Every ball is listed in the cells of points well inside its
+    /// shadow's disc, and each list runs from the farthest toward the
+    /// light: in a grid built at once and in one whose first try did not
+    /// fit its words (the records then no longer hold the discs, and the
+    /// next try finds them again from the balls).
+    #[test]
+    fn lists_hold_each_disc_also_after_a_try_that_did_not_fit() {
+        const N: usize = 1500;
+        let light = Vec3::new(-1.0, -0.8, -0.45).normalize();
+        let mut records = [0u32; 4 * N];
+        let mut region = [0u32; 40 * N];
+        let mut balls = cloud::<N>(0x2545_f491);
+        let roomy = LightGrid::build(&Sequential, light, &mut balls, &mut records, &mut region, 0);
+        assert!(roomy.built);
+        let cells = (roomy.nu * roomy.nw) as usize;
+        let used = roomy.entries + region[cells] as usize;
+        for words in [40 * N, used, used - 1, used * 2 / 3] {
+            let mut balls = cloud::<N>(0x2545_f491);
+            let region = &mut region[..words];
+            region.fill(0);
+            let grid = LightGrid::build(&Sequential, light, &mut balls, &mut records, region, 0);
+            assert!(grid.built, "{words} words");
+            if words < used {
+                assert!(grid.nu < roomy.nu, "{words} words: a coarser grid");
+            }
+            let (u, w) = (grid.u.as_dvec3(), grid.w.as_dvec3());
+            for (i, ball) in balls.iter().enumerate() {
+                let c = ball.center.as_dvec3();
+                let (cu, cw) = (c.dot(u), c.dot(w));
+                // Seven points on a circle of 0.99 r, and the centre.
+                let r = math::sqrt64(f64::from(ball.r2)) * 0.99;
+                let at = |k: usize| {
+                    let a = k as f64 * core::f64::consts::TAU / 7.0;
+                    let s = if k == 7 { 0.0 } else { r };
+                    (
+                        (cu + s * libm::cos(a)) as f32,
+                        (cw + s * libm::sin(a)) as f32,
+                    )
+                };
+                let pu = f32x8::from_array(core::array::from_fn(|k| at(k).0));
+                let pw = f32x8::from_array(core::array::from_fn(|k| at(k).1));
+                for id in grid.cells(pu, pw).to_array() {
+                    let list = grid.list(region, id);
+                    assert!(
+                        list.contains(&(i as u32)),
+                        "{words} words: ball {i} not in cell {id}"
+                    );
+                    assert!(
+                        list.windows(2)
+                            .all(|p| balls[p[0] as usize].l_hi >= balls[p[1] as usize].l_hi),
+                        "{words} words: cell {id} out of order"
+                    );
+                }
             }
         }
     }

@@ -1,6 +1,8 @@
 //! Filling the lists of a grid of cells (the screen tiles, the light
-//! grid) from records sorted in list order: count each cell's entries,
-//! turn the counts into starts, scatter.
+//! grid) from records sorted in list order: count each cell's entries
+//! (in any order: the builders count before they sort, and the count
+//! tells them whether the lists fit), turn the counts into starts,
+//! scatter.
 //!
 //! With a [`Fork`] of two or more threads, the records are counted in two
 //! halves at once, each into its own table when there are words to spare
@@ -24,60 +26,74 @@ pub(crate) trait Enter: Sync {
     fn enter(&self, rec: &[u32; 4], rows: (u32, u32), emit: impl FnMut(usize, u32));
 }
 
-/// Fills `entries` and `table` (`cols * rows + 1` words: cell `t`'s list
-/// is `entries[table[t] .. table[t + 1]]`) from `records`, in their order.
-/// `entries` must hold exactly the entries the records make; `spare` is
-/// scratch (a second table of counts, when it holds one).
-pub(crate) fn fill<F: Fork, E: Enter>(
+/// Counts into `table` (`cols * rows + 1` words) the entries `records`
+/// make in each cell, and returns how many they make in all; `spare` is
+/// scratch (a second table of counts, when it holds one). [`scatter`]
+/// then fills the lists.
+pub(crate) fn count<F: Fork, E: Enter>(
+    fork: &F,
+    grid: &E,
+    records: &[[u32; 4]],
+    (cols, rows): (u32, u32),
+    table: &mut [u32],
+    spare: &mut [u32],
+) -> usize {
+    let cells = table.len() - 1;
+    debug_assert_eq!(cells, (cols * rows) as usize);
+    let all = (0, rows);
+    table.fill(0);
+    if splits(fork, records, rows) && spare.len() >= cells {
+        let (front, back) = records.split_at(records.len() / 2);
+        let second = &mut spare[..cells];
+        second.fill(0);
+        let first = &mut table[..cells];
+        fork.join(
+            || count_rows(grid, front, all, first, 0),
+            || count_rows(grid, back, all, second, 0),
+        );
+        for (a, b) in first.iter_mut().zip(second.iter()) {
+            *a += *b;
+        }
+    } else if splits(fork, records, rows) {
+        let mid = rows / 2;
+        let (a, b) = table[..cells].split_at_mut((mid * cols) as usize);
+        fork.join(
+            || count_rows(grid, records, (0, mid), a, 0),
+            || count_rows(grid, records, (mid, rows), b, (mid * cols) as usize),
+        );
+    } else {
+        count_rows(grid, records, all, &mut table[..cells], 0);
+    }
+    table.iter().map(|&c| c as usize).sum()
+}
+
+/// Fills `entries` from `records`, in their order, with `table` as
+/// [`count`] left it: afterwards cell `t`'s list is
+/// `entries[table[t] .. table[t + 1]]`. `entries` must hold exactly the
+/// entries the records make.
+pub(crate) fn scatter<F: Fork, E: Enter>(
     fork: &F,
     grid: &E,
     records: &[[u32; 4]],
     (cols, rows): (u32, u32),
     table: &mut [u32],
     entries: &mut [u32],
-    spare: &mut [u32],
 ) {
     let cells = table.len() - 1;
-    debug_assert_eq!(cells, (cols * rows) as usize);
-    let all = (0, rows);
-    let split = fork.width() >= 2 && records.len() >= SPLIT_AT && rows >= 2;
-    table.fill(0);
-    if split && spare.len() >= cells {
-        let (front, back) = records.split_at(records.len() / 2);
-        let second = &mut spare[..cells];
-        second.fill(0);
-        let first = &mut table[..cells];
-        fork.join(
-            || count(grid, front, all, first, 0),
-            || count(grid, back, all, second, 0),
-        );
-        for (a, b) in first.iter_mut().zip(second.iter()) {
-            *a += *b;
-        }
-    } else if split {
-        let mid = rows / 2;
-        let (a, b) = table[..cells].split_at_mut((mid * cols) as usize);
-        fork.join(
-            || count(grid, records, (0, mid), a, 0),
-            || count(grid, records, (mid, rows), b, (mid * cols) as usize),
-        );
-    } else {
-        count(grid, records, all, &mut table[..cells], 0);
-    }
     let mut start = 0;
     for t in table.iter_mut() {
         (*t, start) = (start, start + *t);
     }
     assert_eq!(table[cells] as usize, entries.len(), "the entries counted");
-    if split {
+    if splits(fork, records, rows) {
         let mid = rows / 2;
         let (a, b) = table[..cells].split_at_mut((mid * cols) as usize);
         let (ea, eb) = entries.split_at_mut(b[0] as usize);
         let base = ea.len();
         fork.join(
-            || scatter(grid, records, (0, mid), a, ea, 0, 0),
+            || scatter_rows(grid, records, (0, mid), a, ea, 0, 0),
             || {
-                scatter(
+                scatter_rows(
                     grid,
                     records,
                     (mid, rows),
@@ -89,16 +105,21 @@ pub(crate) fn fill<F: Fork, E: Enter>(
             },
         );
     } else {
-        scatter(grid, records, all, &mut table[..cells], entries, 0, 0);
+        scatter_rows(grid, records, (0, rows), &mut table[..cells], entries, 0, 0);
     }
     // Each cell's cursor ended at its end, which is the next one's start.
     table.copy_within(..cells, 1);
     table[0] = 0;
 }
 
+/// Whether a fill is split between two threads.
+fn splits<F: Fork>(fork: &F, records: &[[u32; 4]], rows: u32) -> bool {
+    fork.width() >= 2 && records.len() >= SPLIT_AT && rows >= 2
+}
+
 /// Counts the entries of `records` in rows `rows` into `counts`, the
 /// counts of the cells from `first` on.
-fn count<E: Enter>(
+fn count_rows<E: Enter>(
     grid: &E,
     records: &[[u32; 4]],
     rows: (u32, u32),
@@ -113,7 +134,7 @@ fn count<E: Enter>(
 /// Writes the entries of `records` in rows `rows` at the cursors of
 /// `cursors` (the cells from `first` on) into `entries`, which start at
 /// entry `base`.
-fn scatter<E: Enter>(
+fn scatter_rows<E: Enter>(
     grid: &E,
     records: &[[u32; 4]],
     rows: (u32, u32),

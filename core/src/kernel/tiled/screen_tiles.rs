@@ -16,6 +16,7 @@
 //! behind the eye are in no list at all.
 
 use super::lists::{self, Enter};
+use crate::Camera;
 use crate::fork::{self, Fork};
 use crate::kernel::simd::screen_bins::{Reach, View, pixel_box_within};
 use crate::prepared::{Ball, Prepared};
@@ -143,30 +144,30 @@ impl ScreenTiles {
         }
         let records = &records[..boxed];
 
-        // The finest tiles whose table and lists fit.
+        // The finest tiles whose table and lists fit: the entries of every
+        // height of tile found in one pass.
         let room = limit.min(region.len()) - always_len;
-        let mut tile_h = 8;
-        let chosen = loop {
-            let tiles_y = head.height.div_ceil(tile_h);
-            let table = (tiles.tiles_x * tiles_y) as usize + 1;
-            if table <= room {
-                let entries = fork::reduce(
-                    fork,
-                    records,
-                    0,
-                    &|_, piece| count_entries(piece, tile_h),
-                    &|a, b| a + b,
-                );
-                if entries <= room - table {
-                    break Some((tile_h, table, entries));
-                }
-            }
-            if tile_h >= head.height.next_power_of_two().max(8) {
-                break None;
-            }
-            tile_h *= 2;
-        };
-        let Some((tile_h, table_len, entries_len)) = chosen else {
+        let region = &mut region[always_len..];
+        let tiles_x = tiles.tiles_x;
+        let heights = fork::reduce(
+            fork,
+            records,
+            0,
+            &|_, piece| count_entries(piece),
+            &|a, b| core::array::from_fn(|k| a[k] + b[k]),
+        );
+        let chosen = (0..TILE_HEIGHTS).find_map(|k| {
+            let tile_h = 8u32 << k;
+            let rows = head.height.div_ceil(tile_h);
+            let table_len = (tiles_x * rows) as usize + 1;
+            let fits = table_len <= room && heights[k] <= room - table_len;
+            let last = tile_h >= head.height.next_power_of_two();
+            (fits || last).then_some((tile_h, rows, table_len, heights[k], fits))
+        });
+        let chosen = chosen.and_then(|(tile_h, rows, table_len, entries, fits)| {
+            fits.then_some((tile_h, rows, table_len, entries))
+        });
+        let Some((tile_h, rows, table_len, entries_len)) = chosen else {
             return tiles;
         };
         tiles.used = always_len + table_len + entries_len;
@@ -175,24 +176,17 @@ impl ScreenTiles {
         tiles.entries = tiles.table + table_len;
         tiles.built = true;
 
-        let region = &mut region[always_len..];
         let (table, rest) = region.split_at_mut(table_len);
-        let (entries, spare) = rest.split_at_mut(entries_len);
-        let grid = Tiles {
-            tile_h,
-            tiles_x: tiles.tiles_x,
-        };
-        // The words past the tiles' are the light grid's, free until it is
-        // built.
-        let rows = head.height.div_ceil(tile_h);
-        lists::fill(
+        let grid = Tiles { tile_h, tiles_x };
+        let counted = lists::count(fork, &grid, records, (tiles_x, rows), table, rest);
+        debug_assert_eq!(counted, entries_len);
+        lists::scatter(
             fork,
             &grid,
             records,
-            (tiles.tiles_x, rows),
+            (tiles_x, rows),
             table,
-            entries,
-            spare,
+            &mut rest[..entries_len],
         );
         tiles
     }
@@ -244,16 +238,23 @@ pub(crate) fn entry_index(entry: u32) -> usize {
     (entry >> MASK_BITS) as usize
 }
 
-/// The entries tiles of `tile_h` rows would take.
-fn count_entries(records: &[[u32; 4]], tile_h: u32) -> usize {
-    records
-        .iter()
-        .map(|r| {
-            let (x0, x1) = (r[2] & 0xffff, r[2] >> 16);
-            let (y0, y1) = (r[3] & 0xffff, r[3] >> 16);
-            ((x1 / TILE_W - x0 / TILE_W + 1) * (y1 / tile_h - y0 / tile_h + 1)) as usize
-        })
-        .sum()
+/// Heights of tile tried: 8 rows, doubled up to `8 << (TILE_HEIGHTS - 1)`,
+/// the most rows an image has.
+const TILE_HEIGHTS: usize = (Camera::MAX_SIZE.trailing_zeros() - 2) as usize;
+
+/// The entries tiles of `8 << k` rows would take, for each `k`.
+fn count_entries(records: &[[u32; 4]]) -> [usize; TILE_HEIGHTS] {
+    let mut sums = [0usize; TILE_HEIGHTS];
+    for r in records {
+        let (x0, x1) = (r[2] & 0xffff, r[2] >> 16);
+        let (y0, y1) = (r[3] & 0xffff, r[3] >> 16);
+        let across = (x1 / TILE_W - x0 / TILE_W + 1) as usize;
+        for (k, sum) in sums.iter_mut().enumerate() {
+            let shift = 3 + k as u32;
+            *sum += across * ((y1 >> shift) - (y0 >> shift) + 1) as usize;
+        }
+    }
+    sums
 }
 
 /// The key of a record of a sphere every group tests: after every
@@ -302,7 +303,7 @@ fn classify(
     ])
 }
 
-/// The tiles as a grid of cells for [`lists::fill`]: rows of tiles.
+/// The tiles as a grid of cells for [`lists`]: rows of tiles.
 struct Tiles {
     tile_h: u32,
     tiles_x: u32,
