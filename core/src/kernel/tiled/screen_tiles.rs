@@ -316,13 +316,16 @@ impl Enter for Tiles {
     fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(usize, u32)) {
         let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
         let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
-        let tile_h = self.tile_h;
-        let per_bit = tile_h / MASK_BITS;
-        for ty in (y0 / tile_h).max(lo)..=(y1 / tile_h).min(hi - 1) {
-            let top = ty * tile_h;
+        // Shifts, not divisions: a tile's height is a power of two.
+        debug_assert!(self.tile_h.is_power_of_two() && self.tile_h >= MASK_BITS);
+        let shift = self.tile_h.trailing_zeros();
+        let bit_shift = shift - MASK_BITS.trailing_zeros();
+        let last = self.tile_h - 1;
+        for ty in (y0 >> shift).max(lo)..=(y1 >> shift).min(hi - 1) {
+            let top = ty << shift;
             let from = y0.max(top) - top;
-            let to = y1.min(top + tile_h - 1) - top;
-            let (b0, b1) = (from / per_bit, to / per_bit);
+            let to = y1.min(top + last) - top;
+            let (b0, b1) = (from >> bit_shift, to >> bit_shift);
             let mask = ((1u32 << (b1 + 1)) - 1) & !((1u32 << b0) - 1);
             for tx in x0 / TILE_W..=x1 / TILE_W {
                 emit(
