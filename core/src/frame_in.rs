@@ -213,7 +213,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
         Some(len) => words.split_at(len),
         None => words.split_at(0),
     };
-    let (order, _) = order.as_chunks::<4>();
+    let (order, _) = order.as_chunks::<2>();
     let order = (!order.is_empty()).then_some(order);
     let (head, len) = Prepared::prepare_in(fork, scene, hit, order, balls);
     let search = if kernel.needs_bins() {
@@ -224,9 +224,10 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     Ok((head, len, search))
 }
 
-/// Writes into `words` one record `[key, index, 0, 0]` per sphere, sorted
-/// by the Morton code of its centre (10 bits an axis over the centres'
-/// bounding box); returns the words the records take.
+/// Writes into `words` one record `[key, index]` per sphere, sorted by
+/// the Morton code of its centre (10 bits an axis over the centres'
+/// bounding box); returns the words the records take. (Two words, not
+/// the builders' four: the sort moves half the bytes.)
 fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], words: &mut [u32]) -> usize {
     let n = spheres.len();
     let (lo, hi) = fork::reduce(
@@ -245,8 +246,8 @@ fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], words: &mut [u32]) -> usiz
         &|(lo_a, hi_a), (lo_b, hi_b)| (lo_a.min(lo_b), hi_a.max(hi_b)),
     );
     let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
-    let (records, scratch) = words.split_at_mut(4 * n);
-    let (records, _) = records.as_chunks_mut::<4>();
+    let (records, scratch) = words.split_at_mut(2 * n);
+    let (records, _) = records.as_chunks_mut::<2>();
     fork::for_each(fork, (spheres, &mut records[..]), &|start, (piece, out)| {
         for (i, (s, rec)) in piece.iter().zip(out.iter_mut()).enumerate() {
             // Finite and inside the box: the scene is valid; `as` saturates.
@@ -254,13 +255,11 @@ fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], words: &mut [u32]) -> usiz
             *rec = [
                 spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2,
                 (start + i) as u32,
-                0,
-                0,
             ];
         }
     });
     tiled::sort_records_in(fork, records, scratch);
-    4 * n
+    2 * n
 }
 
 /// The low 10 bits of `v` spread to every third bit.

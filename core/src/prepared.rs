@@ -308,7 +308,7 @@ impl Prepared<()> {
         fork: &F,
         scene: &SceneOf<S>,
         hit: HitMode,
-        order: Option<&[[u32; 4]]>,
+        order: Option<&[[u32; 2]]>,
         balls: &mut [Ball],
     ) -> (Self, usize) {
         let spheres = scene.spheres();
@@ -469,7 +469,7 @@ impl Setup {
     /// The spheres that the records of `order` name, prepared in that
     /// order, each handed to `push`.
     #[inline]
-    fn gather(&self, spheres: &[Sphere], order: &[[u32; 4]], mut push: impl FnMut(Ball)) {
+    fn gather(&self, spheres: &[Sphere], order: &[[u32; 2]], mut push: impl FnMut(Ball)) {
         // Read at random, so in batches: a tight loop of copies keeps a
         // batch's loads in flight together, where one load before each
         // sphere's long computation waits alone.
