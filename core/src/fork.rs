@@ -27,6 +27,74 @@ pub trait Fork: Sync {
     fn width(&self) -> usize {
         1
     }
+
+    /// Called on the preparing thread as each pass of a frame's
+    /// preparation ends, so that a host can time the passes (`spherecast
+    /// bench --passes`). The default does nothing.
+    fn passed(&self, _pass: Pass) {}
+}
+
+/// The passes of preparing a [`FrameIn`](crate::FrameIn) for the large-scene
+/// search, in the order they run (as [`Fork::passed`] reports them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Pass {
+    /// Checking every sphere.
+    Validate,
+    /// Sorting the spheres along a space-filling curve.
+    CurveOrder,
+    /// The spheres in camera space, in curve order.
+    Spheres,
+    /// Each sphere's pixel box and nearest depth.
+    TileBoxes,
+    /// The boxes sorted by nearest depth.
+    TileSort,
+    /// The tiles' height chosen and their entries counted.
+    TileCount,
+    /// The tiles' lists filled.
+    TileLists,
+    /// Each sphere's shadow disc across the light.
+    LightDiscs,
+    /// The light grid's cells chosen and their entries counted.
+    LightCount,
+    /// The discs sorted by how far toward the light they reach.
+    LightSort,
+    /// The cells' lists filled.
+    LightLists,
+}
+
+impl Pass {
+    /// Every pass, in order.
+    pub const ALL: [Pass; 11] = [
+        Pass::Validate,
+        Pass::CurveOrder,
+        Pass::Spheres,
+        Pass::TileBoxes,
+        Pass::TileSort,
+        Pass::TileCount,
+        Pass::TileLists,
+        Pass::LightDiscs,
+        Pass::LightCount,
+        Pass::LightSort,
+        Pass::LightLists,
+    ];
+
+    /// A short lower-case name (`"tile lists"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Validate => "validate",
+            Pass::CurveOrder => "curve order",
+            Pass::Spheres => "spheres",
+            Pass::TileBoxes => "tile boxes",
+            Pass::TileSort => "tile sort",
+            Pass::TileCount => "tile count",
+            Pass::TileLists => "tile lists",
+            Pass::LightDiscs => "light discs",
+            Pass::LightCount => "light count",
+            Pass::LightSort => "light sort",
+            Pass::LightLists => "light lists",
+        }
+    }
 }
 
 /// No threads: [`Fork::join`] runs `a`, then `b`. What

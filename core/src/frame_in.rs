@@ -1,6 +1,6 @@
 //! Frames in storage the caller provides, for scenes of any size.
 
-use crate::fork::{self, Fork, Sequential};
+use crate::fork::{self, Fork, Pass, Sequential};
 use crate::frame::{FrameOf, Search as FrameSearch};
 use crate::kernel::{self, Span, tiled};
 use crate::prepared::Prepared;
@@ -198,6 +198,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
         },
         &|a, b| a.and(b),
     )?;
+    fork.passed(Pass::Validate);
     let n = scene.spheres().len();
     storage.make_room(n)?;
     let (balls, words) = storage.parts_mut();
@@ -206,9 +207,11 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     // through the spheres' centres: the spheres a tile or a light cell
     // tests are then near each other in memory too (at a million spheres,
     // the render waits on memory more than it computes).
-    let order = kernel
-        .needs_bins()
-        .then(|| curve_order(fork, scene.spheres(), words));
+    let order = kernel.needs_bins().then(|| {
+        let len = curve_order(fork, scene.spheres(), words);
+        fork.passed(Pass::CurveOrder);
+        len
+    });
     let (order, _) = match order {
         Some(len) => words.split_at(len),
         None => words.split_at(0),
@@ -216,6 +219,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     let (order, _) = order.as_chunks::<2>();
     let order = (!order.is_empty()).then_some(order);
     let (head, len) = Prepared::prepare_in(fork, scene, hit, order, balls);
+    fork.passed(Pass::Spheres);
     let search = if kernel.needs_bins() {
         tiled::Search::build(fork, &head, &mut balls[..len], words)
     } else {

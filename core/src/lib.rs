@@ -85,7 +85,7 @@ pub use color::{Encoding, Rgb};
 pub use draw::{DrawError, draw_frame};
 pub use error::{Error, Field, Location, Rule};
 pub use figures::{FIGURES, figure};
-pub use fork::{Fork, Sequential};
+pub use fork::{Fork, Pass, Sequential};
 pub use frame::{Frame, FrameOf, HitMode, Inline};
 pub use frame_in::{FrameIn, Tiled};
 pub use kernel::Kernel;

@@ -1,9 +1,10 @@
 //! Timing the render alone: no parsing, no toning, no file output, just
 //! the kernel filling a caller's `f32` frame buffer.
 
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use spherecast_core::Kernel;
+use spherecast_core::{Fork, Kernel, Pass};
 
 use spherecast_core::Rgb;
 
@@ -67,6 +68,68 @@ pub fn time_frames(
         best: times[0],
         frames: n,
     })
+}
+
+/// A [`Fork`] that times the passes of a preparation it runs on
+/// another fork: each pass from the end of the one before (or from the
+/// start).
+pub struct PassTimes<'f, F> {
+    fork: &'f F,
+    last: Mutex<(Instant, Vec<(Pass, Duration)>)>,
+}
+
+impl<'f, F: Fork> PassTimes<'f, F> {
+    /// Starts the clock.
+    pub fn new(fork: &'f F) -> Self {
+        Self {
+            fork,
+            last: Mutex::new((Instant::now(), Vec::new())),
+        }
+    }
+
+    /// The passes reported, in order, each with its time.
+    pub fn into_times(self) -> Vec<(Pass, Duration)> {
+        self.last
+            .into_inner()
+            .map_or_else(|e| e.into_inner().1, |(_, v)| v)
+    }
+}
+
+impl<F: Fork> Fork for PassTimes<'_, F> {
+    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        self.fork.join(a, b)
+    }
+
+    fn width(&self) -> usize {
+        self.fork.width()
+    }
+
+    fn passed(&self, pass: Pass) {
+        let now = Instant::now();
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        let took = now - last.0;
+        last.1.push((pass, took));
+        last.0 = now;
+    }
+}
+
+/// The line `bench --passes` prints: each pass of one preparation and its
+/// time, e.g. `prepare passes: validate 0.71 ms, curve order 1.52 ms, ...`.
+pub fn passes_line(passes: &[(Pass, Duration)]) -> String {
+    if passes.is_empty() {
+        return "prepare passes: none (the scene is prepared inline, in one pass)".to_owned();
+    }
+    let each: Vec<String> = passes
+        .iter()
+        .map(|(pass, took)| format!("{} {:.2} ms", pass.name(), took.as_secs_f64() * 1e3))
+        .collect();
+    format!("prepare passes: {}", each.join(", "))
 }
 
 /// The instruction set this binary was compiled for, as the x86-64

@@ -312,6 +312,11 @@ struct BenchArgs {
     #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
           value_parser = Whole::new(1, MAX_REPEAT))]
     repeat: usize,
+    /// Time each pass of one more preparation and print them, on a line
+    /// before the summary (a scene prepared for the large-scene search;
+    /// an inline scene is one pass).
+    #[arg(long)]
+    passes: bool,
     #[command(flatten)]
     look: LookArgs,
     #[command(flatten)]
@@ -826,6 +831,15 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
                 error,
             })?;
         prepare_time = prepare_time.min(start.elapsed());
+    }
+    if args.passes {
+        let passes = frame
+            .update_timed(&scene, args.look.hit(), &threads)
+            .map_err(|error| Error::Scene {
+                origin: origin.clone(),
+                error,
+            })?;
+        say(format_args!("{}\n", bench::passes_line(&passes)))?;
     }
     let kernel = args.look.kernel();
     say(format_args!(

@@ -7,12 +7,15 @@
 //! millions of spheres). Both render the same image bit for bit; the host
 //! calls go to either.
 
+use std::time::Duration;
+
 use spherecast_core::{
-    Error, Fork, Frame, FrameIn, HitMode, Kernel, Pixel, PreparedSphere, Rgb, Sequential, Storage,
-    Tone, ToneMap, storage_words,
+    Error, Fork, Frame, FrameIn, HitMode, Kernel, Pass, Pixel, PreparedSphere, Rgb, Sequential,
+    Storage, Tone, ToneMap, storage_words,
 };
 
 use crate::HostScene;
+use crate::bench::PassTimes;
 use crate::render::Threads;
 
 /// The most spheres a host frame keeps inline: the inline frame is a
@@ -155,6 +158,25 @@ impl HostFrame {
         threads: &Threads,
     ) -> Result<(), Error> {
         threads.fork(|fork| self.update_in(fork, scene, hit))
+    }
+
+    /// [`HostFrame::update_on`], timing each pass of the preparation:
+    /// the passes in the order they ran, with their times (none for a
+    /// scene prepared inline, which is one pass).
+    ///
+    /// # Errors
+    /// As [`HostFrame::new`].
+    pub fn update_timed(
+        &mut self,
+        scene: &HostScene,
+        hit: HitMode,
+        threads: &Threads,
+    ) -> Result<Vec<(Pass, Duration)>, Error> {
+        threads.fork(|fork| {
+            let timed = PassTimes::new(fork);
+            self.update_in(&timed, scene, hit)?;
+            Ok(timed.into_times())
+        })
     }
 
     fn update_in<F: Fork>(

@@ -724,6 +724,64 @@ fn bench_prints_the_prepare_time() {
 }
 
 #[test]
+fn bench_passes_times_each_pass_of_a_large_prepare() {
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(dir.path(), 3000, "width = 64\nheight = 48");
+    for threads in ["1", "2"] {
+        let run = succeeds(
+            dir.path(),
+            &[
+                "bench",
+                "scene.toml",
+                "--repeat",
+                "1",
+                "--threads",
+                threads,
+                "--passes",
+            ],
+        );
+        let line = run
+            .stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("prepare passes: "))
+            .unwrap_or_else(|| panic!("{}", run.stdout));
+        // Every pass once, in the order they run, each with a time.
+        let names: Vec<&str> = line
+            .split(", ")
+            .map(|each| {
+                let (name, ms) = each.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap();
+                assert!(ms.parse::<f64>().unwrap() >= 0.0, "{line}");
+                name
+            })
+            .collect();
+        let expected: Vec<&str> = spherecast_core::Pass::ALL
+            .iter()
+            .map(|p| p.name())
+            .collect();
+        assert_eq!(names, expected, "{line}");
+        // The summary stays the last line.
+        assert!(
+            run.stdout
+                .lines()
+                .last()
+                .unwrap()
+                .starts_with("spherecast simd")
+        );
+    }
+    // A small scene is prepared inline: no passes to report.
+    let small = dir_with_scene(&good_scene());
+    let run = succeeds(
+        small.path(),
+        &["bench", "scene.toml", "--repeat", "1", "--passes"],
+    );
+    assert!(
+        run.stdout.contains("prepare passes: none"),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
 fn unknown_presets() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["fig0", "fig11", "figure1", "Fig1"] {

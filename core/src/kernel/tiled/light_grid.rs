@@ -19,7 +19,7 @@ use wide::{f32x8, i32x8};
 
 use super::lists::{self, Enter};
 use super::screen_tiles::KEY_LOW;
-use crate::fork::{self, Fork};
+use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::light_bins::SLACK;
 use crate::math;
 use crate::prepared::Ball;
@@ -144,6 +144,7 @@ impl LightGrid {
             },
             &|(lo_a, hi_a, d_a), (lo_b, hi_b, d_b)| (lo_a.min(lo_b), hi_a.max(hi_b), d_a + d_b),
         );
+        fork.passed(Pass::LightDiscs);
         let kept = |rec: &[u32; 4]| {
             let f = |k: usize| f64::from(f32::from_bits(rec[k]));
             (f(0), f(1), f(2))
@@ -214,11 +215,13 @@ impl LightGrid {
         let Some((nu, nw, inv, table_len, entries_len)) = chosen else {
             return grid;
         };
+        fork.passed(Pass::LightCount);
         // The sort's scratch is the words past the table (the lists' to
         // be, and more than the records need in any grid that fits a
         // frame's words; with less, the sort sorts in place).
         let (table, rest) = region.split_at_mut(table_len);
         super::sort::sort_records_in(fork, records, rest);
+        fork.passed(Pass::LightSort);
         grid.u0 = lo.x as f32;
         grid.w0 = lo.y as f32;
         grid.inv_cell = inv as f32;
@@ -234,6 +237,7 @@ impl LightGrid {
             table,
             &mut rest[..entries_len],
         );
+        fork.passed(Pass::LightLists);
         grid
     }
 

@@ -17,7 +17,7 @@
 
 use super::lists::{self, Enter};
 use crate::Camera;
-use crate::fork::{self, Fork};
+use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{Reach, View, pixel_box_within};
 use crate::prepared::{Ball, Prepared};
 
@@ -122,7 +122,9 @@ impl ScreenTiles {
             },
         );
         let records = &mut records[..kept];
+        fork.passed(Pass::TileBoxes);
         super::sort::sort_records_in(fork, records, region);
+        fork.passed(Pass::TileSort);
         let boxed = records.partition_point(|r| r[0] != ALWAYS);
         let always_len = kept - boxed;
         let mut tiles = ScreenTiles {
@@ -180,6 +182,7 @@ impl ScreenTiles {
         let grid = Tiles { tile_h, tiles_x };
         let counted = lists::count(fork, &grid, records, (tiles_x, rows), table, rest);
         debug_assert_eq!(counted, entries_len);
+        fork.passed(Pass::TileCount);
         lists::scatter(
             fork,
             &grid,
@@ -188,6 +191,7 @@ impl ScreenTiles {
             table,
             &mut rest[..entries_len],
         );
+        fork.passed(Pass::TileLists);
         tiles
     }
 
