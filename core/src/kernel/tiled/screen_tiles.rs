@@ -18,8 +18,11 @@
 use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
-use crate::kernel::simd::screen_bins::{Reach, View, pixel_box_within};
+use crate::kernel::simd::screen_bins::{
+    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, pixel_box_within,
+};
 use crate::prepared::{Ball, Prepared};
+use wide::f64x4;
 
 /// Columns of a tile: one lane group.
 pub(crate) const TILE_W: u32 = 8;
@@ -110,13 +113,24 @@ impl ScreenTiles {
             &mut records[..balls.len()],
             &mut *balls,
             0,
-            &|start, out, piece| {
+            &|start, out, piece: &mut [Ball]| {
                 let mut k = 0;
-                for (i, ball) in piece.iter_mut().enumerate() {
-                    if let Some(rec) = classify(ball, start + i, &view, inv_focal_q, whole) {
+                let mut keep = |rec: Option<[u32; 4]>| {
+                    if let Some(rec) = rec {
                         out[k] = rec;
                         k += 1;
                     }
+                };
+                let (fours, rest) = piece.as_chunks_mut::<4>();
+                for (i, four) in fours.iter_mut().enumerate() {
+                    let first = start + 4 * i;
+                    for rec in classify4(four, first, &view, inv_focal_q, whole) {
+                        keep(rec);
+                    }
+                }
+                let first = start + 4 * fours.len();
+                for (i, ball) in rest.iter_mut().enumerate() {
+                    keep(classify(ball, first + i, &view, inv_focal_q, whole));
                 }
                 k
             },
@@ -280,6 +294,19 @@ fn classify(
     ball.near = f32::INFINITY;
     let reach = Reach::of(ball);
     let b = pixel_box_within(ball, view, reach)?;
+    record(ball, index, b, reach, inv_focal_q, whole)
+}
+
+/// The end of [`classify`], for a ball of box `b` and reach `reach`.
+#[inline(always)]
+fn record(
+    ball: &mut Ball,
+    index: usize,
+    b: PixelBox,
+    reach: Reach,
+    inv_focal_q: f64,
+    whole: (u16, u16, u16, u16),
+) -> Option<[u32; 4]> {
     let c = ball.center.as_dvec3();
     let (d, r) = (reach.distance, reach.radius);
     if c.z + r < 0.0 {
@@ -305,6 +332,111 @@ fn classify(
         u32::from(b.x0) | u32::from(b.x1) << 16,
         u32::from(b.y0) | u32::from(b.y1) << 16,
     ])
+}
+
+/// [`classify`] of four balls at once: the square roots and divisions of
+/// their [`Reach`] and [`pixel_box_within`] in `f64x4` lanes, the same
+/// operations in the same order (so the same to the bit, which
+/// `classify4_equals_classify` checks), then each ball's decisions on its
+/// own. One ball at a time, those roots and the division were a chain
+/// the processor waited on, about 40 ns a ball at a million spheres.
+fn classify4(
+    balls: &mut [Ball; 4],
+    first: usize,
+    view: &View,
+    inv_focal_q: f64,
+    whole: (u16, u16, u16, u16),
+) -> [Option<[u32; 4]>; 4] {
+    let lanes = |f: &dyn Fn(&Ball) -> f32| f64x4::from(balls.each_ref().map(|b| f64::from(f(b))));
+    let (cx, cy, cz) = (
+        lanes(&|b| b.center.x),
+        lanes(&|b| b.center.y),
+        lanes(&|b| b.center.z),
+    );
+    // Reach::of.
+    let distance2 = cx * cx + cy * cy + cz * cz;
+    let distance = distance2.sqrt();
+    let r2 = lanes(&|b| b.r2);
+    let r = (r2 + PAD_DISC * distance2).sqrt() + PAD_ANGLE * distance;
+    // pixel_box_within: the slopes and the spans' ends.
+    let denom = cz * cz - r * r;
+    let inv = f64x4::ONE / denom;
+    let ends = |c: f64x4, size: u32| {
+        let root = (c * c + denom).sqrt();
+        let (lo, hi) = ((c * cz - r * root) * inv, (c * cz + r * root) * inv);
+        let half = f64::from(size) / 2.0 - 0.5;
+        let first = (lo * view.focal + half).floor() - 1.0;
+        let last = (hi * view.focal + half).ceil() + 1.0;
+        (first.to_array(), last.to_array())
+    };
+    let (xs, ys) = (ends(cx, view.width), ends(cy, view.height));
+    let (cz, r, distance, denom) = (
+        cz.to_array(),
+        r.to_array(),
+        distance.to_array(),
+        denom.to_array(),
+    );
+    let mut k = 0;
+    balls.each_mut().map(|ball| {
+        let lane = k;
+        k += 1;
+        let reach = Reach {
+            distance: distance[lane],
+            radius: r[lane],
+        };
+        let (rz, rr) = (cz[lane], r[lane]);
+        let b = if !(rz > rr && denom[lane] > 0.0 && denom[lane].is_finite()) {
+            Some(PixelBox {
+                x0: whole.0,
+                x1: whole.1,
+                y0: whole.2,
+                y1: whole.3,
+            })
+        } else {
+            box_of(
+                (xs.0[lane], xs.1[lane]),
+                (ys.0[lane], ys.1[lane]),
+                view,
+                whole,
+            )
+        };
+        ball.near = f32::INFINITY;
+        b.and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole))
+    })
+}
+
+/// [`pixel_box_within`]'s decisions from its spans' ends: the box, or
+/// the whole image where an end is not finite, or `None` where the box
+/// misses the image.
+#[inline(always)]
+fn box_of(
+    xs: (f64, f64),
+    ys: (f64, f64),
+    view: &View,
+    whole: (u16, u16, u16, u16),
+) -> Option<PixelBox> {
+    let span = |(first, last): (f64, f64), size: u32| -> Option<Option<(u16, u16)>> {
+        if !(first.is_finite() && last.is_finite()) {
+            return None;
+        }
+        if last < 0.0 || first > f64::from(size - 1) {
+            return Some(None);
+        }
+        Some(Some((
+            first.max(0.0) as u16,
+            last.min(f64::from(size - 1)) as u16,
+        )))
+    };
+    let (Some(xs), Some(ys)) = (span(xs, view.width), span(ys, view.height)) else {
+        return Some(PixelBox {
+            x0: whole.0,
+            x1: whole.1,
+            y0: whole.2,
+            y1: whole.3,
+        });
+    };
+    let ((x0, x1), (y0, y1)) = (xs?, ys?);
+    Some(PixelBox { x0, x1, y0, y1 })
 }
 
 /// The tiles as a grid of cells for [`lists`]: rows of tiles.
@@ -338,5 +470,68 @@ impl Enter for Tiles {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// Four lanes at once give each ball the record and depth bound one
+    /// ball at a time gives it, to the bit: balls in front of the eye,
+    /// behind it, around the eye plane, off the image and covering it,
+    /// through narrow and wide lenses.
+    #[test]
+    fn classify4_equals_classify() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut compared = 0;
+        for (focal, width, height) in [(1098.0, 1024, 1024), (40.0, 640, 480), (4e4, 61, 61)] {
+            let view = View {
+                focal,
+                width,
+                height,
+            };
+            let inv_focal_q = 1.0 / (focal / 2048.0);
+            let whole = (0, (width - 1) as u16, 0, (height - 1) as u16);
+            for round in 0..20_000 {
+                let mut ball = |_| {
+                    let spread = [1e-3, 0.1, 1.0][round % 3];
+                    let center = Vec3::new(
+                        ((next() - 0.5) * spread) as f32,
+                        ((next() - 0.5) * spread) as f32,
+                        ((next() - 0.3) * spread) as f32,
+                    );
+                    // Radii from far below the spread to above it, and now
+                    // and then exactly the depth (the eye plane).
+                    let mut r = (spread * 1e-4 * 1e4f64.powf(next())) as f32;
+                    if round % 97 == 0 {
+                        r = center.z.abs();
+                    }
+                    Ball {
+                        center,
+                        r2: r * r,
+                        ..Ball::EMPTY
+                    }
+                };
+                let mut four: [Ball; 4] = core::array::from_fn(&mut ball);
+                let mut one = four;
+                let got = classify4(&mut four, 8, &view, inv_focal_q, whole);
+                for (k, ball) in one.iter_mut().enumerate() {
+                    let want = classify(ball, 8 + k, &view, inv_focal_q, whole);
+                    assert_eq!(got[k], want, "lane {k} of round {round}: {:?}", ball.center);
+                    assert_eq!(four[k].near.to_bits(), ball.near.to_bits());
+                    compared += usize::from(want.is_some());
+                }
+            }
+        }
+        // Most balls are kept (in front of the eye, on the image).
+        assert!(compared > 100_000, "{compared}");
     }
 }
