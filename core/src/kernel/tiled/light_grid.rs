@@ -117,8 +117,9 @@ impl LightGrid {
         if n == 0 {
             return grid;
         }
-        // Each disc's centre and padded radius, kept in the records (a
-        // pass over them is a sixth of one over the balls); the bounds and
+        // Each disc's centre and padded radius, and the ball's sort key,
+        // kept in the records (a pass over them reads a quarter of the
+        // bytes of one over the balls' first lines); the bounds and
         // the sum of the diameters (summed in the same pieces whatever the
         // fork, so the same to the bit).
         let (records, _) = records.as_chunks_mut::<4>();
@@ -138,7 +139,12 @@ impl LightGrid {
                     hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
                     let d = 2.0 * f64::from(r);
                     diameters += DVec2::new(d, d * d);
-                    *rec = [cu.to_bits(), cw.to_bits(), r.to_bits(), 0];
+                    *rec = [
+                        cu.to_bits(),
+                        cw.to_bits(),
+                        r.to_bits(),
+                        !order_bits(ball.l_hi),
+                    ];
                 }
                 (lo, hi, diameters)
             },
@@ -176,30 +182,36 @@ impl LightGrid {
             if table_len <= region.len()
                 && expected(inv) <= TRY_ABOVE_EXPECTED * (region.len() - table_len) as f64
             {
-                fork::for_each(
-                    fork,
-                    (&mut *balls, &mut *records),
-                    &|start, (balls, records)| {
-                        for (i, (ball, rec)) in balls.iter_mut().zip(records.iter_mut()).enumerate()
-                        {
-                            let (cu, cw, r) = if discs_kept {
-                                kept(rec)
-                            } else {
-                                let (cu, cw, r) = disc(ball, u, w, l);
-                                (f64::from(cu), f64::from(cw), f64::from(r))
-                            };
-                            let cells = range(cu, cw, r, lo, inv, nu, nw);
-                            // Farthest toward the light first, then sphere
-                            // order.
-                            *rec = [
-                                !order_bits(ball.l_hi),
-                                (start + i) as u32,
-                                cells.u0 | cells.u1 << 16,
-                                cells.w0 | cells.w1 << 16,
-                            ];
+                // Farthest toward the light first, then sphere order.
+                let entry = |(cu, cw, r): (f64, f64, f64), key: u32, index: usize| {
+                    let cells = range(cu, cw, r, lo, inv, nu, nw);
+                    [
+                        key,
+                        index as u32,
+                        cells.u0 | cells.u1 << 16,
+                        cells.w0 | cells.w1 << 16,
+                    ]
+                };
+                if discs_kept {
+                    // The balls are not read again: the records hold the key.
+                    fork::for_each(fork, &mut *records, &|start, records| {
+                        for (i, rec) in records.iter_mut().enumerate() {
+                            *rec = entry(kept(rec), rec[3], start + i);
                         }
-                    },
-                );
+                    });
+                } else {
+                    fork::for_each(
+                        fork,
+                        (&mut *balls, &mut *records),
+                        &|start, (balls, records)| {
+                            for (i, (ball, rec)) in balls.iter_mut().zip(records).enumerate() {
+                                let (cu, cw, r) = disc(ball, u, w, l);
+                                let disc = (f64::from(cu), f64::from(cw), f64::from(r));
+                                *rec = entry(disc, !order_bits(ball.l_hi), start + i);
+                            }
+                        },
+                    );
+                }
                 discs_kept = false;
                 let (table, spare) = region.split_at_mut(table_len);
                 let entries = lists::count(fork, &Grid { nu }, records, (nu, nw), table, spare);
