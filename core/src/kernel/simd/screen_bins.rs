@@ -215,12 +215,7 @@ impl Reach {
 /// [`pixel_box_or_whole`] for a sphere of reach `reach`.
 #[inline]
 pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Option<PixelBox> {
-    let whole = PixelBox {
-        x0: 0,
-        x1: (view.width - 1) as u16,
-        y0: 0,
-        y1: (view.height - 1) as u16,
-    };
+    let whole = whole_box(view);
     // The centre relative to the eye, in camera space.
     let (cx, cy, cz) = (
         f64::from(sphere.center.x),
@@ -243,12 +238,33 @@ pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Opti
         let root = math::sqrt64(c * c + denom);
         ((c * cz - r * root) * inv, (c * cz + r * root) * inv)
     };
-    let span = |c: f64, size: u32| -> Option<Option<(u16, u16)>> {
+    let ends = |c: f64, size: u32| {
         let (lo, hi) = slopes(c);
         // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
         let half = f64::from(size) / 2.0 - 0.5;
         let first = math::floor64(lo * view.focal + half) - 1.0;
         let last = math::ceil64(hi * view.focal + half) + 1.0;
+        (first, last)
+    };
+    box_from_ends(ends(cx, view.width), ends(cy, view.height), view)
+}
+
+/// The whole image of `view` as a box.
+pub(crate) fn whole_box(view: &View) -> PixelBox {
+    PixelBox {
+        x0: 0,
+        x1: (view.width - 1) as u16,
+        y0: 0,
+        y1: (view.height - 1) as u16,
+    }
+}
+
+/// [`pixel_box_within`]'s box from the first and last columns and rows
+/// of its spans (unclamped): the whole image where an end is not
+/// finite, `None` where the box misses the image.
+#[inline(always)]
+pub(crate) fn box_from_ends(xs: (f64, f64), ys: (f64, f64), view: &View) -> Option<PixelBox> {
+    let span = |(first, last): (f64, f64), size: u32| -> Option<Option<(u16, u16)>> {
         if !(first.is_finite() && last.is_finite()) {
             return None;
         }
@@ -260,8 +276,8 @@ pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Opti
             last.min(f64::from(size - 1)) as u16,
         )))
     };
-    let (Some(xs), Some(ys)) = (span(cx, view.width), span(cy, view.height)) else {
-        return Some(whole);
+    let (Some(xs), Some(ys)) = (span(xs, view.width), span(ys, view.height)) else {
+        return Some(whole_box(view));
     };
     let ((x0, x1), (y0, y1)) = (xs?, ys?);
     Some(PixelBox { x0, x1, y0, y1 })

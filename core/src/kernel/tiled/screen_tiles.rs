@@ -19,7 +19,7 @@ use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{
-    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, pixel_box_within,
+    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, box_from_ends, pixel_box_within, whole_box,
 };
 use crate::prepared::{Ball, Prepared};
 use wide::f64x4;
@@ -338,7 +338,7 @@ fn record(
 /// their [`Reach`] and [`pixel_box_within`] in `f64x4` lanes, the same
 /// operations in the same order (so the same to the bit, which
 /// `classify4_equals_classify` checks), then each ball's decisions on its
-/// own. One ball at a time, those roots and the division were a chain
+/// own ([`box_from_ends`], [`record`]). One ball at a time, those roots and the division were a chain
 /// the processor waited on, about 40 ns a ball at a million spheres.
 fn classify4(
     balls: &mut [Ball; 4],
@@ -386,57 +386,13 @@ fn classify4(
         };
         let (rz, rr) = (cz[lane], r[lane]);
         let b = if !(rz > rr && denom[lane] > 0.0 && denom[lane].is_finite()) {
-            Some(PixelBox {
-                x0: whole.0,
-                x1: whole.1,
-                y0: whole.2,
-                y1: whole.3,
-            })
+            Some(whole_box(view))
         } else {
-            box_of(
-                (xs.0[lane], xs.1[lane]),
-                (ys.0[lane], ys.1[lane]),
-                view,
-                whole,
-            )
+            box_from_ends((xs.0[lane], xs.1[lane]), (ys.0[lane], ys.1[lane]), view)
         };
         ball.near = f32::INFINITY;
         b.and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole))
     })
-}
-
-/// [`pixel_box_within`]'s decisions from its spans' ends: the box, or
-/// the whole image where an end is not finite, or `None` where the box
-/// misses the image.
-#[inline(always)]
-fn box_of(
-    xs: (f64, f64),
-    ys: (f64, f64),
-    view: &View,
-    whole: (u16, u16, u16, u16),
-) -> Option<PixelBox> {
-    let span = |(first, last): (f64, f64), size: u32| -> Option<Option<(u16, u16)>> {
-        if !(first.is_finite() && last.is_finite()) {
-            return None;
-        }
-        if last < 0.0 || first > f64::from(size - 1) {
-            return Some(None);
-        }
-        Some(Some((
-            first.max(0.0) as u16,
-            last.min(f64::from(size - 1)) as u16,
-        )))
-    };
-    let (Some(xs), Some(ys)) = (span(xs, view.width), span(ys, view.height)) else {
-        return Some(PixelBox {
-            x0: whole.0,
-            x1: whole.1,
-            y0: whole.2,
-            y1: whole.3,
-        });
-    };
-    let ((x0, x1), (y0, y1)) = (xs?, ys?);
-    Some(PixelBox { x0, x1, y0, y1 })
 }
 
 /// The tiles as a grid of cells for [`lists`]: rows of tiles.
