@@ -238,15 +238,19 @@ pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Opti
         let root = math::sqrt64(c * c + denom);
         ((c * cz - r * root) * inv, (c * cz + r * root) * inv)
     };
-    let ends = |c: f64, size: u32| {
+    let span = |c: f64, size: u32| {
         let (lo, hi) = slopes(c);
         // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
         let half = f64::from(size) / 2.0 - 0.5;
         let first = math::floor64(lo * view.focal + half) - 1.0;
         let last = math::ceil64(hi * view.focal + half) + 1.0;
-        (first, last)
+        span_of(first, last, size)
     };
-    box_from_ends(ends(cx, view.width), ends(cy, view.height), view)
+    let (Some(xs), Some(ys)) = (span(cx, view.width), span(cy, view.height)) else {
+        return Some(whole);
+    };
+    let ((x0, x1), (y0, y1)) = (xs?, ys?);
+    Some(PixelBox { x0, x1, y0, y1 })
 }
 
 /// The whole image of `view` as a box.
@@ -259,28 +263,22 @@ pub(crate) fn whole_box(view: &View) -> PixelBox {
     }
 }
 
-/// [`pixel_box_within`]'s box from the first and last columns and rows
-/// of its spans (unclamped): the whole image where an end is not
-/// finite, `None` where the box misses the image.
+/// One axis of [`pixel_box_within`]'s box from the first and last pixel
+/// of its span (unclamped) along an axis of `size` pixels: `None` where
+/// an end is not finite (the box is then the whole image), `Some(None)`
+/// where the span misses the image.
 #[inline(always)]
-pub(crate) fn box_from_ends(xs: (f64, f64), ys: (f64, f64), view: &View) -> Option<PixelBox> {
-    let span = |(first, last): (f64, f64), size: u32| -> Option<Option<(u16, u16)>> {
-        if !(first.is_finite() && last.is_finite()) {
-            return None;
-        }
-        if last < 0.0 || first > f64::from(size - 1) {
-            return Some(None);
-        }
-        Some(Some((
-            first.max(0.0) as u16,
-            last.min(f64::from(size - 1)) as u16,
-        )))
-    };
-    let (Some(xs), Some(ys)) = (span(xs, view.width), span(ys, view.height)) else {
-        return Some(whole_box(view));
-    };
-    let ((x0, x1), (y0, y1)) = (xs?, ys?);
-    Some(PixelBox { x0, x1, y0, y1 })
+pub(crate) fn span_of(first: f64, last: f64, size: u32) -> Option<Option<(u16, u16)>> {
+    if !(first.is_finite() && last.is_finite()) {
+        return None;
+    }
+    if last < 0.0 || first > f64::from(size - 1) {
+        return Some(None);
+    }
+    Some(Some((
+        first.max(0.0) as u16,
+        last.min(f64::from(size - 1)) as u16,
+    )))
 }
 
 /// `r^2` grows by this times `|oc|^2` to cover the rounding of `disc`

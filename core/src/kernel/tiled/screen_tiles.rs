@@ -19,7 +19,7 @@ use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{
-    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, box_from_ends, pixel_box_within, whole_box,
+    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, pixel_box_within, span_of, whole_box,
 };
 use crate::prepared::{Ball, Prepared};
 use wide::f64x4;
@@ -338,7 +338,7 @@ fn record(
 /// their [`Reach`] and [`pixel_box_within`] in `f64x4` lanes, the same
 /// operations in the same order (so the same to the bit, which
 /// `classify4_equals_classify` checks), then each ball's decisions on its
-/// own ([`box_from_ends`], [`record`]). One ball at a time, those roots and the division were a chain
+/// own ([`span_of`], [`record`]). One ball at a time, those roots and the division were a chain
 /// the processor waited on, about 40 ns a ball at a million spheres.
 fn classify4(
     balls: &mut [Ball; 4],
@@ -388,7 +388,14 @@ fn classify4(
         let b = if !(rz > rr && denom[lane] > 0.0 && denom[lane].is_finite()) {
             Some(whole_box(view))
         } else {
-            box_from_ends((xs.0[lane], xs.1[lane]), (ys.0[lane], ys.1[lane]), view)
+            match (
+                span_of(xs.0[lane], xs.1[lane], view.width),
+                span_of(ys.0[lane], ys.1[lane], view.height),
+            ) {
+                (Some(Some((x0, x1))), Some(Some((y0, y1)))) => Some(PixelBox { x0, x1, y0, y1 }),
+                (Some(_), Some(_)) => None,
+                _ => Some(whole_box(view)),
+            }
         };
         ball.near = f32::INFINITY;
         b.and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole))
