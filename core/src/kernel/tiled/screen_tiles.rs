@@ -172,17 +172,19 @@ impl ScreenTiles {
             &|_, piece| count_entries(piece),
             &|a, b| core::array::from_fn(|k| a[k] + b[k]),
         );
-        let chosen = (0..TILE_HEIGHTS).find_map(|k| {
+        let mut chosen = None;
+        for (k, &entries) in heights.iter().enumerate() {
             let tile_h = 8u32 << k;
             let rows = head.height.div_ceil(tile_h);
             let table_len = (tiles_x * rows) as usize + 1;
-            let fits = table_len <= room && heights[k] <= room - table_len;
-            let last = tile_h >= head.height.next_power_of_two();
-            (fits || last).then_some((tile_h, rows, table_len, heights[k], fits))
-        });
-        let chosen = chosen.and_then(|(tile_h, rows, table_len, entries, fits)| {
-            fits.then_some((tile_h, rows, table_len, entries))
-        });
+            if table_len <= room && entries <= room - table_len {
+                chosen = Some((tile_h, rows, table_len, entries));
+                break;
+            }
+            if tile_h >= head.height.next_power_of_two() {
+                break;
+            }
+        }
         let Some((tile_h, rows, table_len, entries_len)) = chosen else {
             return tiles;
         };
@@ -338,8 +340,9 @@ fn record(
 /// their [`Reach`] and [`pixel_box_within`] in `f64x4` lanes, the same
 /// operations in the same order (so the same to the bit, which
 /// `classify4_equals_classify` checks), then each ball's decisions on its
-/// own ([`span_of`], [`record`]). One ball at a time, those roots and the division were a chain
-/// the processor waited on, about 40 ns a ball at a million spheres.
+/// own ([`span_of`], [`record`]). One ball at a time, those roots and the
+/// division were a chain the processor waited on, about 40 ns a ball at a
+/// million spheres.
 fn classify4(
     balls: &mut [Ball; 4],
     first: usize,
@@ -376,10 +379,9 @@ fn classify4(
         distance.to_array(),
         denom.to_array(),
     );
-    let mut k = 0;
+    let mut lane_of = 0..4;
     balls.each_mut().map(|ball| {
-        let lane = k;
-        k += 1;
+        let lane = lane_of.next().unwrap_or(0);
         let reach = Reach {
             distance: distance[lane],
             radius: r[lane],
