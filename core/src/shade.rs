@@ -175,13 +175,44 @@ pub(crate) trait Paint: Copy + Default {
     }
 }
 
-/// One channel of colour `c` (per lane) over background `bg`.
+/// One channel of colour `c` (per lane) over background `bg`, with
+/// `diffuse` zero where a lane is not lit (where `gloss` is zero too):
+/// there `lit` adds `a * 0` to the ambient term, exactly, and only the
+/// miss needs a select, none at all when every lane hits.
 #[inline]
-fn channel<R: Real>(s: &Surface<R>, floor: R, c: R, bg: f32) -> R {
+fn channel<R: Real>(s: &Surface<R>, diffuse: R, every_hit: bool, floor: R, c: R, bg: f32) -> R {
     let one = R::splat(1.0);
-    let ambient = c * floor;
-    let lit = ambient + s.albedo * (s.gloss + c * s.diffuse).min(one);
-    R::select(s.hit, R::select(s.lit, lit, ambient), R::splat(bg))
+    let lit = c * floor + s.albedo * (s.gloss + c * diffuse).min(one);
+    if every_hit {
+        lit
+    } else {
+        R::select(s.hit, lit, R::splat(bg))
+    }
+}
+
+/// The colours of the spheres the lanes of `s` see, channel by channel:
+/// a splat per sphere blended into its lanes (a group sees one or two
+/// spheres far more often than eight), not a load per lane and channel.
+#[inline]
+fn lane_colors<R: Real>(balls: &[Ball], s: &Surface<R>) -> [R; 3] {
+    let first = R::index_lane(s.index, 0);
+    let mut color = balls[first].color.to_array().map(R::splat);
+    if s.uniform {
+        return color;
+    }
+    let mut left = R::index_ne(s.index, R::splat_index(first));
+    // At most one pass per lane: each takes at least one lane off `left`.
+    for _ in 1..R::LANES {
+        if R::none(left) {
+            break;
+        }
+        let next = R::first_index(s.index, left);
+        let lanes = !R::index_ne(s.index, R::splat_index(next));
+        let c = balls[next].color.to_array();
+        color = core::array::from_fn(|k| R::select(lanes, R::splat(c[k]), color[k]));
+        left = left & !lanes;
+    }
+    color
 }
 
 impl Paint for f32 {
@@ -235,33 +266,24 @@ impl Paint for Rgb {
 
     #[inline(always)]
     fn paint<R: Real, B: Balls>(pre: &Prepared<B>, s: &Surface<R>) -> [R; 3] {
-        let balls = &pre.spheres;
-        let color = |pick: fn(&Rgb) -> f32| {
-            if s.uniform {
-                R::splat(pick(&balls[R::index_lane(s.index, 0)].color))
-            } else {
-                R::from_fn(|k| pick(&balls[R::index_lane(s.index, k)].color))
-            }
-        };
-        let floor = R::splat(pre.floor);
-        let bg = pre.background;
         // Misses and points in shadow, as `channel` paints them with no
         // lane lit: the background, or the colour times the ambient.
         if R::none(s.hit) {
             return Self::background_lanes(pre);
         }
+        let [r, g, b] = lane_colors(&pre.spheres[..], s);
+        let floor = R::splat(pre.floor);
+        let bg = pre.background;
         if !s.any_lit {
             let dim = |c: R, bg: f32| R::select(s.hit, c * floor, R::splat(bg));
-            return [
-                dim(color(|c| c.r), bg.r),
-                dim(color(|c| c.g), bg.g),
-                dim(color(|c| c.b), bg.b),
-            ];
+            return [dim(r, bg.r), dim(g, bg.g), dim(b, bg.b)];
         }
+        let diffuse = R::select(s.lit, s.diffuse, R::splat(0.0));
+        let every_hit = R::none(!s.hit);
         [
-            channel(s, floor, color(|c| c.r), bg.r),
-            channel(s, floor, color(|c| c.g), bg.g),
-            channel(s, floor, color(|c| c.b), bg.b),
+            channel(s, diffuse, every_hit, floor, r, bg.r),
+            channel(s, diffuse, every_hit, floor, g, bg.g),
+            channel(s, diffuse, every_hit, floor, b, bg.b),
         ]
     }
 
