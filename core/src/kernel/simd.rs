@@ -140,8 +140,11 @@ pub(crate) struct RowState<const N: usize> {
     x0: u32,
     /// The spheres whose box meets the row at `x0` or right of it. Filled
     /// in place: a `heapless::Vec` of capacity N is large, and returning
-    /// one by value copies all of it.
-    spheres: Vec<RowSphere, N>,
+    /// one by value copies all of it. Its length a `u16` (sphere indices
+    /// are): with a `usize` beside it, LLVM merged the zero length and the
+    /// uninitialised buffer into one `memset` of the whole list (1.5 KiB
+    /// at 256 spheres) for every row.
+    spheres: Vec<RowSphere, N, u16>,
     cache: ShadowCache,
 }
 

@@ -146,7 +146,7 @@ impl<const N: usize> ScreenBins<N> {
     /// Fills `out` with the spheres whose box meets row `row` between
     /// columns `x0` and `x1` (inclusive), in sphere order, with their
     /// columns clipped to that span.
-    pub fn row(&self, row: u32, x0: u32, x1: u32, out: &mut Vec<RowSphere, N>) {
+    pub fn row(&self, row: u32, x0: u32, x1: u32, out: &mut Vec<RowSphere, N, u16>) {
         out.clear();
         let (tall, sorted) = self.by_top.split_at(self.tall);
         // Boxes that start more than `reach` rows above cannot reach `row`.
