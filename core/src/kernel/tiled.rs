@@ -20,6 +20,15 @@
 //! lists, so the image is the same bit for bit as the scalar kernel's,
 //! which tests every sphere. A structure that did not
 //! fit the words given is left out: that search tests every sphere.
+//!
+//! Both walks end at a sphere they do not test (the first behind every
+//! hit, or wholly behind the shadow rays). The bound that ends a walk
+//! comes from two compact arrays, each ball's `near` and each ball's
+//! `l_hi`, kept as bits in the first words, which hold the builders'
+//! records until the structures are built: read from the ball, each walk
+//! ended on one more cache line of a sphere it would not test (in a
+//! cloud of 2^20 spheres, a line that is seldom cached), and sixteen
+//! bounds share a line of the arrays.
 
 pub(crate) mod light_grid;
 mod lists;
@@ -48,6 +57,9 @@ const LANES: usize = 8;
 pub(crate) struct Search {
     pub screen: ScreenTiles,
     pub light: LightGrid,
+    /// The balls the structures were built for: `words[..balls]` holds
+    /// their `near`, `words[balls..2 * balls]` their `l_hi` (as bits).
+    balls: usize,
 }
 
 impl Search {
@@ -55,6 +67,7 @@ impl Search {
     pub const NONE: Search = Search {
         screen: ScreenTiles::NONE,
         light: LightGrid::NONE,
+        balls: 0,
     };
 
     /// Builds both structures for `balls` (prepared for `head`) in
@@ -84,7 +97,28 @@ impl Search {
             &mut rest[used..],
             4 * m + used,
         );
-        Self { screen, light }
+        // The records are done with: the bounds that end the walks.
+        let (nears, l_his) = words[..2 * m].split_at_mut(m);
+        for ((near, l_hi), ball) in nears.iter_mut().zip(l_his).zip(balls.iter()) {
+            (*near, *l_hi) = (ball.near.to_bits(), ball.l_hi.to_bits());
+        }
+        Self {
+            screen,
+            light,
+            balls: m,
+        }
+    }
+
+    /// Each ball's `near`, as bits (see [`Search::balls`]).
+    #[inline]
+    fn nears<'w>(&self, words: &'w [u32]) -> &'w [u32] {
+        &words[..self.balls]
+    }
+
+    /// Each ball's `l_hi`, as bits (see [`Search::balls`]).
+    #[inline]
+    fn l_his<'w>(&self, words: &'w [u32]) -> &'w [u32] {
+        &words[self.balls..2 * self.balls]
     }
 }
 
@@ -136,7 +170,15 @@ fn trace_group<B: Balls>(
     let a2 = q.dot(q);
     let inv_a2 = f32x8::ONE / a2;
     let (qy, qz) = rays.yz();
-    let found = nearest_sorted(pre, q, a2, inv_a2, (qy, qz), candidates);
+    let found = nearest_sorted(
+        pre,
+        search.nears(words),
+        q,
+        a2,
+        inv_a2,
+        (qy, qz),
+        candidates,
+    );
     surface(pre, q, a2, found, |o, active| {
         occluded(pre, search, words, o, active)
     })
@@ -149,6 +191,7 @@ fn trace_group<B: Balls>(
 #[inline]
 fn nearest_sorted<B: Balls>(
     pre: &Prepared<B>,
+    nears: &[u32],
     q: V3<f32x8>,
     a2: f32x8,
     inv_a2: f32x8,
@@ -185,9 +228,12 @@ fn nearest_sorted<B: Balls>(
         }
         let index = entry_index(entry);
         // The list is in order of nearest depth: once every lane's hit is
-        // in front of this sphere, it is in front of all the rest. (The
-        // bound is in the ball, whose line the test reads anyway.)
-        if best.t.simd_lt(f32x8::splat(balls[index].near)).all() {
+        // in front of this sphere, it is in front of all the rest.
+        if best
+            .t
+            .simd_lt(f32x8::splat(f32::from_bits(nears[index])))
+            .all()
+        {
             break;
         }
         best.consider(&group, balls, index);
@@ -259,6 +305,7 @@ fn occluded<B: Balls>(
         return blocked;
     }
     let pl = o.p.dot_one(l);
+    let l_his = search.l_his(words);
     let cells = grid.cells(o.p.dot_one(grid.u), o.p.dot_one(grid.w));
     let ids = cells.to_array();
     // The lanes by cell: each sweep serves the lanes whose points lie in
@@ -270,7 +317,18 @@ fn occluded<B: Balls>(
         let mask = same & left;
         left &= !mask;
         let floor = mask.select(pl, f32x8::splat(f32::INFINITY)).reduce_min();
-        sweep(grid, words, balls, id, floor, o, l, mask, &mut blocked);
+        sweep(
+            grid,
+            words,
+            l_his,
+            balls,
+            id,
+            floor,
+            o,
+            l,
+            mask,
+            &mut blocked,
+        );
     }
     blocked
 }
@@ -283,6 +341,7 @@ fn occluded<B: Balls>(
 fn sweep(
     grid: &LightGrid,
     words: &[u32],
+    l_his: &[u32],
     balls: &[Ball],
     id: i32,
     floor: f32,
@@ -294,7 +353,7 @@ fn sweep(
     for &j in grid.list(words, id) {
         let j = j as usize;
         // Farthest toward the light first: the rest lie behind too.
-        if balls[j].l_hi <= floor {
+        if f32::from_bits(l_his[j]) <= floor {
             break;
         }
         *blocked |= hit::shadow_ray(balls, j, o, l) & active;
