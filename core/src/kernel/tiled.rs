@@ -134,7 +134,6 @@ pub(crate) fn render_span<B: Balls, P: Paint>(
 ) {
     let samples = Samples::new(pre.samples);
     let bg = P::background_lanes::<f32x8, _>(pre);
-    let background = P::background(pre);
     let tiles = search.screen.built.then(|| search.screen.row(words, row));
     for (group, x) in out.chunks_mut(LANES).zip((x0..).step_by(LANES)) {
         let candidates = tiles.as_ref().map(|t| t.candidates(x));
@@ -142,7 +141,9 @@ pub(crate) fn render_span<B: Balls, P: Paint>(
             && c.always.is_empty()
             && c.list.is_empty()
         {
-            P::fill(group, background);
+            // The background lanes as one group's store: `fill` on eight
+            // pixels was a general loop (perf: 1.9% of a 2^10 cloud's run).
+            P::store(bg, group);
             continue;
         }
         let mut acc = bg;
