@@ -32,7 +32,7 @@ use crate::math;
 use crate::prepared::{Ball, Prepared};
 
 /// A sphere's candidate pixels, inclusive on both ends.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct PixelBox {
     /// First column.
     pub x0: u16,

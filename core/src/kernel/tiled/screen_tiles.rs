@@ -104,7 +104,7 @@ impl ScreenTiles {
         // A product per sphere, not a division: the depth bound's margin
         // (NEAR_MARGIN) is far above the ulp this rounds differently.
         let inv_focal_q = 1.0 / f64::from(head.focal);
-        let whole = (0, (head.width - 1) as u16, 0, (head.height - 1) as u16);
+        let whole = whole_box(&view);
         let (records, _) = records.as_chunks_mut::<4>();
         // Classify: boxed (a record of depth key, index and box), always
         // (a record keyed to sort after every boxed one), or never.
@@ -291,7 +291,7 @@ fn classify(
     index: usize,
     view: &View,
     inv_focal_q: f64,
-    whole: (u16, u16, u16, u16),
+    whole: PixelBox,
 ) -> Option<[u32; 4]> {
     ball.near = f32::INFINITY;
     let reach = Reach::of(ball);
@@ -307,7 +307,7 @@ fn record(
     b: PixelBox,
     reach: Reach,
     inv_focal_q: f64,
-    whole: (u16, u16, u16, u16),
+    whole: PixelBox,
 ) -> Option<[u32; 4]> {
     let c = ball.center.as_dvec3();
     let (d, r) = (reach.distance, reach.radius);
@@ -315,7 +315,7 @@ fn record(
         // Wholly behind the eye: no ray (t >= 0) reaches it.
         return None;
     }
-    let is_whole = (b.x0, b.x1, b.y0, b.y1) == whole;
+    let is_whole = b == whole;
     if is_whole && c.z <= r {
         // Reaches the eye plane: tested everywhere.
         return Some([ALWAYS, index as u32, 0, 0]);
@@ -348,7 +348,7 @@ fn classify4(
     first: usize,
     view: &View,
     inv_focal_q: f64,
-    whole: (u16, u16, u16, u16),
+    whole: PixelBox,
 ) -> [Option<[u32; 4]>; 4] {
     let lanes = |f: &dyn Fn(&Ball) -> f32| f64x4::from(balls.each_ref().map(|b| f64::from(f(b))));
     let (cx, cy, cz) = (
@@ -379,16 +379,15 @@ fn classify4(
         distance.to_array(),
         denom.to_array(),
     );
-    let mut lane_of = 0..4;
-    balls.each_mut().map(|ball| {
-        let lane = lane_of.next().unwrap_or(0);
+    core::array::from_fn(|lane| {
+        let ball = &mut balls[lane];
         let reach = Reach {
             distance: distance[lane],
             radius: r[lane],
         };
         let (rz, rr) = (cz[lane], r[lane]);
         let b = if !(rz > rr && denom[lane] > 0.0 && denom[lane].is_finite()) {
-            Some(whole_box(view))
+            Some(whole)
         } else {
             match (
                 span_of(xs.0[lane], xs.1[lane], view.width),
@@ -396,7 +395,7 @@ fn classify4(
             ) {
                 (Some(Some((x0, x1))), Some(Some((y0, y1)))) => Some(PixelBox { x0, x1, y0, y1 }),
                 (Some(_), Some(_)) => None,
-                _ => Some(whole_box(view)),
+                _ => Some(whole),
             }
         };
         ball.near = f32::INFINITY;
@@ -464,7 +463,7 @@ mod tests {
                 height,
             };
             let inv_focal_q = 1.0 / (focal / 2048.0);
-            let whole = (0, (width - 1) as u16, 0, (height - 1) as u16);
+            let whole = whole_box(&view);
             for round in 0..20_000 {
                 let mut ball = |_| {
                     let spread = [1e-3, 0.1, 1.0][round % 3];
