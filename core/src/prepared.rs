@@ -69,9 +69,12 @@ pub struct Ball {
     pub(crate) resid_z: f32,
     /// A [`FrameIn`](crate::FrameIn)'s screen tiles: a lower bound on the
     /// `t` of any camera ray's hit (infinity for a sphere in no tile).
+    /// Set while the tiles are built; the render reads its copy in the
+    /// search's words (see `kernel/tiled.rs`).
     pub(crate) near: f32,
     /// A `FrameIn`'s light grid: an upper bound on `x . l` over the
-    /// sphere (a shadow ray starting beyond it cannot meet it).
+    /// sphere (a shadow ray starting beyond it cannot meet it). Like
+    /// `near`, the render reads its copy.
     pub(crate) l_hi: f32,
     /// `|C|^2 - r^2`, rounded once from `f64`.
     pub(crate) c: f32,
