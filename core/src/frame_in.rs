@@ -3,7 +3,7 @@
 use crate::fork::{self, Fork, Pass, Sequential};
 use crate::frame::{FrameOf, Search as FrameSearch};
 use crate::kernel::{self, Span, tiled};
-use crate::prepared::Prepared;
+use crate::prepared::{Prepared, Reach};
 use crate::shade::Paint;
 use crate::storage::{self, Storage};
 use crate::{Error, HitMode, Kernel, SceneOf, Sphere};
@@ -185,8 +185,10 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     storage: &mut S,
 ) -> Result<(Prepared<()>, usize, tiled::Search), Error> {
     scene.validate_header()?;
-    // The first bad sphere in scene order, whichever thread finds it.
-    fork::reduce(
+    // The first bad sphere in scene order, whichever thread finds it, and
+    // in the same read what the later passes need of every sphere.
+    let eye = scene.camera.eye.as_dvec3();
+    let reach = fork::reduce(
         fork,
         scene.spheres(),
         0,
@@ -194,9 +196,12 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
             piece
                 .iter()
                 .enumerate()
-                .try_for_each(|(i, s)| s.validate(start + i))
+                .try_fold(Reach::EMPTY, |reach, (i, s)| {
+                    s.validate(start + i)?;
+                    Ok(reach.with(eye, s))
+                })
         },
-        &|a, b| a.and(b),
+        &|a: Result<Reach, Error>, b| Ok(a?.join(b?)),
     )?;
     fork.passed(Pass::Validate);
     let n = scene.spheres().len();
@@ -208,7 +213,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     // tests are then near each other in memory too (at a million spheres,
     // the render waits on memory more than it computes).
     let order = kernel.needs_bins().then(|| {
-        let len = curve_order(fork, scene.spheres(), words);
+        let len = curve_order(fork, scene.spheres(), &reach, words);
         fork.passed(Pass::CurveOrder);
         len
     });
@@ -218,7 +223,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     };
     let (order, _) = order.as_chunks::<2>();
     let order = (!order.is_empty()).then_some(order);
-    let (head, len) = Prepared::prepare_in(fork, scene, hit, order, balls);
+    let (head, len) = Prepared::prepare_in(fork, scene, hit, reach.extent, order, balls);
     fork.passed(Pass::Spheres);
     let search = if kernel.needs_bins() {
         tiled::Search::build(fork, &head, &mut balls[..len], words)
@@ -230,25 +235,11 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
 
 /// Writes into `words` one record `[key, index]` per sphere, sorted by
 /// the Morton code of its centre (10 bits an axis over the centres'
-/// bounding box); returns the words the records take. (Two words, not
+/// bounding box, `reach`); returns the words the records take. (Two words, not
 /// the builders' four: the sort moves half the bytes.)
-fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], words: &mut [u32]) -> usize {
+fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], reach: &Reach, words: &mut [u32]) -> usize {
     let n = spheres.len();
-    let (lo, hi) = fork::reduce(
-        fork,
-        spheres,
-        0,
-        &|_, piece| {
-            piece.iter().fold(
-                (
-                    glam::Vec3::splat(f32::INFINITY),
-                    glam::Vec3::splat(f32::NEG_INFINITY),
-                ),
-                |(lo, hi), s| (lo.min(s.center), hi.max(s.center)),
-            )
-        },
-        &|(lo_a, hi_a), (lo_b, hi_b)| (lo_a.min(lo_b), hi_a.max(hi_b)),
-    );
+    let (lo, hi) = (reach.lo, reach.hi);
     let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
     let (records, scratch) = words.split_at_mut(2 * n);
     let (records, _) = records.as_chunks_mut::<2>();

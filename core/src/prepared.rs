@@ -305,19 +305,18 @@ impl Prepared<()> {
     /// [`Prepared::prepare`] for a scene already validated, into `balls`
     /// (room for every sphere), on `fork`'s threads, with the spheres in
     /// the order of `order` (records whose second word is a sphere's
-    /// index) when given; returns the header and how many balls it wrote.
-    /// Each ball keeps its sphere's index.
+    /// index) when given; `far` is the scene's [`Reach::extent`]. Returns
+    /// the header and how many balls it wrote. Each ball keeps its
+    /// sphere's index.
     pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
         fork: &F,
         scene: &SceneOf<S>,
         hit: HitMode,
+        far: f64,
         order: Option<&[[u32; 2]]>,
         balls: &mut [Ball],
     ) -> (Self, usize) {
         let spheres = scene.spheres();
-        // The largest of the extents: the same whatever the split.
-        let eye = scene.camera.eye.as_dvec3();
-        let far = fork::reduce(fork, spheres, 0, &|_, s| extent_of(eye, s), &f64::max);
         let setup = Setup::new(scene, far);
         let balls = &mut balls[..spheres.len()];
         let len = match order {
@@ -370,8 +369,51 @@ impl Prepared<()> {
 fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
     spheres
         .iter()
-        .map(|s| (s.center.as_dvec3() - eye).length() + f64::from(s.radius))
-        .fold(f64::MIN_POSITIVE, f64::max)
+        .fold(Reach::EMPTY, |reach, s| reach.with(eye, s))
+        .extent
+}
+
+/// What a large frame's preparation needs from a first read of the
+/// spheres, gathered in the pass that validates them (at a million
+/// spheres, each read of the scene is a pass over memory): the centres'
+/// bounding box and the scene's extent from the eye.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reach {
+    /// The centres' lowest and highest coordinates.
+    pub lo: Vec3,
+    pub hi: Vec3,
+    /// The farthest distance of a sphere's point from the eye (at least
+    /// the smallest normal `f64`).
+    pub extent: f64,
+}
+
+impl Reach {
+    /// No spheres.
+    pub const EMPTY: Reach = Reach {
+        lo: Vec3::INFINITY,
+        hi: Vec3::NEG_INFINITY,
+        extent: f64::MIN_POSITIVE,
+    };
+
+    /// With sphere `s`, for the eye at `eye`.
+    #[inline]
+    pub fn with(self, eye: DVec3, s: &Sphere) -> Reach {
+        let far = (s.center.as_dvec3() - eye).length() + f64::from(s.radius);
+        Reach {
+            lo: self.lo.min(s.center),
+            hi: self.hi.max(s.center),
+            extent: self.extent.max(far),
+        }
+    }
+
+    /// Both reaches in one (exact: minima and maxima, in any order).
+    pub fn join(self, other: Reach) -> Reach {
+        Reach {
+            lo: self.lo.min(other.lo),
+            hi: self.hi.max(other.hi),
+            extent: self.extent.max(other.extent),
+        }
+    }
 }
 
 /// What preparing each sphere needs of the scene's header.
@@ -530,5 +572,38 @@ fn pow2_at_least(x: f64) -> f64 {
         crate::math::ldexp(1.0, exp - 1)
     } else {
         crate::math::ldexp(1.0, exp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Material;
+
+    #[test]
+    fn reach_is_the_box_and_the_farthest_point_whatever_the_split() {
+        let eye = DVec3::new(1.0, -2.0, -30.0);
+        let spheres: [Sphere; 5] = core::array::from_fn(|i| {
+            let t = i as f32;
+            Sphere::new(
+                Vec3::new(3.0 - t * t, 2.0 * t - 1.0, 5.0 + t),
+                0.5 + t,
+                Material::matte(1.0),
+            )
+        });
+        let far = |s: &Sphere| (s.center.as_dvec3() - eye).length() + f64::from(s.radius);
+        let all = spheres.iter().fold(Reach::EMPTY, |r, s| r.with(eye, s));
+        assert_eq!(all.lo, Vec3::new(-13.0, -1.0, 5.0));
+        assert_eq!(all.hi, Vec3::new(3.0, 7.0, 9.0));
+        let farthest = spheres.iter().map(far).fold(0.0, f64::max);
+        assert_eq!(all.extent, farthest);
+        for cut in 0..=spheres.len() {
+            let (a, b) = spheres.split_at(cut);
+            let part = |p: &[Sphere]| p.iter().fold(Reach::EMPTY, |r, s| r.with(eye, s));
+            let joined = part(a).join(part(b));
+            assert_eq!((joined.lo, joined.hi), (all.lo, all.hi), "cut at {cut}");
+            assert_eq!(joined.extent, all.extent, "cut at {cut}");
+        }
+        assert_eq!(extent_of(eye, &[]), f64::MIN_POSITIVE);
     }
 }
