@@ -367,10 +367,19 @@ impl Prepared<()> {
 /// How far the scene reaches from the eye, in the spheres of `spheres`:
 /// their farthest point's distance (at least the smallest normal `f64`).
 fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
+    // Not through `Reach`: the inline frames of microcontrollers would
+    // compute its box for nothing (16 bytes more of the M4F's minimal
+    // program).
     spheres
         .iter()
-        .fold(Reach::EMPTY, |reach, s| reach.with(eye, s))
-        .extent
+        .map(|s| farthest(eye, s))
+        .fold(f64::MIN_POSITIVE, f64::max)
+}
+
+/// The distance from `eye` of the point of `s` farthest from it.
+#[inline]
+fn farthest(eye: DVec3, s: &Sphere) -> f64 {
+    (s.center.as_dvec3() - eye).length() + f64::from(s.radius)
 }
 
 /// What a large frame's preparation needs from a first read of the
@@ -398,11 +407,10 @@ impl Reach {
     /// With sphere `s`, for the eye at `eye`.
     #[inline]
     pub fn with(self, eye: DVec3, s: &Sphere) -> Reach {
-        let far = (s.center.as_dvec3() - eye).length() + f64::from(s.radius);
         Reach {
             lo: self.lo.min(s.center),
             hi: self.hi.max(s.center),
-            extent: self.extent.max(far),
+            extent: self.extent.max(farthest(eye, s)),
         }
     }
 
