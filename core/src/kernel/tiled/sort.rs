@@ -6,15 +6,17 @@
 //! spheres, cost more than the sort).
 
 //!
-//! With a [`Fork`] of more than one thread, the halves are sorted at once
-//! and merged, the merge itself split where the halves' ranks meet. The
-//! result does not depend on how the work was split: key and index
-//! together are unique.
+//! With a [`Fork`] of more than one thread, each pass is split in two
+//! halves of the records: each half counts its bytes, and each scatters
+//! into its own share of every byte's run in the output (the first
+//! half's records of a byte go before the second half's, as one pass
+//! would place them). The result does not depend on how the work was
+//! split: the sort is stable and key and index together are unique.
 
 use crate::fork::{self, Fork};
 
 /// Records below which a sort is not split between threads (small in the
-/// tests, so that they split and merge several times).
+/// tests, so that they split several times).
 const SPLIT_AT: usize = if cfg!(test) { 512 } else { 16 * 1024 };
 
 /// Sorts `records` (given in index order, the index their second word)
@@ -31,7 +33,7 @@ pub(crate) fn sort_records_in<F: Fork, const W: usize>(
         return;
     }
     let scratch = &mut scratch[..records.len()];
-    split_sort(fork, fork.width(), records, scratch);
+    split_sort(fork, records, scratch);
 }
 
 /// The order of records: key, then index.
@@ -39,75 +41,89 @@ fn key<const W: usize>(r: &[u32; W]) -> u64 {
     u64::from(r[0]) << 32 | u64::from(r[1])
 }
 
-/// Sorts `records` with `ways` threads of `fork`, through `scratch` (as
-/// long).
+/// Sorts `records` on `fork`'s threads (two halves at most), through
+/// `scratch` (as long).
 fn split_sort<F: Fork, const W: usize>(
     fork: &F,
-    ways: usize,
     records: &mut [[u32; W]],
     scratch: &mut [[u32; W]],
 ) {
     let n = records.len();
-    if ways < 2 || n < 2 * SPLIT_AT {
+    if fork.width() < 2 || n < 2 * SPLIT_AT {
         radix(records, scratch);
         return;
     }
-    let mid = n / 2;
-    {
-        let (ra, rb) = records.split_at_mut(mid);
-        let (sa, sb) = scratch.split_at_mut(mid);
-        fork.join(
-            || split_sort(fork, ways / 2, ra, sa),
-            || split_sort(fork, ways - ways / 2, rb, sb),
-        );
-        merge(fork, ways, ra, rb, scratch);
-    }
-    fork::for_each(fork, (records, &scratch[..]), &|_, (to, from)| {
-        to.copy_from_slice(from);
-    });
-}
-
-/// Merges the sorted `a` and `b` into `out`, with `ways` threads.
-fn merge<F: Fork, const W: usize>(
-    fork: &F,
-    ways: usize,
-    a: &[[u32; W]],
-    b: &[[u32; W]],
-    out: &mut [[u32; W]],
-) {
-    let n = out.len();
-    if ways < 2 || n < 2 * SPLIT_AT {
-        let (mut i, mut j) = (0, 0);
-        for slot in out.iter_mut() {
-            let take_a = j == b.len() || (i < a.len() && key(&a[i]) < key(&b[j]));
-            if take_a {
-                *slot = a[i];
-                i += 1;
-            } else {
-                *slot = b[j];
-                j += 1;
+    let counts = |half: &[[u32; W]]| {
+        let mut counts = [[0u32; 256]; 4];
+        for r in half {
+            for (d, count) in counts.iter_mut().enumerate() {
+                count[digit(r, d)] += 1;
             }
         }
-        return;
-    }
-    // The first half of the output is a[..i] and b[..half - i], for the
-    // one i at which a[i] no longer sorts before b[half - i - 1].
-    let half = n / 2;
-    let (mut lo, mut hi) = (half.saturating_sub(b.len()), half.min(a.len()));
-    while lo < hi {
-        let i = lo + (hi - lo) / 2;
-        if key(&a[i]) < key(&b[half - i - 1]) {
-            lo = i + 1;
-        } else {
-            hi = i;
+        counts
+    };
+    let (all_a, all_b) = {
+        let (a, b) = records.split_at(n / 2);
+        fork.join(|| counts(a), || counts(b))
+    };
+    let (mut in_scratch, mut moved) = (false, false);
+    for d in 0..4 {
+        // A byte that all keys share needs no pass.
+        if (0..256).any(|v| (all_a[d][v] + all_b[d][v]) as usize == n) {
+            continue;
         }
+        let (from, to): (&[[u32; W]], &mut [[u32; W]]) = if in_scratch {
+            (scratch, records)
+        } else {
+            (records, scratch)
+        };
+        let (from_a, from_b) = from.split_at(n / 2);
+        // The halves of the first pass are the ones counted; later passes
+        // count the halves the last one left.
+        let (ca, cb) = if moved {
+            let one = |half: &[[u32; W]]| {
+                let mut count = [0u32; 256];
+                for r in half {
+                    count[digit(r, d)] += 1;
+                }
+                count
+            };
+            fork.join(|| one(from_a), || one(from_b))
+        } else {
+            (all_a[d], all_b[d])
+        };
+        // Each byte's run in `to`: the first half's records, then the
+        // second's.
+        let mut runs_a: [&mut [[u32; W]]; 256] = core::array::from_fn(|_| Default::default());
+        let mut runs_b: [&mut [[u32; W]]; 256] = core::array::from_fn(|_| Default::default());
+        let mut rest = to;
+        for v in 0..256 {
+            let (a, r) = core::mem::take(&mut rest).split_at_mut(ca[v] as usize);
+            let (b, r) = r.split_at_mut(cb[v] as usize);
+            (runs_a[v], runs_b[v], rest) = (a, b, r);
+        }
+        let scatter = |half: &[[u32; W]], runs: [&mut [[u32; W]]; 256]| {
+            let mut at = [0usize; 256];
+            for r in half {
+                let v = digit(r, d);
+                runs[v][at[v]] = *r;
+                at[v] += 1;
+            }
+        };
+        fork.join(|| scatter(from_a, runs_a), || scatter(from_b, runs_b));
+        (in_scratch, moved) = (!in_scratch, true);
     }
-    let (i, j) = (lo, half - lo);
-    let (oa, ob) = out.split_at_mut(half);
-    fork.join(
-        || merge(fork, ways / 2, &a[..i], &b[..j], oa),
-        || merge(fork, ways - ways / 2, &a[i..], &b[j..], ob),
-    );
+    if in_scratch {
+        fork::for_each(fork, (records, &scratch[..]), &|_, (to, from)| {
+            to.copy_from_slice(from);
+        });
+    }
+}
+
+/// Byte `d` of a record's key.
+#[inline]
+fn digit<const W: usize>(r: &[u32; W], d: usize) -> usize {
+    (r[0] >> (8 * d) & 0xff) as usize
 }
 
 /// The radix sort of `records`, through `scratch` (as long).
@@ -115,7 +131,7 @@ fn radix<const W: usize>(records: &mut [[u32; W]], scratch: &mut [[u32; W]]) {
     let mut counts = [[0u32; 256]; 4];
     for r in records.iter() {
         for (d, count) in counts.iter_mut().enumerate() {
-            count[(r[0] >> (8 * d) & 0xff) as usize] += 1;
+            count[digit(r, d)] += 1;
         }
     }
     // Each pass moves the records between the two buffers; a byte that
@@ -135,7 +151,7 @@ fn radix<const W: usize>(records: &mut [[u32; W]], scratch: &mut [[u32; W]]) {
             (records, scratch)
         };
         for r in from {
-            let b = (r[0] >> (8 * d) & 0xff) as usize;
+            let b = digit(r, d);
             to[count[b] as usize] = *r;
             count[b] += 1;
         }
