@@ -4,9 +4,11 @@
 //! Frame `k` shows the camera at time `k / fps` ([`CameraPath::camera_at`])
 //! and is exactly what `spherecast render` makes of the scene with that
 //! camera: the same [`Frame`](spherecast_core::Frame), kernel, `bound` tone
-//! and encoding. Rendering runs on the calling thread (its rows on the
-//! render threads) while other threads encode the frames already rendered:
-//! one for an APNG, whose frames are one stream, several for a folder.
+//! and encoding. Rendering runs on one thread (each frame prepared and
+//! its rows rendered on the render threads, in one frame's storage reused
+//! along the path) while other threads encode the frames already
+//! rendered: one for an APNG, whose frames are one stream, several for a
+//! folder.
 //! Nothing is left behind by a failure: an APNG goes through
 //! [`output::write_atomically`], a folder is filled under a temporary name
 //! beside its target and renamed onto it when complete.
@@ -362,7 +364,8 @@ pub struct Report {
     pub frames: usize,
     /// Each frame's size in pixels.
     pub size: (u32, u32),
-    /// Time spent preparing frames ([`HostFrame::new`] for each camera).
+    /// Time spent preparing frames (the spheres in camera space and the
+    /// search, for each camera).
     pub prepare: Duration,
     /// Time spent rendering and toning the frames.
     pub render: Duration,
@@ -387,7 +390,7 @@ pub struct FramePixels {
     pub size: (u32, u32),
     /// Whether the samples are RGB.
     pub rgb: bool,
-    /// The time taken preparing the frame ([`HostFrame::new`]).
+    /// The time taken preparing the frame (on the render threads).
     pub prepare: Duration,
 }
 
@@ -401,20 +404,39 @@ pub fn render_frame(
     settings: &Settings,
     index: usize,
 ) -> Result<FramePixels, Error> {
+    next_frame(animation, settings, index, &mut None)
+}
+
+/// [`render_frame`] into `kept`: the frame prepared again in place (or
+/// made, the first time) on the render threads.
+fn next_frame(
+    animation: &Animation,
+    settings: &Settings,
+    index: usize,
+    kept: &mut Option<HostFrame>,
+) -> Result<FramePixels, Error> {
     let t = index as f64 / settings.fps;
     let mut scene = animation.scene_at(t, &settings.view)?;
     if let Some(n) = settings.samples {
         scene.samples = n;
     }
     let start = Instant::now();
-    let frame = HostFrame::new(&scene, settings.hit).map_err(|error| Error::Scene {
+    let named = |error| Error::Scene {
         origin: format!("{} at {} s", animation.origin, t),
         error,
-    })?;
+    };
+    let (hit, threads) = (settings.hit, settings.threads);
+    let frame = match kept {
+        Some(frame) => {
+            frame.update_on(&scene, hit, threads).map_err(named)?;
+            frame
+        }
+        None => kept.insert(HostFrame::new_on(&scene, hit, threads).map_err(named)?),
+    };
     let prepare = start.elapsed();
-    let picture = render::render_picture(&frame, settings.kernel, settings.threads)?;
+    let picture = render::render_picture(frame, settings.kernel, threads)?;
     let map =
-        render::picture_tone_map(&frame, Tone::Bound, &picture).with_encoding(settings.encoding);
+        render::picture_tone_map(frame, Tone::Bound, &picture).with_encoding(settings.encoding);
     Ok(FramePixels {
         samples: render::samples(&map, &picture, ToneMap::to_u8),
         size: (frame.width(), frame.height()),
@@ -519,9 +541,14 @@ pub fn write(
         if tx.send(first).is_err() {
             return (prepare, render);
         }
+        // One frame for the rest of the path, prepared again for each
+        // camera on the render threads: its storage is reused, where a
+        // new frame for each camera allocated it (a million spheres take
+        // about 200 MB) and prepared it on one thread.
+        let mut frame: Option<HostFrame> = None;
         for index in 1..settings.frames {
             let began = Instant::now();
-            match render_frame(animation, settings, index) {
+            match next_frame(animation, settings, index, &mut frame) {
                 Ok(frame) if frame.size != size || frame.rgb != rgb => {
                     // A size that changed along the path cannot happen
                     // (the size is the scene's); stop rather than mix.

@@ -88,7 +88,15 @@ fn camera_at(t: f32) -> String {
 fn every_frame_is_the_render_of_the_scene_at_its_time() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    for (spheres, channels) in [(GREY_SPHERES, 1), (COLOUR_SPHERES, 3)] {
+    // More spheres than an inline frame holds: the path's frames are
+    // large ones, each prepared again in the storage of the one before.
+    let many: String = (0..300)
+        .map(|i| {
+            let (x, y) = ((i % 20) as f32 * 1.6 - 15.0, (i / 20) as f32 * 1.6 - 12.0);
+            format!("[[sphere]]\ncenter = [{x:?}, {y:?}, 60.0]\nradius = 0.6\nalbedo = 1.0\n")
+        })
+        .collect();
+    for (spheres, channels) in [(GREY_SPHERES, 1), (COLOUR_SPHERES, 3), (many.as_str(), 1)] {
         // The file's [camera] is not where the path starts: the path wins.
         let scene = format!(
             "{HEAD}{}{LIGHT}{spheres}{KEYS}",
