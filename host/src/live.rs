@@ -214,6 +214,7 @@ pub fn run(
     let start = Instant::now();
     let mut last_tick = Instant::now();
     let mut dirty = true;
+    let mut kept: Option<HostFrame> = None;
     let mut frames = 0u64;
     let mut render_time = Duration::ZERO;
     let mut window_frames = 0u32;
@@ -297,10 +298,19 @@ pub fn run(
         if dirty {
             let began = Instant::now();
             view.samples = samples;
-            match HostFrame::new(&view, options.hit) {
+            // The frame of the last camera, prepared again in place on the
+            // render threads (its storage reused), or made the first time.
+            let prepared = match &mut kept {
+                Some(frame) => frame
+                    .update_on(&view, options.hit, &options.threads)
+                    .map(|()| &*frame),
+                None => HostFrame::new_on(&view, options.hit, &options.threads)
+                    .map(|frame| &*kept.insert(frame)),
+            };
+            match prepared {
                 Ok(frame) => {
-                    let picture = render::render_picture(&frame, kernel, &options.threads)?;
-                    let map = render::picture_tone_map(&frame, tone, &picture)
+                    let picture = render::render_picture(frame, kernel, &options.threads)?;
+                    let map = render::picture_tone_map(frame, tone, &picture)
                         .with_encoding(options.encoding);
                     window_pixels(&picture, &map, &mut buffer);
                     problem = None;
