@@ -202,4 +202,28 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn split_sorts_of_two_word_records_skip_the_bytes_all_keys_share() {
+        // Keys whose lowest byte is always the same (as the tiles' depth
+        // keys) or whose two middle bytes are: the first pass that runs
+        // is not the first byte's, or a pass between two is skipped.
+        for shape in [
+            |x: u32| x << 8 | 0xff,
+            |x: u32| (x & 0xff) | (x >> 8 & 0xff) << 24,
+        ] {
+            let given: [[u32; 2]; 6_000] = core::array::from_fn(|i| {
+                let x = (i as u32).wrapping_mul(0x9e37_79b9) >> 13;
+                [shape(x), i as u32]
+            });
+            let mut expected = given;
+            expected.sort_by_key(key);
+            for ways in [1, 2] {
+                let mut got = given;
+                let mut scratch = [0u32; 2 * 6_000];
+                sort_records_in(&fork::Backwards(ways), &mut got, &mut scratch);
+                assert!(got == expected, "{ways} ways");
+            }
+        }
+    }
 }
