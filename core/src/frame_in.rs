@@ -3,7 +3,7 @@
 use crate::fork::{self, Fork, Pass, Sequential};
 use crate::frame::{FrameOf, Search as FrameSearch};
 use crate::kernel::{self, Span, tiled};
-use crate::prepared::{Prepared, Reach};
+use crate::prepared::{Prepared, SceneBounds};
 use crate::shade::Paint;
 use crate::storage::{self, Storage};
 use crate::{Error, HitMode, Kernel, SceneOf, Sphere};
@@ -188,7 +188,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     // The first bad sphere in scene order, whichever thread finds it, and
     // in the same read what the later passes need of every sphere.
     let eye = scene.camera.eye.as_dvec3();
-    let reach = fork::reduce(
+    let bounds = fork::reduce(
         fork,
         scene.spheres(),
         0,
@@ -196,12 +196,12 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
             piece
                 .iter()
                 .enumerate()
-                .try_fold(Reach::EMPTY, |reach, (i, s)| {
+                .try_fold(SceneBounds::EMPTY, |bounds, (i, s)| {
                     s.validate(start + i)?;
-                    Ok(reach.with(eye, s))
+                    Ok(bounds.with(eye, s))
                 })
         },
-        &|a: Result<Reach, Error>, b| Ok(a?.join(b?)),
+        &|a: Result<SceneBounds, Error>, b| Ok(a?.join(b?)),
     )?;
     fork.passed(Pass::Validate);
     let n = scene.spheres().len();
@@ -213,7 +213,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     // tests are then near each other in memory too (at a million spheres,
     // the render waits on memory more than it computes).
     let order = kernel.needs_bins().then(|| {
-        let len = curve_order(fork, scene.spheres(), &reach, words);
+        let len = curve_order(fork, scene.spheres(), &bounds, words);
         fork.passed(Pass::CurveOrder);
         len
     });
@@ -223,7 +223,7 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     };
     let (order, _) = order.as_chunks::<2>();
     let order = (!order.is_empty()).then_some(order);
-    let (head, len) = Prepared::prepare_in(fork, scene, hit, reach.extent, order, balls);
+    let (head, len) = Prepared::prepare_in(fork, scene, hit, bounds.extent, order, balls);
     fork.passed(Pass::Spheres);
     let search = if kernel.needs_bins() {
         tiled::Search::build(fork, &head, &mut balls[..len], words)
@@ -235,11 +235,16 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
 
 /// Writes into `words` one record `[key, index]` per sphere, sorted by
 /// the Morton code of its centre (10 bits an axis over the centres'
-/// bounding box, `reach`); returns the words the records take. (Two words, not
-/// the builders' four: the sort moves half the bytes.)
-fn curve_order<F: Fork>(fork: &F, spheres: &[Sphere], reach: &Reach, words: &mut [u32]) -> usize {
+/// bounding box, from `bounds`); returns the words the records take. (Two
+/// words, not the builders' four: the sort moves half the bytes.)
+fn curve_order<F: Fork>(
+    fork: &F,
+    spheres: &[Sphere],
+    bounds: &SceneBounds,
+    words: &mut [u32],
+) -> usize {
     let n = spheres.len();
-    let (lo, hi) = (reach.lo, reach.hi);
+    let (lo, hi) = (bounds.lo, bounds.hi);
     let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
     let (records, scratch) = words.split_at_mut(2 * n);
     let (records, _) = records.as_chunks_mut::<2>();

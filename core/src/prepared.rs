@@ -305,7 +305,7 @@ impl Prepared<()> {
     /// [`Prepared::prepare`] for a scene already validated, into `balls`
     /// (room for every sphere), on `fork`'s threads, with the spheres in
     /// the order of `order` (records whose second word is a sphere's
-    /// index) when given; `far` is the scene's [`Reach::extent`]. Returns
+    /// index) when given; `far` is the scene's [`SceneBounds::extent`]. Returns
     /// the header and how many balls it wrote. Each ball keeps its
     /// sphere's index.
     pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
@@ -367,7 +367,7 @@ impl Prepared<()> {
 /// How far the scene reaches from the eye, in the spheres of `spheres`:
 /// their farthest point's distance (at least the smallest normal `f64`).
 fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
-    // Not through `Reach`: the inline frames of microcontrollers would
+    // Not through `SceneBounds`: the inline frames of microcontrollers would
     // compute its box for nothing (16 bytes more of the M4F's minimal
     // program).
     spheres
@@ -387,7 +387,7 @@ fn farthest(eye: DVec3, s: &Sphere) -> f64 {
 /// spheres, each read of the scene is a pass over memory): the centres'
 /// bounding box and the scene's extent from the eye.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Reach {
+pub(crate) struct SceneBounds {
     /// The centres' lowest and highest coordinates.
     pub lo: Vec3,
     pub hi: Vec3,
@@ -396,9 +396,9 @@ pub(crate) struct Reach {
     pub extent: f64,
 }
 
-impl Reach {
+impl SceneBounds {
     /// No spheres.
-    pub const EMPTY: Reach = Reach {
+    pub const EMPTY: SceneBounds = SceneBounds {
         lo: Vec3::INFINITY,
         hi: Vec3::NEG_INFINITY,
         extent: f64::MIN_POSITIVE,
@@ -406,8 +406,8 @@ impl Reach {
 
     /// With sphere `s`, for the eye at `eye`.
     #[inline]
-    pub fn with(self, eye: DVec3, s: &Sphere) -> Reach {
-        Reach {
+    pub fn with(self, eye: DVec3, s: &Sphere) -> SceneBounds {
+        SceneBounds {
             lo: self.lo.min(s.center),
             hi: self.hi.max(s.center),
             extent: self.extent.max(farthest(eye, s)),
@@ -415,8 +415,8 @@ impl Reach {
     }
 
     /// Both reaches in one (exact: minima and maxima, in any order).
-    pub fn join(self, other: Reach) -> Reach {
-        Reach {
+    pub fn join(self, other: SceneBounds) -> SceneBounds {
+        SceneBounds {
             lo: self.lo.min(other.lo),
             hi: self.hi.max(other.hi),
             extent: self.extent.max(other.extent),
@@ -589,7 +589,7 @@ mod tests {
     use crate::Material;
 
     #[test]
-    fn reach_is_the_box_and_the_farthest_point_whatever_the_split() {
+    fn scene_bounds_are_the_box_and_the_farthest_point_whatever_the_split() {
         let eye = DVec3::new(1.0, -2.0, -30.0);
         let spheres: [Sphere; 5] = core::array::from_fn(|i| {
             let t = i as f32;
@@ -600,14 +600,16 @@ mod tests {
             )
         });
         let far = |s: &Sphere| (s.center.as_dvec3() - eye).length() + f64::from(s.radius);
-        let all = spheres.iter().fold(Reach::EMPTY, |r, s| r.with(eye, s));
+        let all = spheres
+            .iter()
+            .fold(SceneBounds::EMPTY, |r, s| r.with(eye, s));
         assert_eq!(all.lo, Vec3::new(-13.0, -1.0, 5.0));
         assert_eq!(all.hi, Vec3::new(3.0, 7.0, 9.0));
         let farthest = spheres.iter().map(far).fold(0.0, f64::max);
         assert_eq!(all.extent, farthest);
         for cut in 0..=spheres.len() {
             let (a, b) = spheres.split_at(cut);
-            let part = |p: &[Sphere]| p.iter().fold(Reach::EMPTY, |r, s| r.with(eye, s));
+            let part = |p: &[Sphere]| p.iter().fold(SceneBounds::EMPTY, |r, s| r.with(eye, s));
             let joined = part(a).join(part(b));
             assert_eq!((joined.lo, joined.hi), (all.lo, all.hi), "cut at {cut}");
             assert_eq!(joined.extent, all.extent, "cut at {cut}");
