@@ -305,9 +305,9 @@ impl Prepared<()> {
     /// [`Prepared::prepare`] for a scene already validated, into `balls`
     /// (room for every sphere), on `fork`'s threads, with the spheres in
     /// the order of `order` (records whose second word is a sphere's
-    /// index) when given; `far` is the scene's [`SceneBounds::extent`]. Returns
-    /// the header and how many balls it wrote. Each ball keeps its
-    /// sphere's index.
+    /// index) when given; `far` is the scene's
+    /// [`SceneBounds::extent`]. Returns the header and how many balls it
+    /// wrote. Each ball keeps its sphere's index.
     pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
         fork: &F,
         scene: &SceneOf<S>,
@@ -367,9 +367,9 @@ impl Prepared<()> {
 /// How far the scene reaches from the eye, in the spheres of `spheres`:
 /// their farthest point's distance (at least the smallest normal `f64`).
 fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
-    // Not through `SceneBounds`: the inline frames of microcontrollers would
-    // compute its box for nothing (16 bytes more of the M4F's minimal
-    // program).
+    // Not through `SceneBounds`: the inline frames of microcontrollers
+    // would compute its box for nothing (16 bytes more of the M4F's
+    // minimal program).
     spheres
         .iter()
         .map(|s| farthest(eye, s))
