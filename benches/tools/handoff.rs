@@ -9,8 +9,9 @@
 //! different complexes, each with its own L3. On the second kind, a pass
 //! that reads what the other thread wrote (a sort's next pass, a scatter
 //! into lists the other thread's sort scratch held) waits on such
-//! transfers, and the memory-bound passes of a preparation gain little
-//! from a second thread (`benches/README.md`, "Preparing on two threads").
+//! transfers. The placement of a guest's vCPUs can change from one
+//! minute to the next: run it beside a two-thread measurement
+//! (`benches/README.md`, "Preparing on two threads").
 
 use std::process::ExitCode;
 use std::sync::Arc;
