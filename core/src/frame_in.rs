@@ -234,9 +234,11 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
 }
 
 /// Writes into `words` one record `[key, index]` per sphere, sorted by
-/// the Morton code of its centre (10 bits an axis over the centres'
+/// the Morton code of its centre (8 bits an axis over the centres'
 /// bounding box, from `bounds`); returns the words the records take. (Two
-/// words, not the builders' four: the sort moves half the bytes.)
+/// words, not the builders' four: the sort moves half the bytes. Eight
+/// bits, not ten: 24-bit keys sort in three radix passes, not four, and
+/// 2^24 cells leave even 2^22 spheres mostly one to a cell.)
 fn curve_order<F: Fork>(
     fork: &F,
     spheres: &[Sphere],
@@ -245,7 +247,7 @@ fn curve_order<F: Fork>(
 ) -> usize {
     let n = spheres.len();
     let (lo, hi) = (bounds.lo, bounds.hi);
-    let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 1023.0;
+    let scale = (hi - lo).max(glam::Vec3::splat(f32::MIN_POSITIVE)).recip() * 255.0;
     let (records, scratch) = words.split_at_mut(2 * n);
     let (records, _) = records.as_chunks_mut::<2>();
     fork::for_each(fork, (spheres, &mut records[..]), &|start, (piece, out)| {
