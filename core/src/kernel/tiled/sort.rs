@@ -53,18 +53,9 @@ fn split_sort<F: Fork, const W: usize>(
         radix(records, scratch);
         return;
     }
-    let counts = |half: &[[u32; W]]| {
-        let mut counts = [[0u32; 256]; 4];
-        for r in half {
-            for (d, count) in counts.iter_mut().enumerate() {
-                count[digit(r, d)] += 1;
-            }
-        }
-        counts
-    };
     let (all_a, all_b) = {
         let (a, b) = records.split_at(n / 2);
-        fork.join(|| counts(a), || counts(b))
+        fork.join(|| byte_counts(a), || byte_counts(b))
     };
     let (mut in_scratch, mut moved) = (false, false);
     for d in 0..4 {
@@ -126,14 +117,20 @@ fn digit<const W: usize>(r: &[u32; W], d: usize) -> usize {
     (r[0] >> (8 * d) & 0xff) as usize
 }
 
-/// The radix sort of `records`, through `scratch` (as long).
-fn radix<const W: usize>(records: &mut [[u32; W]], scratch: &mut [[u32; W]]) {
+/// How many of `records` have each value of each byte of their key.
+fn byte_counts<const W: usize>(records: &[[u32; W]]) -> [[u32; 256]; 4] {
     let mut counts = [[0u32; 256]; 4];
-    for r in records.iter() {
+    for r in records {
         for (d, count) in counts.iter_mut().enumerate() {
             count[digit(r, d)] += 1;
         }
     }
+    counts
+}
+
+/// The radix sort of `records`, through `scratch` (as long).
+fn radix<const W: usize>(records: &mut [[u32; W]], scratch: &mut [[u32; W]]) {
+    let mut counts = byte_counts(records);
     // Each pass moves the records between the two buffers; a byte that
     // all keys share needs no pass.
     let mut in_scratch = false;
