@@ -425,16 +425,10 @@ fn next_frame(
         origin: format!("{} at {} s", animation.origin, t),
         error,
     };
-    let (hit, threads) = (settings.hit, settings.threads);
-    let frame = match kept {
-        Some(frame) => {
-            frame.update_on(&scene, hit, threads).map_err(named)?;
-            frame
-        }
-        None => kept.insert(HostFrame::new_on(&scene, hit, threads).map_err(named)?),
-    };
+    let frame =
+        HostFrame::update_in_slot(kept, &scene, settings.hit, settings.threads).map_err(named)?;
     let prepare = start.elapsed();
-    let picture = render::render_picture(frame, settings.kernel, threads)?;
+    let picture = render::render_picture(frame, settings.kernel, settings.threads)?;
     let map =
         render::picture_tone_map(frame, Tone::Bound, &picture).with_encoding(settings.encoding);
     Ok(FramePixels {

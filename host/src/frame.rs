@@ -160,6 +160,24 @@ impl HostFrame {
         threads.fork(|fork| self.update_in(fork, scene, hit))
     }
 
+    /// The frame of `slot` prepared again for `scene` on `threads` (a
+    /// moving camera's next frame, in the storage of the last), or made
+    /// there if `slot` holds none. On an error `slot` is left as it was.
+    ///
+    /// # Errors
+    /// As [`HostFrame::new`].
+    pub fn update_in_slot<'s>(
+        slot: &'s mut Option<Self>,
+        scene: &HostScene,
+        hit: HitMode,
+        threads: &Threads,
+    ) -> Result<&'s Self, Error> {
+        match slot {
+            Some(frame) => frame.update_on(scene, hit, threads).map(|()| &*frame),
+            None => Self::new_on(scene, hit, threads).map(|frame| &*slot.insert(frame)),
+        }
+    }
+
     /// [`HostFrame::update_on`], timing each pass of the preparation:
     /// the passes in the order they ran, with their times (none for a
     /// scene prepared inline, which is one pass).
@@ -440,6 +458,40 @@ mod tests {
         assert_ne!(
             image(&frame),
             image(&HostFrame::new(&first, HitMode::Near).unwrap())
+        );
+    }
+
+    #[test]
+    fn a_slot_is_filled_then_updated_in_place_and_kept_on_an_error() {
+        let threads = Threads::new(2).unwrap();
+        let mut slot = None;
+        let first = scene(Vec3::new(0.0, 0.0, -10.0));
+        let made = HostFrame::update_in_slot(&mut slot, &first, HitMode::Near, &threads).unwrap();
+        assert_eq!(
+            image(made),
+            image(&HostFrame::new(&first, HitMode::Near).unwrap())
+        );
+        let words = |slot: &Option<HostFrame>| match slot.as_ref().map(|f| &f.0) {
+            Some(Kind::Large(large)) => large.storage().parts().1.as_ptr(),
+            _ => panic!("a large frame in the slot"),
+        };
+        let before = words(&slot);
+        let moved = scene(Vec3::new(2.0, 1.0, -9.0));
+        let updated =
+            HostFrame::update_in_slot(&mut slot, &moved, HitMode::Near, &threads).unwrap();
+        assert_eq!(
+            image(updated),
+            image(&HostFrame::new(&moved, HitMode::Near).unwrap())
+        );
+        assert_eq!(words(&slot), before);
+        let mut bad = moved.clone();
+        bad.spheres[7].radius = -1.0;
+        let error = HostFrame::update_in_slot(&mut slot, &bad, HitMode::Near, &threads);
+        assert!(error.is_err());
+        let kept = slot.as_ref().unwrap();
+        assert_eq!(
+            image(kept),
+            image(&HostFrame::new(&moved, HitMode::Near).unwrap())
         );
     }
 

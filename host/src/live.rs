@@ -300,14 +300,7 @@ pub fn run(
             view.samples = samples;
             // The frame of the last camera, prepared again in place on the
             // render threads (its storage reused), or made the first time.
-            let prepared = match &mut kept {
-                Some(frame) => frame
-                    .update_on(&view, options.hit, &options.threads)
-                    .map(|()| &*frame),
-                None => HostFrame::new_on(&view, options.hit, &options.threads)
-                    .map(|frame| &*kept.insert(frame)),
-            };
-            match prepared {
+            match HostFrame::update_in_slot(&mut kept, &view, options.hit, &options.threads) {
                 Ok(frame) => {
                     let picture = render::render_picture(frame, kernel, &options.threads)?;
                     let map = render::picture_tone_map(frame, tone, &picture)
