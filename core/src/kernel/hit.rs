@@ -269,6 +269,12 @@ pub(crate) fn shadow_ray<R: Real>(balls: &[Ball], j: usize, o: &Origin<R>, l: Ve
     let ball = &balls[j];
     let other = R::index_ne(o.index, R::splat_index(j));
     let zero = R::splat(0.0);
+    if R::LANES > 1 && R::none(other) {
+        // Every lane is on this sphere: a group of one sphere's points
+        // meets that sphere's own disc in every shadow search. (One ray's
+        // searches leave its own sphere out before they get here.)
+        return zero.lt(zero);
+    }
     let center = V3::splat(ball.center);
     let oc = o.p - center; // P - C
     let b = oc.dot_one(l);
