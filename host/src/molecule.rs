@@ -12,8 +12,11 @@
 //! atom of no known element or holds no atoms is one [`Error::Molecule`]
 //! line.
 
+use std::cell::Cell;
 use std::io::BufReader;
+use std::panic::{self, AssertUnwindSafe};
 use std::path::Path;
+use std::sync::Once;
 
 use spherecast_core::{Camera, Material, Rgb, Sphere, Vec3};
 
@@ -113,8 +116,7 @@ fn read_pdbtbx(path: &Path, kind: Kind) -> Result<Vec<Atom>, String> {
         })
         .set_level(pdbtbx::StrictnessLevel::Loose)
         .set_only_first_model(true);
-    let (pdb, _warnings) = options
-        .read_raw(BufReader::new(text.as_bytes()))
+    let (pdb, _warnings) = without_panics(|| options.read_raw(BufReader::new(text.as_bytes())))?
         .map_err(|errors| describe(&errors))?;
     let mut atoms = Vec::with_capacity(pdb.atom_count());
     for atom in pdb.atoms() {
@@ -133,6 +135,39 @@ fn read_pdbtbx(path: &Path, kind: Kind) -> Result<Vec<Atom>, String> {
         atoms.push(Atom { element, position });
     }
     Ok(atoms)
+}
+
+/// Runs `read`, pdbtbx's reader, which panics on some lines its loose
+/// mode lets through (0.12 `expect`s a residue name it can use: a blank
+/// one, or a short `ATOM` line, panics): such a panic is a file it cannot
+/// read, reported as its errors are, on one line, and its message is
+/// kept off the terminal.
+fn without_panics<T>(read: impl FnOnce() -> T) -> Result<T, String> {
+    thread_local! {
+        static QUIET: Cell<bool> = const { Cell::new(false) };
+    }
+    static HOOK: Once = Once::new();
+    // One hook for the process, silent only on a thread inside `read`:
+    // every other panic still reaches the hook that was there before.
+    HOOK.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    QUIET.with(|quiet| quiet.set(true));
+    let result = panic::catch_unwind(AssertUnwindSafe(read));
+    QUIET.with(|quiet| quiet.set(false));
+    result.map_err(|payload| {
+        let why = payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no reason given".to_owned());
+        format!("not a structure pdbtbx can read (it gave up: {why})")
+    })
 }
 
 /// PDB text with every `ATOM` and `HETATM` line that has its coordinates
@@ -856,6 +891,22 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
         ] {
             let got = error(name, text);
             assert!(got.starts_with(want), "{got}");
+        }
+        // Lines on which pdbtbx 0.12 panics (its residue name `expect`ed):
+        // a short `ATOM` line, and a whole one with a blank residue name.
+        let blank_residue =
+            "ATOM      1  N       A   1      11.104   6.134  -6.504  1.00  0.00           N\n";
+        for (name, text) in [
+            ("garbage.pdb", "garbage\nATOM  xx\n"),
+            ("blank.pdb", blank_residue),
+        ] {
+            let got = error(name, text);
+            assert!(
+                got.starts_with(&format!(
+                    "{name}: not a structure pdbtbx can read (it gave up: "
+                )),
+                "{got}"
+            );
         }
         // An element nobody knows, neither in columns 77-78 nor the name.
         let unknown =

@@ -652,6 +652,13 @@ fn molecules_render_framed_and_fit_frames_any_scene() {
     let xyz = "8\nwater and methane\nO 0.0 0.0 0.0\nH 0.96 0.0 0.0\nH -0.24 0.93 0.0\n\
                C 4.0 0.0 0.0\nH 4.63 0.63 0.63\nH 3.37 -0.63 0.63\nH 3.37 0.63 -0.63\nH 4.63 -0.63 -0.63\n";
     fs::write(dir.path().join("m.xyz"), xyz).unwrap();
+    // A file on which the PDB parser panics: one line, exit 2, no file.
+    fs::write(dir.path().join("bad.pdb"), "garbage\nATOM  xx\n").unwrap();
+    fails(
+        dir.path(),
+        &["render", "bad.pdb", "-o", "bad.png"],
+        &["bad.pdb: not a structure pdbtbx can read"],
+    );
     succeeds(dir.path(), &["render", "m.xyz", "-o", "m.png"]);
     let (w, h, _, pixels) = decode_png_of(&dir.path().join("m.png"), png::ColorType::Rgb);
     assert_eq!((w, h), (1024, 1024));
