@@ -172,7 +172,8 @@ const EXIT_STATUS: &str = "Exit status: 0 on success, 2 for any usage, input or 
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene file to a PNG (8- or 16-bit gray) or PFM (float) image.
+    /// Render a scene file to a PNG (8- or 16-bit, grey or RGB) or PFM (float)
+    /// image.
     ///
     /// Example: spherecast render host/scenes/gallery.toml -o gallery.png --scale 2
     Render(RenderArgs),
@@ -404,9 +405,11 @@ enum KernelArg {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FormatArg {
-    /// grayscale PNG of toned levels (--depth, --tone).
+    /// PNG of toned levels (--depth, --tone): grey, or RGB for a colour
+    /// scene.
     Png,
-    /// grayscale PFM of the linear brightness, 32-bit float.
+    /// PFM of the linear brightness, 32-bit float: one channel (`Pf`), or
+    /// three for a colour scene (`PF`).
     Pfm,
 }
 
