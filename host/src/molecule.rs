@@ -166,6 +166,8 @@ fn without_panics<T>(read: impl FnOnce() -> T) -> Result<T, String> {
             .map(|s| (*s).to_owned())
             .or_else(|| payload.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "no reason given".to_owned());
+        // On one line, whatever the message.
+        let why = why.split_whitespace().collect::<Vec<_>>().join(" ");
         format!("not a structure pdbtbx can read (it gave up: {why})")
     })
 }
