@@ -910,6 +910,13 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
                 "{got}"
             );
         }
+        // Whatever the panic says, the error is one line.
+        let two_lines = without_panics(|| -> u8 { panic!("first\n  second") });
+        assert_eq!(
+            two_lines,
+            Err("not a structure pdbtbx can read (it gave up: first second)".to_owned())
+        );
+        assert_eq!(without_panics(|| 7), Ok(7));
         // An element nobody knows, neither in columns 77-78 nor the name.
         let unknown =
             "ATOM      1  QQ  ALA A   1      11.104   6.134  -6.504  1.00  0.00           QQ\n";
