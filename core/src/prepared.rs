@@ -414,7 +414,7 @@ impl SceneBounds {
         }
     }
 
-    /// Both reaches in one (exact: minima and maxima, in any order).
+    /// Both bounds in one (exact: minima and maxima, in any order).
     pub fn join(self, other: SceneBounds) -> SceneBounds {
         SceneBounds {
             lo: self.lo.min(other.lo),

@@ -502,13 +502,18 @@ pub fn write(
     target.check()?;
     let start = Instant::now();
     // The first frame says the size and channels, and is checked against
-    // the memory cap before anything is written.
+    // the memory cap before anything is written. Its frame is kept for
+    // the rest of the path, prepared again for each camera on the render
+    // threads: its storage is reused, where a new frame for each camera
+    // allocated it (a million spheres take about 200 MB) and prepared it
+    // on one thread.
+    let mut kept: Option<HostFrame> = None;
     let FramePixels {
         samples: first,
         size,
         rgb,
         prepare,
-    } = render_frame(animation, settings, 0)?;
+    } = next_frame(animation, settings, 0, &mut kept)?;
     let first_render = start.elapsed() - prepare;
     let channels = if rgb { 3 } else { 1 };
     render::check_memory(size.0, size.1, (4 + 1) * channels)?;
@@ -535,11 +540,7 @@ pub fn write(
         if tx.send(first).is_err() {
             return (prepare, render);
         }
-        // One frame for the rest of the path, prepared again for each
-        // camera on the render threads: its storage is reused, where a
-        // new frame for each camera allocated it (a million spheres take
-        // about 200 MB) and prepared it on one thread.
-        let mut frame: Option<HostFrame> = None;
+        let mut frame = kept;
         for index in 1..settings.frames {
             let began = Instant::now();
             match next_frame(animation, settings, index, &mut frame) {
