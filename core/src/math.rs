@@ -4,6 +4,14 @@
 //! crate goes through these wrappers over `libm`. Keeping them here means
 //! the no_std build has a single place to look, and a target with a faster
 //! instruction for one of them changes one line.
+//!
+//! On x86-64 the square roots do not go through `libm`: its x86 `sqrt` and
+//! `sqrtf` are inline assembly in the legacy SSE encoding (`sqrtsd`), and
+//! one of those between AVX instructions cost about 150 ns on the Zen 3
+//! machine of `benches/README.md` ("A square root in the AVX encoding"),
+//! where the VEX form that `wide`'s vectors compile to costs a few cycles.
+//! glam's `length` and `normalize` take `libm`'s, so code run once per
+//! sphere uses [`length64`].
 
 /// Square root.
 #[inline]
@@ -12,7 +20,14 @@ pub fn sqrt(x: f32) -> f32 {
     {
         vsqrt(x)
     }
-    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    #[cfg(target_arch = "x86_64")]
+    {
+        wide::f32x4::splat(x).sqrt().to_array()[0]
+    }
+    #[cfg(not(any(
+        all(target_arch = "arm", target_abi = "eabihf"),
+        target_arch = "x86_64"
+    )))]
     {
         libm::sqrtf(x)
     }
@@ -76,8 +91,24 @@ pub fn ldexp(x: f64, e: i32) -> f64 {
 }
 
 /// Square root in `f64`, for per-frame set-up.
+#[inline]
 pub fn sqrt64(x: f64) -> f64 {
-    libm::sqrt(x)
+    #[cfg(target_arch = "x86_64")]
+    {
+        wide::f64x2::splat(x).sqrt().to_array()[0]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        libm::sqrt(x)
+    }
+}
+
+/// `|v|` in `f64` through [`sqrt64`] (glam's `length` is `libm`'s; see the
+/// module's note). Both round the same exact square root, so the value is
+/// the same to the bit.
+#[inline]
+pub fn length64(v: glam::DVec3) -> f64 {
+    sqrt64(v.length_squared())
 }
 
 /// Floor and ceiling in `f64`, for per-frame set-up.
@@ -240,6 +271,29 @@ fn vsqrt(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn square_roots_equal_libm_to_the_bit() {
+        // Both round the exact root to nearest, so any difference is a
+        // wrong lane or a lost special value. Walks the bit patterns of
+        // every magnitude, subnormals, zeros, infinities and a NaN.
+        let mut bits = 0u32;
+        while bits < 0x7f80_0000 {
+            let x = f32::from_bits(bits);
+            assert_eq!(sqrt(x).to_bits(), libm::sqrtf(x).to_bits(), "{x:e}");
+            let y = f64::from(x) * 1.000_000_1;
+            assert_eq!(sqrt64(y).to_bits(), libm::sqrt(y).to_bits(), "{y:e}");
+            bits += 0x1357;
+        }
+        for x in [0.0f32, -0.0, f32::INFINITY, f32::MIN_POSITIVE / 8.0] {
+            assert_eq!(sqrt(x).to_bits(), libm::sqrtf(x).to_bits(), "{x:e}");
+            let y = f64::from(x);
+            assert_eq!(sqrt64(y).to_bits(), libm::sqrt(y).to_bits(), "{y:e}");
+        }
+        assert!(sqrt(-1.0).is_nan() && sqrt64(-1.0).is_nan());
+        let v = glam::DVec3::new(3.0e-5, -4.0, 1.0e7);
+        assert_eq!(length64(v).to_bits(), v.length().to_bits());
+    }
 
     #[test]
     fn sine_and_cosine_of_degrees_match_libm_and_are_exact_at_right_angles() {

@@ -42,6 +42,7 @@ use glam::{DMat3, DVec3, Vec3};
 use heapless::Vec;
 
 use crate::fork::{self, Fork};
+use crate::math;
 use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 
 /// One sphere as the kernels see it, in the frame's camera-space units:
@@ -379,7 +380,7 @@ fn extent_of(eye: DVec3, spheres: &[Sphere]) -> f64 {
 /// The distance from `eye` of the point of `s` farthest from it.
 #[inline]
 fn farthest(eye: DVec3, s: &Sphere) -> f64 {
-    (s.center.as_dvec3() - eye).length() + f64::from(s.radius)
+    math::length64(s.center.as_dvec3() - eye) + f64::from(s.radius)
 }
 
 /// What a large frame's preparation needs from a first read of the
@@ -482,7 +483,7 @@ impl Setup {
         if r < MIN_RELATIVE_RADIUS {
             return None;
         }
-        let distance = center.length();
+        let distance = math::length64(center);
         let reach = 1.0 + distance;
         // Near a sphere, the plain form is as good as the anchored one
         // and cheaper: the eye as anchor.
@@ -546,7 +547,7 @@ impl Setup {
 /// useful anchor.
 fn anchor(center: DVec3, focal: f64) -> (f32, f32) {
     let eye = (0.0, center.z as f32);
-    if center.z <= MIN_ANCHOR_DEPTH * center.length() {
+    if center.z <= MIN_ANCHOR_DEPTH * math::length64(center) {
         return eye;
     }
     let s = (center.z / focal) as f32;

@@ -125,7 +125,7 @@ pub fn track_step(scene: &HostScene) -> f32 {
     let mut distances: Vec<f32> = scene
         .spheres
         .iter()
-        .map(|s| (s.center - scene.camera.eye).length())
+        .map(|s| (s.center - scene.camera.eye).length_squared().sqrt())
         .collect();
     distances.sort_by(f32::total_cmp);
     let median = distances.get(distances.len() / 2).copied().unwrap_or(20.0);

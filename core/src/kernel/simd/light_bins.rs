@@ -131,7 +131,7 @@ impl<const N: usize> LightBins<N> {
         let mut entries: Vec<Entry, N> = Vec::new();
         for (index, sphere) in spheres.iter().enumerate() {
             let centre = sphere.center.as_dvec3();
-            let reach = 1.0 + centre.length();
+            let reach = 1.0 + math::length64(centre);
             let r = math::sqrt64(f64::from(sphere.r2) + PAD_DISC * reach * reach) + SLACK;
             let (cu, cw, cl) = (centre.dot(u), centre.dot(w), centre.dot(l));
             // Cannot fail: one entry per sphere.
