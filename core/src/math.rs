@@ -111,6 +111,13 @@ pub fn length64(v: glam::DVec3) -> f64 {
     sqrt64(v.length_squared())
 }
 
+/// `v / |v|` through [`length64`], computed as glam's `normalize` is (the
+/// same bits).
+#[inline]
+pub fn normalize64(v: glam::DVec3) -> glam::DVec3 {
+    v * (1.0 / length64(v))
+}
+
 /// Floor and ceiling in `f64`, for per-frame set-up.
 ///
 /// Where `f64` is in hardware (x86-64, AArch64) through an integer
@@ -293,6 +300,10 @@ mod tests {
         assert!(sqrt(-1.0).is_nan() && sqrt64(-1.0).is_nan());
         let v = glam::DVec3::new(3.0e-5, -4.0, 1.0e7);
         assert_eq!(length64(v).to_bits(), v.length().to_bits());
+        assert_eq!(
+            normalize64(v).to_array().map(f64::to_bits),
+            v.normalize().to_array().map(f64::to_bits)
+        );
     }
 
     #[test]

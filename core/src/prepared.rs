@@ -347,7 +347,7 @@ impl Prepared<()> {
     fn head<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, hit: HitMode, setup: &Setup) -> Self {
         let cam = &scene.camera;
         let light = setup.to_camera * scene.light.as_dvec3();
-        let light = (light / light.length()).as_vec3();
+        let light = (light / math::length64(light)).as_vec3();
         Self {
             width: cam.width,
             height: cam.height,

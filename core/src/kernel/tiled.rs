@@ -317,7 +317,11 @@ fn occluded<B: Balls>(
         let same: f32x8 = bytemuck::cast(cells.simd_eq(i32x8::splat(id)));
         let mask = same & left;
         left &= !mask;
-        let floor = mask.select(pl, f32x8::splat(f32::INFINITY)).reduce_min();
+        // `lowest`, not `wide`'s `reduce_min`: that one shuffles with a
+        // legacy-SSE `pshufd` in inline assembly, which between AVX
+        // instructions cost most of a 2^10-cloud frame on a Zen 3 (see
+        // `math`'s module note).
+        let floor = mask.select(pl, f32x8::splat(f32::INFINITY)).lowest();
         sweep(
             grid,
             words,

@@ -373,8 +373,8 @@ fn bucket_lo(base: f32, inv_width: f32, b: usize) -> f32 {
 /// meets few of them.
 fn spread_axes(spheres: &[Ball], l: DVec3) -> (DVec3, DVec3) {
     let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    let a = (helper - l * helper.dot(l)).normalize();
-    let b = l.cross(a).normalize();
+    let a = math::normalize64(helper - l * helper.dot(l));
+    let b = math::normalize64(l.cross(a));
     let n = spheres.len() as f64;
     let mean = spheres
         .iter()
@@ -404,8 +404,8 @@ fn spread_axes(spheres: &[Ball], l: DVec3) -> (DVec3, DVec3) {
     } else {
         (1.0, 0.0)
     };
-    let u = (a * c + b * s).normalize();
-    let w = l.cross(u).normalize();
+    let u = math::normalize64(a * c + b * s);
+    let w = math::normalize64(l.cross(u));
     if u.is_finite() && w.is_finite() {
         (u, w)
     } else {

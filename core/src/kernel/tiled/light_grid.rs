@@ -288,8 +288,8 @@ impl LightGrid {
 /// light `l`.
 fn plane(l: DVec3) -> (DVec3, DVec3) {
     let helper = if l.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    let u = (helper - l * helper.dot(l)).normalize();
-    (u, l.cross(u).normalize())
+    let u = math::normalize64(helper - l * helper.dot(l));
+    (u, math::normalize64(l.cross(u)))
 }
 
 /// How far from a sphere's centre a shadow ray it blocks can pass,
