@@ -10,8 +10,8 @@
 //! one of those between AVX instructions cost about 150 ns on the Zen 3
 //! machine of `benches/README.md` ("A square root in the AVX encoding"),
 //! where the VEX form that `wide`'s vectors compile to costs a few cycles.
-//! glam's `length` and `normalize` take `libm`'s, so code run once per
-//! sphere uses [`length64`].
+//! glam's `length` and `normalize` take `libm`'s, so the core's own code
+//! uses [`length64`] and [`normalize64`].
 
 /// Square root.
 #[inline]

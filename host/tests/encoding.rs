@@ -32,7 +32,12 @@ fn kernel_code_is_vex_encoded() {
             function = name.1;
             continue;
         }
-        if !(function.contains("spherecast_core") || function.contains("wide")) {
+        // Mangled names: `..15spherecast_core..`, and `wide`'s own
+        // functions `_ZN4wide..` or its impls `..$LT$wide..simd..`.
+        if !(function.contains("spherecast_core")
+            || function.contains("4wide")
+            || function.contains("wide.."))
+        {
             continue;
         }
         // `  123abc:\tmnemonic operands`
@@ -49,7 +54,7 @@ fn kernel_code_is_vex_encoded() {
     // vacuously.
     assert!(
         checked > 10_000,
-        "only {checked} instructions of spherecast_core found in {exe}"
+        "only {checked} instructions of the core and wide found in {exe}"
     );
     assert!(
         legacy.is_empty(),
