@@ -81,8 +81,8 @@ pub fn load_atoms(path: &Path) -> Result<Vec<Sphere>, Error> {
     };
     let atoms = match kind {
         Kind::Xyz => {
-            let text = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-            read_xyz(&String::from_utf8_lossy(&text)).map_err(fail)?
+            let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+            read_xyz(&text_of(&bytes)).map_err(fail)?
         }
         Kind::Pdb | Kind::Mmcif => read_pdbtbx(path, kind).map_err(fail)?,
     };
@@ -90,6 +90,14 @@ pub fn load_atoms(path: &Path) -> Result<Vec<Sphere>, Error> {
         return Err(fail("the file holds no atoms".into()));
     }
     Ok(atoms.iter().map(sphere).collect())
+}
+
+/// A molecule file's text: UTF-8 (any invalid byte replaced) without the
+/// byte-order mark that editors on Windows write first, which would
+/// otherwise be read as part of the atom count or the first record (the
+/// TOML and CSV readers already skip it).
+fn text_of(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
+    String::from_utf8_lossy(bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes))
 }
 
 /// An atom's sphere.
@@ -103,7 +111,7 @@ fn sphere(atom: &Atom) -> Sphere {
 /// file's oddities are not our business unless they break the reading).
 fn read_pdbtbx(path: &Path, kind: Kind) -> Result<Vec<Atom>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot open: {e}"))?;
-    let text = String::from_utf8_lossy(&bytes);
+    let text = text_of(&bytes);
     let text = match kind {
         Kind::Pdb => std::borrow::Cow::Owned(complete_pdb(&text)),
         _ => text,
@@ -799,6 +807,20 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
         let radii: Vec<f32> = spheres.iter().map(|s| s.radius).collect();
         assert_eq!(radii, [1.52, 1.20, 1.20]);
         assert_eq!(spheres[2].center, Vec3::new(-0.76, 0.59, 0.0));
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_file() {
+        for (name, text) in [("water.xyz", WATER), ("ala.pdb", ALANINE)] {
+            let (_dir, plain) = file(name, text);
+            let (_dir2, marked) = file(name, &format!("\u{feff}{text}"));
+            let (a, b) = (load_atoms(&plain).unwrap(), load_atoms(&marked).unwrap());
+            assert_eq!(a.len(), b.len(), "{name}");
+            assert!(
+                a.iter().zip(&b).all(|(a, b)| a.center == b.center),
+                "{name}"
+            );
+        }
     }
 
     #[test]
