@@ -7,7 +7,7 @@
 //!
 //! On x86-64 the square roots do not go through `libm`: its x86 `sqrt` and
 //! `sqrtf` are inline assembly in the legacy SSE encoding (`sqrtsd`), and
-//! one of those between AVX instructions cost about 150 ns on the Zen 3
+//! one of those between AVX instructions cost about 120 ns on the Zen 3
 //! machine of `benches/README.md` ("A square root in the AVX encoding"),
 //! where the VEX form that `wide`'s vectors compile to costs a few cycles.
 //! glam's `length` and `normalize` take `libm`'s, so the core's own code
