@@ -563,14 +563,25 @@ fn anchor(center: DVec3, focal: f64) -> (f32, f32) {
 /// centre than the eye is: `|C - s q|^2 - |C|^2 = s (s |q|^2 - 2 q.C)`, a
 /// convex function of `q`, so largest at a corner. Kept clear of the
 /// boundary by a thousandth of `|C|^2`, far beyond `f32` rounding.
+///
+/// The corners `(+-hw, +-hh, f)` share `|q|^2`, so the largest is the one
+/// whose `x` and `y` have the signs opposite to `C`'s (smallest `q.C`).
+/// Only that one is evaluated: its rounded `q.C` is the smallest of the
+/// four rounded ones too (each is the same sum in the same order of terms
+/// that differ only in sign, and rounding is monotone), so the answer is
+/// that of testing every corner, to the bit (`far_corner_decides` checks
+/// it), at a quarter of the work (once per sphere of a large frame).
 fn may_be_far(center: DVec3, s: f64, corners: &[DVec3; 4]) -> bool {
     if s == 0.0 {
         return false;
     }
+    // The anchor's depth scale is positive (see `anchor`): `s (..)` grows
+    // with `(..)`.
+    debug_assert!(s > 0.0);
+    // `corners` are (-x, -y), (x, -y), (-x, y), (x, y).
+    let q = corners[usize::from(center.x < 0.0) + 2 * usize::from(center.y < 0.0)];
     let c2 = center.length_squared();
-    corners
-        .iter()
-        .any(|q| s * (s * q.length_squared() - 2.0 * q.dot(center)) > -1e-3 * c2)
+    s * (s * q.length_squared() - 2.0 * q.dot(center)) > -1e-3 * c2
 }
 
 /// The smallest power of two `>= x` (for `x > 0`), as an `f64`.
@@ -587,6 +598,44 @@ fn pow2_at_least(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn far_corner_decides() {
+        // The rule before: any corner. Centres of every sign (and zero)
+        // around the boundary, over narrow and wide retinas.
+        let any_corner = |c: DVec3, s: f64, corners: &[DVec3; 4]| {
+            let c2 = c.length_squared();
+            corners
+                .iter()
+                .any(|q| s * (s * q.length_squared() - 2.0 * q.dot(c)) > -1e-3 * c2)
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut far = 0;
+        for _ in 0..200_000 {
+            let (hw, hh, f) = (next(), next(), 0.05 + next());
+            let corners =
+                [(-hw, -hh), (hw, -hh), (-hw, hh), (hw, hh)].map(|(x, y)| DVec3::new(x, y, f));
+            let pick = |r: f64| match (r * 8.0) as u32 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => (r - 0.5) * 4.0,
+            };
+            let c = DVec3::new(pick(next()), pick(next()), 0.01 + next() * 3.0);
+            // Scales about where the answer turns: |q|^2 s ~ 2 q.C.
+            let s = (0.2 + 2.0 * next()) * 2.0 * c.z * f / corners[0].length_squared();
+            let want = any_corner(c, s, &corners);
+            far += usize::from(want);
+            assert_eq!(may_be_far(c, s, &corners), want, "{c} {s} {hw} {hh} {f}");
+        }
+        // Both answers occur often.
+        assert!((20_000..180_000).contains(&far), "{far}");
+    }
     use crate::Material;
 
     #[test]
