@@ -599,6 +599,8 @@ fn pow2_at_least(x: f64) -> f64 {
 mod tests {
     use super::*;
 
+    use crate::Material;
+
     #[test]
     fn far_corner_decides() {
         // The rule before: any corner. Centres of every sign (and zero)
@@ -636,7 +638,6 @@ mod tests {
         // Both answers occur often.
         assert!((20_000..180_000).contains(&far), "{far}");
     }
-    use crate::Material;
 
     #[test]
     fn scene_bounds_are_the_box_and_the_farthest_point_whatever_the_split() {
