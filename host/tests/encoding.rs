@@ -10,7 +10,9 @@
 //! lists any instruction of the core's (or `wide`'s) functions that
 //! touches an `xmm` register without the VEX `v` prefix.
 
-#![cfg(target_arch = "x86_64")]
+// Only where the build uses AVX (x86-64-v3, as `.cargo/config.toml` sets):
+// an SSE-only build is all legacy encoding, and has no AVX state to stall.
+#![cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 
 use std::process::Command;
 
