@@ -71,6 +71,8 @@ mod prepared;
 mod scene;
 mod shade;
 mod storage;
+#[cfg(test)]
+mod testing;
 mod tone;
 
 #[doc = include_str!("../MODEL.md")]

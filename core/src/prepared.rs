@@ -611,13 +611,7 @@ mod tests {
                 .iter()
                 .any(|q| s * (s * q.length_squared() - 2.0 * q.dot(c)) > -1e-3 * c2)
         };
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::testing::uniform(0x9e37_79b9_7f4a_7c15);
         let mut far = 0;
         for _ in 0..200_000 {
             let (hw, hh, f) = (next(), next(), 0.05 + next());

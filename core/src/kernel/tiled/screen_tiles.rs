@@ -448,13 +448,7 @@ mod tests {
     /// through narrow and wide lenses.
     #[test]
     fn classify4_equals_classify() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::testing::uniform(0x9e37_79b9_7f4a_7c15);
         let mut compared = 0;
         for (focal, width, height) in [(1098.0, 1024, 1024), (40.0, 640, 480), (4e4, 61, 61)] {
             let view = View {
