@@ -201,6 +201,23 @@ fn eye_inside_the_cloud_and_inside_a_sphere() {
 }
 
 #[test]
+fn eye_plane_cuts_spheres_through_a_wide_lens() {
+    // At 5 image half-widths per focal length a sphere beside the eye,
+    // cut by the eye plane, shows at the image's edges: the tiles give it
+    // the part of the image its lines of sight reach.
+    let spheres = cloud(3000, Vec3::ZERO, 30.0, (0.5, 3.0), 7);
+    for (f, pan, tilt) in [(6.0, 0.0, 0.0), (12.0, 35.0, -20.0)] {
+        let mut cam = camera(Vec3::new(0.3, -0.2, 0.1), f, 64, 40);
+        cam.pan = pan;
+        cam.tilt = tilt;
+        for hit in [HitMode::Near, HitMode::Far] {
+            let s = scene(spheres.clone(), cam, 1);
+            assert!(check(&s, hit, None) > 500);
+        }
+    }
+}
+
+#[test]
 fn spheres_across_the_border_with_pan_tilt_and_samples() {
     let spheres = cloud(2500, Vec3::new(0.0, 0.0, 100.0), 120.0, (1.0, 6.0), 5);
     let mut cam = camera(Vec3::new(10.0, -5.0, -60.0), 45.0, 53, 37);

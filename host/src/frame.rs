@@ -383,7 +383,8 @@ pub const DEEP: f64 = 1.0;
 
 /// How many spheres cover a pixel, on average over the image: the sum of
 /// the spheres' projected areas (the disc of radius `f r / z` for a
-/// sphere in front of the eye) over the image's area.
+/// sphere in front of the eye, none for one wholly behind it) over the
+/// image's area.
 pub fn depth_complexity(scene: &HostScene) -> f64 {
     let cam = &scene.camera;
     let to_camera = cam.rotation().transpose();
@@ -394,6 +395,10 @@ pub fn depth_complexity(scene: &HostScene) -> f64 {
         .map(|s| {
             let c = to_camera * (s.center - cam.eye);
             let (z, r) = (f64::from(c.z), f64::from(s.radius));
+            if z + r < 0.0 {
+                // Wholly behind the eye: no pixel.
+                return 0.0;
+            }
             if z <= r {
                 // Reaching the eye plane: the whole image.
                 return f64::from(cam.width) * f64::from(cam.height);

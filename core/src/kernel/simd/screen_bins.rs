@@ -22,8 +22,11 @@
 //! height above the row can reach it (the few tallest boxes are kept
 //! apart and checked on every row).
 //!
-//! A sphere that reaches the eye plane (so its image is unbounded, or it
-//! contains the eye) is given the whole image: it is always tested.
+//! A sphere the eye plane cuts has an unbounded image, but the image is
+//! not the whole retina: its box is the part of the image its lines of
+//! sight can reach (see [`pixel_box_within`]), and a sphere wholly behind
+//! the eye has no box. A sphere around the eye is given the whole image:
+//! it is always tested.
 
 use heapless::Vec;
 
@@ -213,9 +216,21 @@ impl Reach {
 }
 
 /// [`pixel_box_or_whole`] for a sphere of reach `reach`.
+///
+/// Each axis is bounded on its own, by the lines through the eye in the
+/// plane of that axis and the view axis (`x = k z` for the columns) that
+/// meet the sphere's cross-section there: a ray through a pixel lies on
+/// one such line for each axis. Lines, not rays: a line through a
+/// sphere beside the eye plane meets it on one side of the eye or the
+/// other, and whether the kernel's rounded `t` comes out positive is not
+/// this box's to decide. The slopes that meet a disc are one interval
+/// when the disc lies wholly in front of the eye plane or wholly behind it,
+/// and the two outer ends of the slopes when the plane cuts it (a sphere
+/// beside the eye: its lines are nearly perpendicular to the view, and most
+/// such spheres are seen by no pixel). A sphere wholly behind the eye
+/// has no pixel at all: every ray's `t` is negative where it meets it.
 #[inline]
 pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Option<PixelBox> {
-    let whole = whole_box(view);
     // The centre relative to the eye, in camera space.
     let (cx, cy, cz) = (
         f64::from(sphere.center.x),
@@ -223,34 +238,124 @@ pub(crate) fn pixel_box_within(sphere: &Ball, view: &View, reach: Reach) -> Opti
         f64::from(sphere.center.z),
     );
     let r = reach.radius;
-
-    // Tangent planes through the eye containing the camera's y axis bound
-    // the columns (x = k z); those containing the x axis bound the rows.
-    let denom = cz * cz - r * r;
-    if !(cz > r && denom > 0.0 && denom.is_finite()) {
-        return Some(whole);
+    if behind(cz, r) {
+        return None;
     }
-    // One division for the four slopes: the box's margin of a pixel each
-    // way is far above the few ulps this rounds differently (and in
-    // software `f64`, on the Cortex-M, a division costs several products).
+    let denom = cz * cz - r * r;
+    // One division shared by the axes' larger slopes (in software `f64`,
+    // on the Cortex-M, a division costs several products).
     let inv = 1.0 / denom;
-    let slopes = |c: f64| {
-        let root = math::sqrt64(c * c + denom);
-        ((c * cz - r * root) * inv, (c * cz + r * root) * inv)
+    let axis = |c: f64, size: u32| {
+        let (radicand, m) = (c * c + denom, c * cz);
+        let rr = r * math::sqrt64(radicand);
+        let (k1, k2) = slopes(c, m, rr, r, inv);
+        let ends = pixel_ends(k1.min(k2), k1.max(k2), view.focal, size);
+        (lines_defined(denom, radicand, c, cz, r), ends)
     };
-    let span = |c: f64, size: u32| {
-        let (lo, hi) = slopes(c);
-        // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
-        let half = f64::from(size) / 2.0 - 0.5;
-        let first = math::floor64(lo * view.focal + half) - 1.0;
-        let last = math::ceil64(hi * view.focal + half) + 1.0;
-        span_of(first, last, size)
-    };
-    let (Some(xs), Some(ys)) = (span(cx, view.width), span(cy, view.height)) else {
-        return Some(whole);
-    };
-    let ((x0, x1), (y0, y1)) = (xs?, ys?);
+    box_of(
+        denom > 0.0,
+        axis(cx, view.width),
+        axis(cy, view.height),
+        view,
+    )
+}
+
+/// The box of a sphere `front` of the eye plane or not, from each axis's
+/// [`lines_defined`] and [`pixel_ends`] (see [`axis_span`]); `None` when
+/// no pixel is left.
+#[inline(always)]
+pub(crate) fn box_of(
+    front: bool,
+    (x_defined, x_ends): (bool, [f64; 4]),
+    (y_defined, y_ends): (bool, [f64; 4]),
+    view: &View,
+) -> Option<PixelBox> {
+    let (x0, x1) = axis_span(x_defined, front, x_ends, view.width)?;
+    let (y0, y1) = axis_span(y_defined, front, y_ends, view.height)?;
     Some(PixelBox { x0, x1, y0, y1 })
+}
+
+/// Whether a sphere of centre depth `cz` and padded radius `r` lies wholly
+/// behind the eye. No ray's `t` then comes out positive in the kernel's
+/// `f32` either: a ray whose computed `disc` is not negative passes within
+/// the padded radius (the module's note), so its farther root lies behind
+/// the eye by at least the padding's `1e-6 |C|` ([`PAD_ANGLE`]), far above
+/// the few `eps |C|` the root rounds by.
+#[inline(always)]
+pub(crate) fn behind(cz: f64, r: f64) -> bool {
+    cz + r < 0.0
+}
+
+/// The two slopes `k` of the lines `x = k z` through the eye tangent to
+/// the disc of centre `(c, cz)` and radius `r` (`rr = r sqrt(c^2 + cz^2 -
+/// r^2)`, `m = c cz`, `inv = 1 / (cz^2 - r^2)`), in either order. The
+/// textbook `(m -/+ rr) inv` loses the smaller slope to cancellation when
+/// `m` and `rr` are close, which they are for a disc that nearly touches
+/// the eye plane; the larger one's numerator adds like signs, and the
+/// smaller is the product of the two (`(c^2 - r^2) inv`) over it.
+#[inline(always)]
+pub(crate) fn slopes(c: f64, m: f64, rr: f64, r: f64, inv: f64) -> (f64, f64) {
+    let big = if m < 0.0 { m - rr } else { m + rr };
+    (big * inv, (c * c - r * r) / big)
+}
+
+/// Whether [`slopes`] are defined and well rounded: the eye plane is not
+/// within `2^-32` (relative) of grazing the disc (a slope near infinity),
+/// and the eye is not within as much of the disc's edge or inside it (the
+/// square root's argument near 0 or below, where it would amplify
+/// rounding, or where every line meets the disc). Otherwise the axis is
+/// whole, and `false` for a NaN.
+#[inline(always)]
+pub(crate) fn lines_defined(denom: f64, radicand: f64, c: f64, cz: f64, r: f64) -> bool {
+    let (zz, rr2) = (cz * cz, r * r);
+    denom.abs() > SLIVER * (zz + rr2) && radicand > SLIVER * (c * c + zz + rr2)
+}
+
+/// The relative margin of [`lines_defined`].
+pub(crate) const SLIVER: f64 = 1.0 / (1u64 << 32) as f64;
+
+/// The pixel ends of slopes `lo <= hi` along an axis of `size` pixels:
+/// `[floor(lo) - 1, ceil(lo) + 1, floor(hi) - 1, ceil(hi) + 1]` in pixels,
+/// a pixel of margin each way.
+#[inline(always)]
+pub(crate) fn pixel_ends(lo: f64, hi: f64, focal: f64, size: u32) -> [f64; 4] {
+    // Pixel i looks along q.x = i + 0.5 - size/2 = k f.
+    let half = f64::from(size) / 2.0 - 0.5;
+    let (lo, hi) = (lo * focal + half, hi * focal + half);
+    [
+        math::floor64(lo) - 1.0,
+        math::ceil64(lo) + 1.0,
+        math::floor64(hi) - 1.0,
+        math::ceil64(hi) + 1.0,
+    ]
+}
+
+/// One axis of a box: the pixels between the slopes' ends when the disc
+/// is `front` of (or wholly behind) the eye plane, those outside them when
+/// the plane cuts it (the hull of the two runs: the whole axis when both
+/// are on the image), the whole axis when the slopes are not `defined` or
+/// not finite; `None` when no pixel of the axis is left.
+#[inline(always)]
+pub(crate) fn axis_span(
+    defined: bool,
+    front: bool,
+    [lo_first, lo_last, hi_first, hi_last]: [f64; 4],
+    size: u32,
+) -> Option<(u16, u16)> {
+    let whole = Some((0, (size - 1) as u16));
+    if !defined {
+        return whole;
+    }
+    if front {
+        return span_of(lo_first, hi_last, size);
+    }
+    match (
+        span_of(-1.0, lo_last, size),
+        span_of(hi_first, f64::from(size), size),
+    ) {
+        (Some(_), Some(_)) => whole,
+        (below, above) => below.or(above),
+    }
 }
 
 /// The whole image of `view` as a box.
@@ -263,22 +368,18 @@ pub(crate) fn whole_box(view: &View) -> PixelBox {
     }
 }
 
-/// One axis of [`pixel_box_within`]'s box from the first and last pixel
-/// of its span (unclamped) along an axis of `size` pixels: `None` where
-/// an end is not finite (the box is then the whole image), `Some(None)`
-/// where the span misses the image.
+/// The pixels from `first` to `last` (unclamped) along an axis of `size`
+/// pixels: all of them where an end is not finite, `None` where the span
+/// misses the axis.
 #[inline(always)]
-pub(crate) fn span_of(first: f64, last: f64, size: u32) -> Option<Option<(u16, u16)>> {
+pub(crate) fn span_of(first: f64, last: f64, size: u32) -> Option<(u16, u16)> {
     if !(first.is_finite() && last.is_finite()) {
-        return None;
+        return Some((0, (size - 1) as u16));
     }
     if last < 0.0 || first > f64::from(size - 1) {
-        return Some(None);
+        return None;
     }
-    Some(Some((
-        first.max(0.0) as u16,
-        last.min(f64::from(size - 1)) as u16,
-    )))
+    Some((first.max(0.0) as u16, last.min(f64::from(size - 1)) as u16))
 }
 
 /// `r^2` grows by this times `|oc|^2` to cover the rounding of `disc`

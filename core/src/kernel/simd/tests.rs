@@ -371,6 +371,69 @@ fn bins_cull_most_spheres_of_a_grid() {
     assert_same(&frame, Label("grid", 0), &mut Seen::default());
 }
 
+/// Spheres the eye plane cuts, beside the eye, and spheres just behind
+/// it or just short of the plane, through wide lenses (where a cut sphere
+/// shows at the image's edges): their boxes, the outer slopes of their
+/// lines of sight or none, change no pixel, and they still leave most of
+/// those spheres out of most rows.
+#[test]
+fn spheres_at_the_eye_plane() {
+    let mut rng = Rng(0xe7e9);
+    let mut seen = Seen::default();
+    let (mut cut_rows, mut cut_listed) = (0, 0);
+    for case in 0..600 {
+        let (w, h) = (1 + rng.below(MAX_WIDTH as u32), 1 + rng.below(40));
+        let f = rng.log_range(0.05, 3.0) * w.max(h) as f32;
+        let mut camera = Camera::new(rng.vec(30.0), f, w, h);
+        camera.pan(rng.range(-180.0, 180.0));
+        camera.tilt(rng.range(-90.0, 90.0));
+        let rotation = camera.rotation();
+        let axes = [Vec3::X, Vec3::Y, Vec3::Z].map(|a| rotation * a);
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        let mut cut = [false; N];
+        for is_cut in cut.iter_mut().take(1 + rng.below(N as u32) as usize) {
+            let r = rng.log_range(0.1, 10.0);
+            // The centre's depth in radii: mostly across the plane, else
+            // within rounding of behind the eye or of touching the plane.
+            let tiny = [0.0, 1e-7, 1e-5, 1e-3][rng.below(4) as usize];
+            let depth = match rng.below(6) {
+                0..=2 => rng.range(-1.2, 1.2),
+                3 => -1.0 - tiny,
+                4 => -1.0 + tiny,
+                _ => 1.0 + tiny * rng.range(-1.0, 1.0),
+            };
+            let (angle, lateral) = (rng.range(0.0, 6.3), rng.log_range(0.3, 20.0));
+            let (sin, cos) = (libm::sinf(angle), libm::cosf(angle));
+            let side = (axes[0] * cos + axes[1] * sin) * lateral;
+            let centre = camera.eye + (axes[2] * depth + side) * r;
+            *is_cut = depth.abs() < 0.99 && lateral > 1.01;
+            scene.push(Sphere::new(centre, r, rng.material())).unwrap();
+        }
+        for hit in [HitMode::Near, HitMode::Far] {
+            let frame = Frame::new(&scene, hit).unwrap();
+            assert_same(&frame, Label("eye plane", case), &mut seen);
+            let mut row = heapless::Vec::new();
+            for j in 0..frame.height() {
+                let bins = frame.bins().unwrap();
+                bins.screen.row(j, 0, frame.width() - 1, &mut row);
+                let cuts = cut.iter().filter(|&&c| c).count();
+                cut_rows += cuts;
+                cut_listed += row.iter().filter(|s| cut[usize::from(s.index)]).count();
+            }
+        }
+    }
+    // Not vacuous: pixels hit, and cut spheres listed in some rows, but in
+    // far fewer than all.
+    assert!(
+        seen.hit * 10 > seen.pixels,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
+    assert!(cut_listed * 50 > cut_rows, "{cut_listed} of {cut_rows}");
+    assert!(cut_listed * 3 < cut_rows, "{cut_listed} of {cut_rows}");
+}
+
 /// An assertion label without allocation (core has no `format!`).
 struct Label(&'static str, usize);
 

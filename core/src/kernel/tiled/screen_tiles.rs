@@ -11,15 +11,18 @@
 //! the tile's rows the box covers, so that a group skips the spheres that
 //! miss its row without reading them.
 //!
-//! Spheres that reach the eye plane (their image is unbounded) are in no
-//! tile: every group tests them, from the `always` list. Spheres wholly
-//! behind the eye are in no list at all.
+//! A sphere whose box is the whole image and which reaches the eye plane
+//! (one around the eye, or beside it and big) is in no tile: every group
+//! tests it, from the `always` list. Any other sphere the eye plane cuts
+//! has a box, the part of the image its lines of sight reach, and a
+//! nearest depth of 0. Spheres wholly behind the eye are in no list at
+//! all.
 
 use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{
-    PAD_ANGLE, PAD_DISC, PixelBox, Reach, View, pixel_box_within, span_of, whole_box,
+    PAD_ANGLE, PAD_DISC, PixelBox, Reach, SLIVER, View, behind, box_of, pixel_box_within, whole_box,
 };
 use crate::prepared::{Ball, Prepared};
 use wide::f64x4;
@@ -364,43 +367,56 @@ fn classify4(
     // pixel_box_within: the slopes and the spans' ends.
     let denom = cz * cz - r * r;
     let inv = f64x4::ONE / denom;
-    let ends = |c: f64x4, size: u32| {
-        let root = (c * c + denom).sqrt();
-        let (lo, hi) = ((c * cz - r * root) * inv, (c * cz + r * root) * inv);
+    let (zero, sliver) = (f64x4::ZERO, f64x4::splat(SLIVER));
+    let (zz, rr2) = (cz * cz, r * r);
+    let axis = |c: f64x4, size: u32| {
+        let (radicand, m) = (c * c + denom, c * cz);
+        let rr = r * radicand.sqrt();
+        // slopes, lines_defined and pixel_ends, the same operations.
+        let big = m.simd_lt(zero).select(m - rr, m + rr);
+        let (k1, k2) = (big * inv, (c * c - rr2) / big);
+        let defined = denom.abs().simd_gt(sliver * (zz + rr2))
+            & radicand.simd_gt(sliver * (c * c + zz + rr2));
+        let (lo, hi) = (k1.min(k2), k1.max(k2));
         let half = f64::from(size) / 2.0 - 0.5;
-        let first = (lo * view.focal + half).floor() - 1.0;
-        let last = (hi * view.focal + half).ceil() + 1.0;
-        (first.to_array(), last.to_array())
+        let (lo, hi) = (lo * view.focal + half, hi * view.focal + half);
+        let ends = [
+            lo.floor() - 1.0,
+            lo.ceil() + 1.0,
+            hi.floor() - 1.0,
+            hi.ceil() + 1.0,
+        ]
+        .map(|e| e.to_array());
+        let defined = defined.to_bitmask();
+        (
+            core::array::from_fn::<_, 4, _>(|lane| defined >> lane & 1 == 1),
+            core::array::from_fn::<_, 4, _>(|lane| ends.map(|e| e[lane])),
+        )
     };
-    let (xs, ys) = (ends(cx, view.width), ends(cy, view.height));
+    let (xs, ys) = (axis(cx, view.width), axis(cy, view.height));
     let (cz, r, distance, denom) = (
         cz.to_array(),
         r.to_array(),
         distance.to_array(),
         denom.to_array(),
     );
-    core::array::from_fn(|lane| {
-        let ball = &mut balls[lane];
+    // A loop, not `array::from_fn`: its closure was a call per ball.
+    let mut out = [None; 4];
+    for (lane, (ball, out)) in balls.iter_mut().zip(&mut out).enumerate() {
+        ball.near = f32::INFINITY;
+        if behind(cz[lane], r[lane]) {
+            continue;
+        }
         let reach = Reach {
             distance: distance[lane],
             radius: r[lane],
         };
-        let (rz, rr) = (cz[lane], r[lane]);
-        let b = if !(rz > rr && denom[lane] > 0.0 && denom[lane].is_finite()) {
-            Some(whole)
-        } else {
-            match (
-                span_of(xs.0[lane], xs.1[lane], view.width),
-                span_of(ys.0[lane], ys.1[lane], view.height),
-            ) {
-                (Some(Some((x0, x1))), Some(Some((y0, y1)))) => Some(PixelBox { x0, x1, y0, y1 }),
-                (Some(_), Some(_)) => None,
-                _ => Some(whole),
-            }
-        };
-        ball.near = f32::INFINITY;
-        b.and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole))
-    })
+        let x = (xs.0[lane], xs.1[lane]);
+        let y = (ys.0[lane], ys.1[lane]);
+        *out = box_of(denom[lane] > 0.0, x, y, view)
+            .and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole));
+    }
+    out
 }
 
 /// The tiles as a grid of cells for [`lists`]: rows of tiles.
@@ -449,7 +465,7 @@ mod tests {
     #[test]
     fn classify4_equals_classify() {
         let mut next = crate::testing::uniform(0x9e37_79b9_7f4a_7c15);
-        let mut compared = 0;
+        let (mut compared, mut cut) = (0, 0);
         for (focal, width, height) in [(1098.0, 1024, 1024), (40.0, 640, 480), (4e4, 61, 61)] {
             let view = View {
                 focal,
@@ -486,10 +502,16 @@ mod tests {
                     assert_eq!(got[k], want, "lane {k} of round {round}: {:?}", ball.center);
                     assert_eq!(four[k].near.to_bits(), ball.near.to_bits());
                     compared += usize::from(want.is_some());
+                    let c = ball.center.as_dvec3();
+                    let r = f64::from(ball.r2).sqrt();
+                    cut += usize::from(c.z.abs() < r && want.is_some_and(|w| w[0] != ALWAYS));
                 }
             }
         }
-        // Most balls are kept (in front of the eye, on the image).
-        assert!(compared > 100_000, "{compared}");
+        // Most of the 120,000 balls are kept (in front of the eye, on the
+        // image), and some the eye plane cuts are kept with a part of
+        // the image (not the whole, not none).
+        assert!(compared > 80_000, "{compared}");
+        assert!(cut > 500, "{cut}");
     }
 }
