@@ -10,6 +10,10 @@
 //! `spherecast_core::Fork`) and render, what a moving camera pays per
 //! frame.
 //!
+//! `inside/<n>` renders the `2^14` and `2^17` clouds from their centre
+//! (`cloud::inside`): half the spheres behind the eye, a slab of them cut
+//! by the eye plane.
+//!
 //! The scenes take a while to draw (a second for `2^20`); filter to what
 //! is needed, e.g. `cargo bench --bench cloud -- render/1048576`.
 
@@ -19,7 +23,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use spherecast::HostFrame;
 use spherecast::render::{Threads, render_brightness};
 use spherecast_core::{HitMode, Kernel};
-use spherecast_tests::cloud::{SIZES, cloud};
+use spherecast_tests::cloud::{SIZES, cloud, inside};
 
 fn clouds(c: &mut Criterion) {
     for n in SIZES {
@@ -62,6 +66,19 @@ fn clouds(c: &mut Criterion) {
             });
         }
         group.finish();
+        if n == 1 << 14 || n == 1 << 17 {
+            let scene = inside(scene);
+            frame.update(&scene, HitMode::Near).expect("a valid cloud");
+            let mut group = c.benchmark_group("inside");
+            group
+                .sample_size(10)
+                .measurement_time(Duration::from_secs(3));
+            group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+            group.bench_function(BenchmarkId::from_parameter(n), |b| {
+                b.iter(|| frame.render(Kernel::Simd, &mut out).expect("right size"));
+            });
+            group.finish();
+        }
     }
 }
 

@@ -1,17 +1,22 @@
 //! Writes a cloud scene (see `tests/host_support/cloud.rs`) as a scene file
 //! with a CSV sphere table: `cargo run --release -p spherecast-tests --example cloud -- N DIR
-//! [SEED]`, then `spherecast bench DIR/cloudN.toml --threads 1`.
+//! [SEED] [--inside]`, then `spherecast bench DIR/cloudN.toml --threads 1`
+//! (`--inside`: `cloudN-inside.toml`, the eye at the cloud's centre).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let inside = args.iter().any(|a| a == "--inside");
+    args.retain(|a| a != "--inside");
     let (Some(n), Some(dir)) = (
         args.first().and_then(|n| n.parse::<usize>().ok()),
         args.get(1),
     ) else {
-        eprintln!("usage: cloud N DIR [SEED]: N spheres (1 ..= 4194304), files into DIR");
+        eprintln!(
+            "usage: cloud N DIR [SEED] [--inside]: N spheres (1 ..= 4194304), files into DIR"
+        );
         return ExitCode::from(2);
     };
     let seed = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
@@ -22,7 +27,10 @@ fn main() -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let scene = spherecast_tests::cloud::cloud(n, seed);
+    let mut scene = spherecast_tests::cloud::cloud(n, seed);
+    if inside {
+        scene = spherecast_tests::cloud::inside(scene);
+    }
     match spherecast_tests::cloud::write(&scene, &PathBuf::from(dir)) {
         Ok(path) => {
             println!("wrote {}", path.display());

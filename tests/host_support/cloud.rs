@@ -52,8 +52,18 @@ pub fn cloud(n: usize, seed: u8) -> HostScene {
     scene
 }
 
-/// Writes `scene` into `dir` as `cloudN.toml` with its spheres in
-/// `cloudN.csv` (a `[[sphere_table]]`); returns the scene file's path.
+/// `scene` seen from the centre of its cloud: the eye at the origin, the
+/// same view. About half the spheres are behind the eye, and the eye
+/// plane cuts a slab of them (what a fly-through of a molecule or a
+/// particle cloud looks like).
+pub fn inside(mut scene: HostScene) -> HostScene {
+    scene.camera.eye = Vec3::ZERO;
+    scene
+}
+
+/// Writes `scene` into `dir` as `cloudN.toml` (`cloudN-inside.toml` with
+/// the eye at the origin) with its spheres in `cloudN.csv` (a
+/// `[[sphere_table]]`); returns the scene file's path.
 ///
 /// # Errors
 /// When a file cannot be written.
@@ -91,7 +101,12 @@ pub fn write(scene: &HostScene, dir: &Path) -> std::io::Result<PathBuf> {
         l.y,
         l.z,
     );
-    let path = dir.join(format!("cloud{n}.toml"));
+    let stem = if cam.eye == Vec3::ZERO {
+        format!("cloud{n}-inside")
+    } else {
+        format!("cloud{n}")
+    };
+    let path = dir.join(format!("{stem}.toml"));
     std::fs::write(&path, toml)?;
     Ok(path)
 }
