@@ -201,6 +201,23 @@ fn eye_inside_the_cloud_and_inside_a_sphere() {
 }
 
 #[test]
+fn cloud_through_a_long_lens_matches_every_sphere() {
+    // Ten and a thousand times as far, the lens as much longer: the same
+    // framing, the spheres a few pixels across at 10^5 radii.
+    let n = 4096;
+    let r = 400.0 * (0.3 / n as f32).cbrt();
+    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 8);
+    for k in [10.0, 1000.0] {
+        let s = scene(
+            spheres.clone(),
+            camera(Vec3::new(0.0, 0.0, -1200.0 * k), 70.0 * k, 61, 47),
+            1,
+        );
+        assert!(check(&s, HitMode::Near, None) > 500);
+    }
+}
+
+#[test]
 fn eye_plane_cuts_spheres_through_a_wide_lens() {
     // At 5 image half-widths per focal length a sphere beside the eye,
     // cut by the eye plane, shows at the image's edges: the tiles give it

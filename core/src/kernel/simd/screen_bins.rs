@@ -5,17 +5,30 @@
 //!
 //! The boxes are conservative: a sphere left out of a pixel's candidates
 //! provably gives `disc < 0` for that pixel's ray *as the kernel computes
-//! it in `f32`*, not only in exact arithmetic. Three paddings make sure:
+//! it in `f32`*, not only in exact arithmetic. The sphere's radius is
+//! padded for the form of the hit test its rays take (see
+//! [`prepared`](crate::prepared) and `kernel/hit.rs`), then the box's
+//! edges are rounded outward to whole pixels, plus one pixel:
 //!
-//! - the kernel's `disc = b^2 - a2 c` has a rounding error below
-//!   `13 eps |D|^2 |oc|^2` (`eps = 2^-24`, three-term dot products, one
-//!   product and one difference), so a ray whose exact distance to the
-//!   centre exceeds `sqrt(r^2 + 32 eps |oc|^2)` cannot come out with
-//!   `disc >= 0`;
-//! - the kernel's ray direction `R q` (and the camera-space centre used
-//!   here) are off the exact pixel direction by a few `eps` in angle, which
-//!   moves the ray by at most `|oc| * 1e-6` at the sphere;
-//! - the box edges are rounded outward to whole pixels, plus one pixel.
+//! - an anchored sphere (the common case) decides a ray by
+//!   `r^2 - |e|^2 + b^2 / a2`, within `UNSURE |e|^2` (about `8 eps |e|^2`,
+//!   `eps = 2^-23`) of its exact value `r^2 - |perp|^2`, and `|e|` is at
+//!   most `4 |perp|` through a lens that is not wide; inside that margin,
+//!   and through wide lenses, it forms `perp` as a vector, off by a few
+//!   `eps |C|`. So a ray farther than `r (1 + 2^-14) + 4e-6 |C|` from the
+//!   centre cannot come out with `disc >= 0`: the padding grows with the
+//!   radius and, slowly, with the distance (the camera-space centre's own
+//!   rounding is in the second term too);
+//! - a sphere the eye is near (`Ball::plain`,
+//!   within 16 radii) takes the textbook `disc = b^2 - a2 c`, whose
+//!   rounding is below `13 eps |q|^2 |oc|^2`: padded to
+//!   `sqrt(r^2 + 32 eps |oc|^2) + 4e-6 |C|`, at most `5e-4 r` more.
+//!
+//! The old padding of every sphere by the textbook form's `sqrt(32 eps)
+//! |oc|` (from before the anchored test) made a small sphere's box three
+//! times as wide through a long lens: the 2^17 cloud seen from ten times
+//! as far with a ten times longer lens filled the screen tiles' storage,
+//! and the frame fell back to testing every sphere.
 //!
 //! A row finds the boxes it crosses without a per-row table: the boxes are
 //! sorted by first row, and only those starting at most the tallest box's
@@ -208,9 +221,15 @@ impl Reach {
         let distance2 = sphere.center.as_dvec3().length_squared();
         let distance = math::sqrt64(distance2);
         let r2 = f64::from(sphere.r2);
+        // The module's note: the plain test's padding, or the anchored one.
+        let radius = if sphere.plain {
+            math::sqrt64(r2 + PAD_DISC * distance2)
+        } else {
+            math::sqrt64(r2) * PAD_REL
+        };
         Reach {
             distance,
-            radius: math::sqrt64(r2 + PAD_DISC * distance2) + PAD_ANGLE * distance,
+            radius: radius + PAD_ANGLE * distance,
         }
     }
 }
@@ -279,7 +298,7 @@ pub(crate) fn box_of(
 /// behind the eye. No ray's `t` then comes out positive in the kernel's
 /// `f32` either: a ray whose computed `disc` is not negative passes within
 /// the padded radius (the module's note), so its farther root lies behind
-/// the eye by at least the padding's `1e-6 |C|` ([`PAD_ANGLE`]), far above
+/// the eye by at least the padding's `4e-6 |C|` ([`PAD_ANGLE`]), far above
 /// the few `eps |C|` the root rounds by.
 #[inline(always)]
 pub(crate) fn behind(cz: f64, r: f64) -> bool {
@@ -382,10 +401,16 @@ pub(crate) fn span_of(first: f64, last: f64, size: u32) -> Option<(u16, u16)> {
     Some((first.max(0.0) as u16, last.min(f64::from(size - 1)) as u16))
 }
 
-/// `r^2` grows by this times `|oc|^2` to cover the rounding of `disc`
-/// (`32 eps`, against the `13 eps` bound worked out above).
+/// `r^2` grows by this times `|oc|^2` to cover the rounding of the plain
+/// `disc` (`32 eps`, against the `13 eps` bound of the module's note).
 pub(crate) const PAD_DISC: f64 = 32.0 / (1u64 << 24) as f64;
 
-/// The radius grows by this times the distance, to cover an angular error
-/// of the ray direction (a few `eps`, held to `1e-6`).
-pub(crate) const PAD_ANGLE: f64 = 1e-6;
+/// An anchored sphere's radius grows by this factor, for the rounding of
+/// its `disc` (`1 + 2^-14`, against about `1 + 8 UNSURE = 1 + 8e-6`).
+pub(crate) const PAD_REL: f64 = 1.0 + 1.0 / (1u64 << 14) as f64;
+
+/// The radius grows by this times the distance, for an offset of the
+/// centre from a ray that is rounding, not geometry: the camera-space
+/// centre's own, and the `perp` vector's (a few `eps |C|` each, `eps =
+/// 2^-23`), held to `4e-6`.
+pub(crate) const PAD_ANGLE: f64 = 4e-6;

@@ -219,18 +219,18 @@ fn grazing_camera_rays() {
     assert!(grazed_hits > 100, "{grazed_hits}");
 }
 
-/// Specks: spheres so small against their distance that `c = |oc|^2 - r^2`
-/// loses `r^2` to rounding, so `disc` is rounding noise around zero for
-/// every ray within about `sqrt(eps)` of the centre, a halo several
-/// pixels wide through a long lens. The bins' padding of the disc is what
-/// keeps the halo's hits.
+/// Specks and far spheres through long lenses, up to a pixel of `1e-8`
+/// radians: there the box's pixel of margin is less than the rounding of
+/// the kernel's test (the camera-space centre's, `disc`'s), and the
+/// padding of the radius (`screen_bins`, the module's note) is what keeps
+/// every pixel the kernel hits inside the box.
 #[test]
-fn specks_keep_their_rounding_halo() {
+fn specks_through_long_lenses_keep_every_hit() {
     let mut rng = Rng(0x59ec);
-    let (mut seen, mut halo) = (Seen::default(), 0);
-    for case in 0..300 {
+    let mut seen = Seen::default();
+    for case in 0..600 {
         let (w, h) = (16 + rng.below(48), 8 + rng.below(24));
-        let f = rng.log_range(1e3, 1e5);
+        let f = rng.log_range(1e3, 1e8);
         let mut camera = Camera::new(rng.vec(10.0), f, w, h);
         camera.pan(rng.range(-30.0, 30.0));
         camera.tilt(rng.range(-30.0, 30.0));
@@ -238,19 +238,59 @@ fn specks_keep_their_rounding_halo() {
         for _ in 0..1 + rng.below(6) {
             let (i, j) = (rng.below(w), rng.below(h));
             let d = camera.ray_direction(i, j).as_dvec3().normalize();
-            let distance = f64::from(rng.log_range(10.0, 1000.0));
-            let r = distance * f64::from(rng.log_range(1e-7, 1e-3));
+            let distance = f64::from(rng.log_range(10.0, 1e6));
+            // From a thousandth of a pixel to several pixels across.
+            let r = distance * f64::from(rng.log_range(1e-3, 30.0)) / f64::from(f);
             let centre = camera.eye.as_dvec3() + d * distance;
             let sphere = Sphere::new(centre.as_vec3(), r as f32, rng.material());
             scene.push(sphere).unwrap();
         }
         let frame = Frame::new(&scene, HitMode::Near).unwrap();
-        let before = seen.hit;
         assert_same(&frame, Label("speck", case), &mut seen);
-        halo += seen.hit - before;
     }
-    // Far more pixels hit than the specks' true discs cover.
-    assert!(halo > 1000, "{halo}");
+    // Not vacuous: the specks do show.
+    assert!(seen.hit > 1000, "{}", seen.hit);
+}
+
+/// Spheres the eye is near (within 16 radii: the plain `disc`), their
+/// silhouettes through long lenses: the padding of the plain test's
+/// rounding keeps the pixels where the silhouette's rounding falls.
+#[test]
+fn near_silhouettes_through_long_lenses() {
+    let mut rng = Rng(0x51e7);
+    let mut seen = Seen::default();
+    for case in 0..400 {
+        let (w, h) = (8 + rng.below(40), 8 + rng.below(24));
+        let f = rng.log_range(1e4, 1e8);
+        let mut camera = Camera::new(rng.vec(10.0), f, w, h);
+        camera.pan(rng.range(-180.0, 180.0));
+        camera.tilt(rng.range(-60.0, 60.0));
+        let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
+        let (i, j) = (rng.below(w), rng.below(h));
+        let d = camera.ray_direction(i, j).as_dvec3().normalize();
+        let r = f64::from(rng.log_range(0.1, 100.0));
+        let distance = r * f64::from(rng.range(1.5, 16.0));
+        // The centre off the ray by the radius: the ray grazes.
+        let n = d.cross(rng.unit()).normalize();
+        let along = (distance * distance - r * r).sqrt();
+        let centre = camera.eye.as_dvec3() + d * along + n * r;
+        let sphere = Sphere::new(centre.as_vec3(), r as f32, rng.material());
+        scene.push(sphere).unwrap();
+        let frame = Frame::new(&scene, HitMode::Near).unwrap();
+        assert_same(&frame, Label("near silhouette", case), &mut seen);
+    }
+    assert!(
+        seen.hit * 5 > seen.pixels,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
+    assert!(
+        seen.hit * 5 < seen.pixels * 4,
+        "{} of {}",
+        seen.hit,
+        seen.pixels
+    );
 }
 
 /// A sphere in front of the eye, and blockers tangent to the shadow rays

@@ -22,7 +22,8 @@ use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{
-    PAD_ANGLE, PAD_DISC, PixelBox, Reach, SLIVER, View, behind, box_of, pixel_box_within, whole_box,
+    PAD_ANGLE, PAD_DISC, PAD_REL, PixelBox, Reach, SLIVER, View, behind, box_of, pixel_box_within,
+    whole_box,
 };
 use crate::prepared::{Ball, Prepared};
 use wide::f64x4;
@@ -363,7 +364,9 @@ fn classify4(
     let distance2 = cx * cx + cy * cy + cz * cz;
     let distance = distance2.sqrt();
     let r2 = lanes(&|b| b.r2);
-    let r = (r2 + PAD_DISC * distance2).sqrt() + PAD_ANGLE * distance;
+    let plain = lanes(&|b| f32::from(u8::from(b.plain))).simd_gt(f64x4::ZERO);
+    let r = plain.select((r2 + PAD_DISC * distance2).sqrt(), r2.sqrt() * PAD_REL)
+        + PAD_ANGLE * distance;
     // pixel_box_within: the slopes and the spans' ends.
     let denom = cz * cz - r * r;
     let inv = f64x4::ONE / denom;
@@ -491,6 +494,8 @@ mod tests {
                     Ball {
                         center,
                         r2: r * r,
+                        // Both paddings (the eye near or not).
+                        plain: round % 5 == 0,
                         ..Ball::EMPTY
                     }
                 };
