@@ -354,27 +354,32 @@ pub(crate) fn pixel_ends(lo: f64, hi: f64, focal: f64, size: u32) -> [f64; 4] {
 /// the plane cuts it (the hull of the two runs: the whole axis when both
 /// are on the image), the whole axis when the slopes are not `defined` or
 /// not finite; `None` when no pixel of the axis is left.
-#[inline(always)]
+#[inline]
 pub(crate) fn axis_span(
     defined: bool,
     front: bool,
     [lo_first, lo_last, hi_first, hi_last]: [f64; 4],
     size: u32,
 ) -> Option<(u16, u16)> {
-    let whole = Some((0, (size - 1) as u16));
-    if !defined {
-        return whole;
-    }
-    if front {
-        return span_of(lo_first, hi_last, size);
-    }
-    match (
-        span_of(-1.0, lo_last, size),
-        span_of(hi_first, f64::from(size), size),
-    ) {
-        (Some(_), Some(_)) => whole,
-        (below, above) => below.or(above),
-    }
+    let (before, after) = (-1.0, f64::from(size));
+    // One span for `span_of` (one call is less code on a microcontroller,
+    // where these comparisons are software `f64`).
+    let (first, last) = if !defined {
+        (f64::NAN, f64::NAN)
+    } else if front {
+        (lo_first, hi_last)
+    } else if !(lo_last.is_finite() && hi_first.is_finite()) {
+        (before, after)
+    } else {
+        // The runs [.., lo_last] and [hi_first, ..], or their hull.
+        match (lo_last >= 0.0, hi_first <= after - 1.0) {
+            (true, true) => (before, after),
+            (true, false) => (before, lo_last),
+            (false, true) => (hi_first, after),
+            (false, false) => return None,
+        }
+    };
+    span_of(first, last, size)
 }
 
 /// The whole image of `view` as a box.
