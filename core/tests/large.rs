@@ -218,6 +218,29 @@ fn cloud_through_a_long_lens_matches_every_sphere() {
 }
 
 #[test]
+fn cloud_over_a_ground_sphere_matches_every_sphere() {
+    // A ground sphere 10^4 times the particles' radius: a giant for the
+    // light grid (every shadow ray tests it), the cells those of the
+    // particles. Light from above, and from below the ground (which then
+    // shadows the particles' lit undersides).
+    let mut spheres = cloud(3000, Vec3::ZERO, 50.0, (0.5, 1.5), 9);
+    spheres.push(Sphere::new(
+        Vec3::new(0.0, 1e4 + 55.0, 0.0),
+        1e4,
+        Material::matte(0.9),
+    ));
+    let mut cam = camera(Vec3::new(0.0, -30.0, -150.0), 60.0, 64, 48);
+    cam.tilt = -15.0;
+    for light in [Vec3::new(-1.0, -0.8, -0.45), Vec3::new(0.4, 0.9, -0.3)] {
+        let mut s = scene(spheres.clone(), cam, 1);
+        s.light = light.normalize();
+        for hit in [HitMode::Near, HitMode::Far] {
+            assert!(check(&s, hit, None) > 500);
+        }
+    }
+}
+
+#[test]
 fn eye_plane_cuts_spheres_through_a_wide_lens() {
     // At 5 image half-widths per focal length a sphere beside the eye,
     // cut by the eye plane, shows at the image's edges: the tiles give it

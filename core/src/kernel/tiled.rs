@@ -307,11 +307,22 @@ fn occluded<B: Balls>(
     }
     let pl = o.p.dot_one(l);
     let l_his = search.l_his(words);
+    // The giants (in no cell) first, for every lane.
+    let giants = grid.always(words);
+    if !giants.is_empty() {
+        let floor = active.select(pl, f32x8::splat(f32::INFINITY)).lowest();
+        for &j in giants {
+            let j = j as usize;
+            if f32::from_bits(l_his[j]) > floor {
+                blocked |= hit::shadow_ray(balls, j, o, l) & active;
+            }
+        }
+    }
     let cells = grid.cells(o.p.dot_one(grid.u), o.p.dot_one(grid.w));
     let ids = cells.to_array();
     // The lanes by cell: each sweep serves the lanes whose points lie in
     // one cell (two or three cells for a group, typically).
-    let mut left = active;
+    let mut left = active & !blocked;
     while let first @ 0..LANES = left.to_bitmask().trailing_zeros() as usize {
         let id = ids[first];
         let same: f32x8 = bytemuck::cast(cells.simd_eq(i32x8::splat(id)));

@@ -38,6 +38,22 @@ const TRY_ABOVE_EXPECTED: f64 = 1.05;
 /// Cell-unit margin of every disc's cell range.
 const CELL_MARGIN: f64 = 0.01;
 
+/// A disc wider than this many mean diameters is a giant: it is in no
+/// cell, the grid's bounds and cell size are those of the other discs, and
+/// every shadow ray tests it. A ground sphere under a cloud of particles
+/// spanned the grid otherwise: the cells, 1/4096 of its width, each held
+/// hundreds of the particles. At most `n / GIANT` discs can be giants.
+const GIANT: f64 = 256.0;
+
+/// A giant's cell range: empty (`u0 > u1`, `w0 > w1`), which no real
+/// range is.
+const NO_CELLS: Cells = Cells {
+    u0: 1,
+    u1: 0,
+    w0: 1,
+    w1: 0,
+};
+
 /// The light grid of one frame: its plane, cells and offsets into the
 /// frame's words.
 #[derive(Clone, Copy, Debug)]
@@ -56,6 +72,10 @@ pub(crate) struct LightGrid {
     /// `cells + 1` offsets relative to `entries`.
     table: usize,
     entries: usize,
+    /// Where the giants start in the frame's words, and how many: the
+    /// spheres in no cell, which every shadow ray tests (see [`GIANT`]).
+    always: usize,
+    always_len: usize,
     /// Whether the grid was built; without it a shadow ray tests every
     /// sphere.
     pub built: bool,
@@ -82,6 +102,8 @@ impl LightGrid {
         nw: 1,
         table: 0,
         entries: 0,
+        always: 0,
+        always_len: 0,
         built: false,
     };
 
@@ -111,6 +133,8 @@ impl LightGrid {
             nw: 1,
             table: base,
             entries: base,
+            always: base,
+            always_len: 0,
             built: false,
         };
         let n = balls.len();
@@ -124,19 +148,35 @@ impl LightGrid {
         // fork, so the same to the bit).
         let (records, _) = records.as_chunks_mut::<4>();
         let records = &mut records[..n];
+        // (The bounds' third lane carries the largest radius.)
+        let bounds = |lo: DVec3, hi: DVec3, (cu, cw, r): (f32, f32, f32)| {
+            (
+                lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0)),
+                hi.max(DVec3::new(
+                    f64::from(cu + r),
+                    f64::from(cw + r),
+                    f64::from(r),
+                )),
+            )
+        };
+        let combine = |(lo_a, hi_a, d_a): (DVec3, DVec3, DVec2), (lo_b, hi_b, d_b)| {
+            (lo_a.min(lo_b), hi_a.max(hi_b), d_a + d_b)
+        };
+        let none = (
+            DVec3::splat(f64::INFINITY),
+            DVec3::splat(f64::NEG_INFINITY),
+            DVec2::ZERO,
+        );
         let (lo, hi, diameters) = fork::reduce(
             fork,
             (&mut *balls, &mut *records),
             0,
             &|_, (balls, records)| {
-                let mut lo = DVec3::splat(f64::INFINITY);
-                let mut hi = DVec3::splat(f64::NEG_INFINITY);
-                // The sum of the diameters and of their squares.
-                let mut diameters = DVec2::ZERO;
+                let (mut lo, mut hi, mut diameters) = none;
                 for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
                     let (cu, cw, r) = disc(ball, u, w, l);
-                    lo = lo.min(DVec3::new(f64::from(cu - r), f64::from(cw - r), 0.0));
-                    hi = hi.max(DVec3::new(f64::from(cu + r), f64::from(cw + r), 0.0));
+                    (lo, hi) = bounds(lo, hi, (cu, cw, r));
+                    // The sum of the diameters and of their squares.
                     let d = 2.0 * f64::from(r);
                     diameters += DVec2::new(d, d * d);
                     *rec = [
@@ -148,12 +188,51 @@ impl LightGrid {
                 }
                 (lo, hi, diameters)
             },
-            &|(lo_a, hi_a, d_a), (lo_b, hi_b, d_b)| (lo_a.min(lo_b), hi_a.max(hi_b), d_a + d_b),
+            &combine,
         );
-        fork.passed(Pass::LightDiscs);
         let kept = |rec: &[u32; 4]| {
-            let f = |k: usize| f64::from(f32::from_bits(rec[k]));
+            let f = |k: usize| f32::from_bits(rec[k]);
             (f(0), f(1), f(2))
+        };
+        // Giants: the bounds and sums of the other discs, found again from
+        // the records, only in a scene that has any.
+        let giant = GIANT * diameters.x / n as f64;
+        let is_giant = move |r: f32| 2.0 * f64::from(r) > giant;
+        let (lo, hi, diameters, giants) = if 2.0 * hi.z > giant {
+            let (lo, hi, d) = fork::reduce(
+                fork,
+                &*records,
+                0,
+                &|_, records| {
+                    let (mut lo, mut hi, mut diameters) = none;
+                    for rec in records {
+                        let disc = kept(rec);
+                        if !is_giant(disc.2) {
+                            (lo, hi) = bounds(lo, hi, disc);
+                            let d = 2.0 * f64::from(disc.2);
+                            diameters += DVec2::new(d, d * d);
+                        }
+                    }
+                    (lo, hi, diameters)
+                },
+                &combine,
+            );
+            let giants = records.iter().filter(|r| is_giant(kept(r).2)).count();
+            (lo, hi, d, giants)
+        } else {
+            (lo, hi, diameters, 0)
+        };
+        fork.passed(Pass::LightDiscs);
+        if giants == n || giants > region.len() {
+            return grid;
+        }
+        // The giants' list first, then the table and the lists.
+        let (always, region) = region.split_at_mut(giants);
+        let base = base + giants;
+        let n = n - giants;
+        let kept = |rec: &[u32; 4]| {
+            let (cu, cw, r) = kept(rec);
+            (f64::from(cu), f64::from(cw), f64::from(r))
         };
 
         let (width, height) = (hi.x - lo.x, hi.y - lo.y);
@@ -184,7 +263,11 @@ impl LightGrid {
             {
                 // Farthest toward the light first, then sphere order.
                 let entry = |(cu, cw, r): (f64, f64, f64), key: u32, index: usize| {
-                    let cells = range(cu, cw, r, lo, inv, nu, nw);
+                    let cells = if is_giant(r as f32) {
+                        NO_CELLS
+                    } else {
+                        range(cu, cw, r, lo, inv, nu, nw)
+                    };
                     [
                         key,
                         index as u32,
@@ -239,8 +322,20 @@ impl LightGrid {
         grid.inv_cell = inv as f32;
         grid.nu = nu;
         grid.nw = nw;
+        grid.table = base;
         grid.entries = base + table_len;
+        grid.always_len = giants;
         grid.built = true;
+        if giants > 0 {
+            let no_cells = [
+                NO_CELLS.u0 | NO_CELLS.u1 << 16,
+                NO_CELLS.w0 | NO_CELLS.w1 << 16,
+            ];
+            let listed = records.iter().filter(|r| [r[2], r[3]] == no_cells);
+            for (slot, rec) in always.iter_mut().zip(listed) {
+                *slot = rec[1];
+            }
+        }
         lists::scatter(
             fork,
             &Grid { nu },
@@ -272,6 +367,12 @@ impl LightGrid {
         };
         let nu = i32x8::splat(self.nu as i32);
         at(pw, self.w0, self.nw) * nu + at(pu, self.u0, self.nu)
+    }
+
+    /// The giants, which every shadow ray tests (none in most scenes).
+    #[inline]
+    pub fn always<'w>(&self, words: &'w [u32]) -> &'w [u32] {
+        &words[self.always..self.always + self.always_len]
     }
 
     /// The spheres of cell `id` (`cw * nu + cu`, as [`cells`](Self::cells)
@@ -552,6 +653,43 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// A giant (a ground sphere under a cloud) is in the giants' list and
+    /// in no cell, and the grid's cells are sized and bounded by the
+    /// other discs, each of which is still listed where its disc is.
+    #[test]
+    fn a_giant_is_listed_apart_and_leaves_the_cells_fine() {
+        const N: usize = 1500;
+        let light = Vec3::new(-1.0, -0.8, -0.45).normalize();
+        let mut records = [0u32; 4 * (N + 1)];
+        let mut region = [0u32; 40 * N];
+        let cloud = cloud::<N>(0x2545_f491);
+        let mut balls = [Ball::EMPTY; N + 1];
+        balls[..N].copy_from_slice(&cloud);
+        let r = 1000.0f32;
+        balls[N] = Ball {
+            center: Vec3::new(0.0, r + 0.6, 0.0),
+            r2: r * r,
+            ..Ball::EMPTY
+        };
+        let grid = LightGrid::build(&Sequential, light, &mut balls, &mut records, &mut region, 0);
+        assert!(grid.built);
+        assert_eq!(grid.always(&region), [N as u32]);
+        // The cloud is 1.04 wide across the light; cells of half a mean
+        // diameter (0.02 to 0.06) make dozens of them, where the giant's
+        // extent would have made 2 or 3.
+        assert!(grid.nu >= 20 && grid.nw >= 20, "{} x {}", grid.nu, grid.nw);
+        let (u, w) = (grid.u.as_dvec3(), grid.w.as_dvec3());
+        for (i, ball) in balls[..N].iter().enumerate() {
+            let c = ball.center.as_dvec3();
+            let id = grid
+                .cells(f32x8::splat(c.dot(u) as f32), f32x8::splat(c.dot(w) as f32))
+                .to_array()[0];
+            let list = grid.list(&region, id);
+            assert!(list.contains(&(i as u32)), "ball {i} not in cell {id}");
+            assert!(!list.contains(&(N as u32)), "the giant in cell {id}");
         }
     }
 }
