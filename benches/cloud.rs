@@ -30,15 +30,7 @@ fn clouds(c: &mut Criterion) {
         let scene = cloud(n, 1);
         let mut frame = HostFrame::new(&scene, HitMode::Near).expect("a valid cloud");
         let mut out = vec![0.0f32; frame.pixel_count()];
-        let mut group = c.benchmark_group("render");
-        group
-            .sample_size(10)
-            .measurement_time(Duration::from_secs(3));
-        group.throughput(Throughput::Elements(frame.pixel_count() as u64));
-        group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| frame.render(Kernel::Simd, &mut out).expect("right size"));
-        });
-        group.finish();
+        frames(c, "render", n, &frame, &mut out);
         let mut group = c.benchmark_group("prepare");
         group
             .sample_size(10)
@@ -69,17 +61,23 @@ fn clouds(c: &mut Criterion) {
         if n == 1 << 14 || n == 1 << 17 {
             let scene = inside(scene);
             frame.update(&scene, HitMode::Near).expect("a valid cloud");
-            let mut group = c.benchmark_group("inside");
-            group
-                .sample_size(10)
-                .measurement_time(Duration::from_secs(3));
-            group.throughput(Throughput::Elements(frame.pixel_count() as u64));
-            group.bench_function(BenchmarkId::from_parameter(n), |b| {
-                b.iter(|| frame.render(Kernel::Simd, &mut out).expect("right size"));
-            });
-            group.finish();
+            frames(c, "inside", n, &frame, &mut out);
         }
     }
+}
+
+/// Group `name`'s benchmark `n`: frames of `frame` (prepared outside the
+/// timing), rays per second.
+fn frames(c: &mut Criterion, name: &str, n: usize, frame: &HostFrame, out: &mut [f32]) {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+    group.bench_function(BenchmarkId::from_parameter(n), |b| {
+        b.iter(|| frame.render(Kernel::Simd, out).expect("right size"));
+    });
+    group.finish();
 }
 
 criterion_group!(benches, clouds);

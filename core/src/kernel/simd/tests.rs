@@ -219,11 +219,21 @@ fn grazing_camera_rays() {
     assert!(grazed_hits > 100, "{grazed_hits}");
 }
 
+/// A camera somewhere near the origin, `w x h` through a lens of `f`
+/// pixels, turned by up to `pan` and `tilt` degrees either way.
+fn turned_camera(rng: &mut Rng, (w, h): (u32, u32), f: f32, (pan, tilt): (f32, f32)) -> Camera {
+    let mut camera = Camera::new(rng.vec(10.0), f, w, h);
+    camera.pan(rng.range(-pan, pan));
+    camera.tilt(rng.range(-tilt, tilt));
+    camera
+}
+
 /// Specks and far spheres through long lenses, up to a pixel of `1e-8`
-/// radians: there the box's pixel of margin is less than the rounding of
-/// the kernel's test (the camera-space centre's, `disc`'s), and the
-/// padding of the radius (`screen_bins`, the module's note) is what keeps
-/// every pixel the kernel hits inside the box.
+/// radians, where the box's pixel of margin is smallest against the
+/// sphere. (This passes even with no padding of the radius: the anchored
+/// test rounds in proportion to a ray's offset from the centre, not to the
+/// distance, so a pixel still covers it. The padding is the bound of the
+/// `screen_bins` module's note.)
 #[test]
 fn specks_through_long_lenses_keep_every_hit() {
     let mut rng = Rng(0x59ec);
@@ -231,9 +241,7 @@ fn specks_through_long_lenses_keep_every_hit() {
     for case in 0..600 {
         let (w, h) = (16 + rng.below(48), 8 + rng.below(24));
         let f = rng.log_range(1e3, 1e8);
-        let mut camera = Camera::new(rng.vec(10.0), f, w, h);
-        camera.pan(rng.range(-30.0, 30.0));
-        camera.tilt(rng.range(-30.0, 30.0));
+        let camera = turned_camera(&mut rng, (w, h), f, (30.0, 30.0));
         let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
         for _ in 0..1 + rng.below(6) {
             let (i, j) = (rng.below(w), rng.below(h));
@@ -262,9 +270,7 @@ fn near_silhouettes_through_long_lenses() {
     for case in 0..400 {
         let (w, h) = (8 + rng.below(40), 8 + rng.below(24));
         let f = rng.log_range(1e4, 1e8);
-        let mut camera = Camera::new(rng.vec(10.0), f, w, h);
-        camera.pan(rng.range(-180.0, 180.0));
-        camera.tilt(rng.range(-60.0, 60.0));
+        let camera = turned_camera(&mut rng, (w, h), f, (180.0, 60.0));
         let mut scene: Scene<N> = Scene::new(camera, random_light(&mut rng));
         let (i, j) = (rng.below(w), rng.below(h));
         let d = camera.ray_direction(i, j).as_dvec3().normalize();
