@@ -332,9 +332,12 @@ impl LightGrid {
                 NO_CELLS.w0 | NO_CELLS.w1 << 16,
             ];
             let listed = records.iter().filter(|r| [r[2], r[3]] == no_cells);
+            let mut filled = 0;
             for (slot, rec) in always.iter_mut().zip(listed) {
                 *slot = rec[1];
+                filled += 1;
             }
+            debug_assert_eq!(filled, giants);
         }
         lists::scatter(
             fork,
