@@ -344,7 +344,7 @@ fn record(
 /// their [`Reach`] and [`pixel_box_within`] in `f64x4` lanes, the same
 /// operations in the same order (so the same to the bit, which
 /// `classify4_equals_classify` checks), then each ball's decisions on its
-/// own ([`span_of`], [`record`]). One ball at a time, those roots and the
+/// own ([`box_of`], [`record`]). One ball at a time, those roots and the
 /// division were a chain the processor waited on, about 40 ns a ball at a
 /// million spheres.
 fn classify4(
