@@ -287,8 +287,9 @@ const ALWAYS: u32 = u32::MAX;
 
 /// Sets `ball.near` and returns its record: `[t_near bits, index, x0 |
 /// x1 << 16, y0 | y1 << 16]` for a sphere with a box, `[ALWAYS, index, ..]`
-/// for one that reaches the eye plane, `None` for one wholly behind the
-/// eye.
+/// for one whose box is the whole image and which reaches the eye plane,
+/// `None` for one no pixel sees (wholly behind the eye, or off the
+/// image).
 #[inline(always)]
 fn classify(
     ball: &mut Ball,
@@ -300,10 +301,11 @@ fn classify(
     ball.near = f32::INFINITY;
     let reach = Reach::of(ball);
     let b = pixel_box_within(ball, view, reach)?;
-    record(ball, index, b, reach, inv_focal_q, whole)
+    Some(record(ball, index, b, reach, inv_focal_q, whole))
 }
 
-/// The end of [`classify`], for a ball of box `b` and reach `reach`.
+/// The end of [`classify`], for a ball of box `b` and reach `reach` (a
+/// ball wholly behind the eye has no box, so never gets here).
 #[inline(always)]
 fn record(
     ball: &mut Ball,
@@ -312,17 +314,13 @@ fn record(
     reach: Reach,
     inv_focal_q: f64,
     whole: PixelBox,
-) -> Option<[u32; 4]> {
+) -> [u32; 4] {
     let c = ball.center.as_dvec3();
     let (d, r) = (reach.distance, reach.radius);
-    if c.z + r < 0.0 {
-        // Wholly behind the eye: no ray (t >= 0) reaches it.
-        return None;
-    }
     let is_whole = b == whole;
     if is_whole && c.z <= r {
         // Reaches the eye plane: tested everywhere.
-        return Some([ALWAYS, index as u32, 0, 0]);
+        return [ALWAYS, index as u32, 0, 0];
     }
     let t_near = ((c.z - r - NEAR_MARGIN * d) * inv_focal_q).max(0.0) as f32;
     // Rounded down to 15 bits of mantissa (a non-negative float's bits
@@ -332,12 +330,12 @@ fn record(
     let t_near = f32::from_bits(t_near.to_bits() & !KEY_LOW);
     ball.near = t_near;
     // Non-negative floats sort as their bits.
-    Some([
+    [
         t_near.to_bits(),
         index as u32,
         u32::from(b.x0) | u32::from(b.x1) << 16,
         u32::from(b.y0) | u32::from(b.y1) << 16,
-    ])
+    ]
 }
 
 /// [`classify`] of four balls at once: the square roots and divisions of
@@ -417,7 +415,7 @@ fn classify4(
         let x = (xs.0[lane], xs.1[lane]);
         let y = (ys.0[lane], ys.1[lane]);
         *out = box_of(denom[lane] > 0.0, x, y, view)
-            .and_then(|b| record(ball, first + lane, b, reach, inv_focal_q, whole));
+            .map(|b| record(ball, first + lane, b, reach, inv_focal_q, whole));
     }
     out
 }
