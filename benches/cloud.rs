@@ -12,7 +12,9 @@
 //!
 //! `inside/<n>` renders the `2^14` and `2^17` clouds from their centre
 //! (`cloud::inside`): half the spheres behind the eye, a slab of them cut
-//! by the eye plane.
+//! by the eye plane. `far/<n>` renders the `2^17` and `2^20` clouds from
+//! ten times as far through the same lens (`cloud::far`): a disc of
+//! about 73 pixels, its spheres a pixel or less across.
 //!
 //! The scenes take a while to draw (a second for `2^20`); filter to what
 //! is needed, e.g. `cargo bench --bench cloud -- render/1048576`.
@@ -23,7 +25,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use spherecast::HostFrame;
 use spherecast::render::{Threads, render_brightness};
 use spherecast_core::{HitMode, Kernel};
-use spherecast_tests::cloud::{SIZES, cloud, inside};
+use spherecast_tests::cloud::{SIZES, cloud, far, inside};
 
 fn clouds(c: &mut Criterion) {
     for n in SIZES {
@@ -59,9 +61,14 @@ fn clouds(c: &mut Criterion) {
         }
         group.finish();
         if n == 1 << 14 || n == 1 << 17 {
-            let scene = inside(scene);
+            let scene = inside(scene.clone());
             frame.update(&scene, HitMode::Near).expect("a valid cloud");
             frames(c, "inside", n, &frame, &mut out);
+        }
+        if n == 1 << 17 || n == 1 << 20 {
+            let scene = far(scene);
+            frame.update(&scene, HitMode::Near).expect("a valid cloud");
+            frames(c, "far", n, &frame, &mut out);
         }
     }
 }

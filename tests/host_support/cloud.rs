@@ -61,9 +61,22 @@ pub fn inside(mut scene: HostScene) -> HostScene {
     scene
 }
 
+/// The eye's distance of [`far`]: ten times the cloud's own.
+pub const FAR: f32 = 12_000.0;
+
+/// `scene` seen from ten times as far through the same lens: the cloud
+/// spans about 73 pixels and, at `2^20`, a sphere half a pixel (the
+/// overview of a large particle set, and the view where a tile's list is
+/// longest).
+pub fn far(mut scene: HostScene) -> HostScene {
+    scene.camera.eye = Vec3::new(0.0, 0.0, -FAR);
+    scene
+}
+
 /// Writes `scene` into `dir` as `cloudN.toml` (`cloudN-inside.toml` with
-/// the eye at the origin) with its spheres in `cloudN.csv` (a
-/// `[[sphere_table]]`); returns the scene file's path.
+/// the eye at the origin, `cloudN-far.toml` with the eye of [`far`]) with
+/// its spheres in `cloudN.csv` (a `[[sphere_table]]`); returns the scene
+/// file's path.
 ///
 /// # Errors
 /// When a file cannot be written.
@@ -103,6 +116,8 @@ pub fn write(scene: &HostScene, dir: &Path) -> std::io::Result<PathBuf> {
     );
     let stem = if cam.eye == Vec3::ZERO {
         format!("cloud{n}-inside")
+    } else if cam.eye == Vec3::new(0.0, 0.0, -FAR) {
+        format!("cloud{n}-far")
     } else {
         format!("cloud{n}")
     };
