@@ -7,6 +7,8 @@
 //! always gives both structures room at their finest; fewer (down to
 //! [`min_storage_words`]) coarsen the tiles and cells, and a structure
 //! with no room at all is left out (that search then tests every sphere).
+//! The screen tiles also need two words a sphere of tight spans (`6 n`
+//! words in all before them).
 //!
 //! The crate implements [`Storage`] for [`Borrowed`] (two slices the
 //! caller lends: a static buffer, an arena); a host implements it for its
@@ -25,15 +27,15 @@ pub use crate::prepared::Ball as PreparedSphere;
 /// list packs the sphere's index into 24 bits.
 pub const MAX_FRAME_SPHERES: usize = 1 << 24;
 
-/// Search words per sphere of [`storage_words`]: 64 bytes.
-pub const WORDS_PER_SPHERE: usize = 16;
+/// Search words per sphere of [`storage_words`]: 72 bytes.
+pub const WORDS_PER_SPHERE: usize = 18;
 
 /// Words of [`storage_words`] beyond those per sphere (256 KiB): tile and
 /// cell tables that fine, whatever the count.
 pub const EXTRA_WORDS: usize = 1 << 16;
 
-/// The search words a frame of `spheres` spheres should be given: `16`
-/// per sphere and [`EXTRA_WORDS`] more. Measured on clouds of `2^10` to
+/// The search words a frame of `spheres` spheres should be given:
+/// [`WORDS_PER_SPHERE`] per sphere and [`EXTRA_WORDS`] more. Measured on clouds of `2^10` to
 /// `2^20` spheres, this is room for the finest tiles and cells.
 pub const fn storage_words(spheres: usize) -> usize {
     WORDS_PER_SPHERE * spheres + EXTRA_WORDS

@@ -218,6 +218,25 @@ fn cloud_through_a_long_lens_matches_every_sphere() {
 }
 
 #[test]
+fn specks_from_afar_match_every_sphere() {
+    // The cloud from ten times as far through the same lens: each sphere a
+    // tenth of a pixel across, its box four or five pixels a side, so the
+    // groups check the balls' tight spans. With samples, the spans must
+    // hold every sample's ray, not only the pixel's centre.
+    let n = 4096;
+    let r = 400.0 * (0.3 / n as f32).cbrt();
+    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 10);
+    for samples in [1, 3] {
+        let mut cam = camera(Vec3::new(30.0, -20.0, -12000.0), 1000.0, 64, 48);
+        cam.pan = 0.1;
+        for hit in [HitMode::Near, HitMode::Far] {
+            let s = scene(spheres.clone(), cam, samples);
+            assert!(check(&s, hit, None) > 300);
+        }
+    }
+}
+
+#[test]
 fn cloud_over_a_ground_sphere_matches_every_sphere() {
     // A ground sphere 10^4 times the particles' radius: a giant for the
     // light grid (every shadow ray tests it), the cells those of the

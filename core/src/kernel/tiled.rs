@@ -28,7 +28,11 @@
 //! records until the structures are built: read from the ball, each walk
 //! ended on one more cache line of a sphere it would not test (in a
 //! cloud of 2^20 spheres, a line that is seldom cached), and sixteen
-//! bounds share a line of the arrays.
+//! bounds share a line of the arrays. For the same reason a ball's tight
+//! spans (`screen_tiles::Fixed`), which spare a group the tests of a
+//! small sphere whose box meets none of its open lanes, are two words of
+//! their own array, written as the tiles are built: the words after the
+//! records.
 
 pub(crate) mod light_grid;
 mod lists;
@@ -83,12 +87,28 @@ impl Search {
     ) -> Self {
         let m = balls.len();
         let (records, rest) = words.split_at_mut(4 * m);
-        // The screen tiles take what they need of up to 40% of the words
-        // left; the light grid, whose finer cells pay off at every shadow
-        // ray, the rest.
-        let limit = rest.len() / 5 * 2;
-        let screen = ScreenTiles::build(fork, head, balls, records, rest, (4 * m, limit));
-        let used = screen.used;
+        // Each ball's two words of tight spans, then the screen tiles in
+        // what they need of up to 40% of the words left; the light grid,
+        // whose finer cells pay off at every shadow ray, the rest. With no
+        // room for the spans, no tiles.
+        let spans = 2 * m;
+        let (screen, base) = if rest.len() >= spans {
+            let (tight, rest) = rest.split_at_mut(spans);
+            let limit = rest.len() / 5 * 2;
+            let base = 4 * m + spans;
+            let screen = ScreenTiles::build(
+                fork,
+                head,
+                balls,
+                (records, tight, 4 * m),
+                rest,
+                (base, limit),
+            );
+            (screen, base)
+        } else {
+            (ScreenTiles::NONE, 4 * m)
+        };
+        let used = base - 4 * m + screen.used;
         let light = LightGrid::build(
             fork,
             head.light,
@@ -171,15 +191,7 @@ fn trace_group<B: Balls>(
     let a2 = q.dot(q);
     let inv_a2 = f32x8::ONE / a2;
     let (qy, qz) = rays.yz();
-    let found = nearest_sorted(
-        pre,
-        search.nears(words),
-        q,
-        a2,
-        inv_a2,
-        (qy, qz),
-        candidates,
-    );
+    let found = nearest_sorted(pre, (search, words), q, a2, inv_a2, (qy, qz), candidates);
     surface(pre, q, a2, found, |o, active| {
         occluded(pre, search, words, o, active)
     })
@@ -192,7 +204,7 @@ fn trace_group<B: Balls>(
 #[inline]
 fn nearest_sorted<B: Balls>(
     pre: &Prepared<B>,
-    nears: &[u32],
+    (search, words): (&Search, &[u32]),
     q: V3<f32x8>,
     a2: f32x8,
     inv_a2: f32x8,
@@ -223,23 +235,61 @@ fn nearest_sorted<B: Balls>(
     for &index in c.always {
         best.consider(&group, balls, index as usize);
     }
+    let (screen, nears) = (&search.screen, search.nears(words));
+    if screen.spans_pay {
+        let spans = (screen.spans(words), screen.lanes(q.x, qy));
+        best = walk::<true>(best, &group, balls, nears, c, spans);
+    } else {
+        best = walk::<false>(best, &group, balls, nears, c, (&[], (f32x8::ZERO, 0.0)));
+    }
+    (best.index, best.t, best.tau)
+}
+
+/// The walk of [`nearest_sorted`] down a tile's list: with `SPANS`, a
+/// ball is tested only for the open lanes inside its tight spans
+/// (`screen_tiles::Fixed`; `(u, v)` the lanes' coordinates in their
+/// units).
+#[inline(always)]
+fn walk<const SPANS: bool>(
+    mut best: Best,
+    group: &Group,
+    balls: &[Ball],
+    nears: &[u32],
+    c: &Candidates<'_>,
+    (spans, (u, v)): (&[u32], (f32x8, f32)),
+) -> Best {
+    let span = |s: u32| (f32::from(s as u16), f32::from((s >> 16) as u16));
+    let v = f32x8::splat(v);
     for &entry in c.list {
         if entry & c.bit == 0 {
             continue;
         }
         let index = entry_index(entry);
         // The list is in order of nearest depth: once every lane's hit is
-        // in front of this sphere, it is in front of all the rest.
-        if best
-            .t
-            .simd_lt(f32x8::splat(f32::from_bits(nears[index])))
-            .all()
-        {
+        // in front of this sphere, it is in front of all the rest. The
+        // lanes whose hit is not are open.
+        let ahead = best.t.simd_lt(f32x8::splat(f32::from_bits(nears[index])));
+        if ahead.all() {
             break;
         }
-        best.consider(&group, balls, index);
+        if SPANS {
+            let open = !ahead;
+            // Only an open lane inside the ball's spans can change: the
+            // row's, then the lanes' (most of a small sphere's box is
+            // padding, which the spans leave out).
+            // All in lanes, to one branch that seldom goes to the test: a
+            // branch on the row alone went either way at random.
+            let (y0, y1) = span(spans[2 * index + 1]);
+            let (x0, x1) = span(spans[2 * index]);
+            let row = v.simd_ge(f32x8::splat(y0)) & v.simd_le(f32x8::splat(y1));
+            let inside = u.simd_ge(f32x8::splat(x0)) & u.simd_le(f32x8::splat(x1));
+            if (row & inside & open).none() {
+                continue;
+            }
+        }
+        best.consider(group, balls, index);
     }
-    (best.index, best.t, best.tau)
+    best
 }
 
 /// The nearest hit so far, per lane: `index` the ball's place in the

@@ -9,7 +9,11 @@
 //! (8 at the finest, doubled until the lists fit the words given); each
 //! entry packs the sphere's index (24 bits) with a mask of the eighths of
 //! the tile's rows the box covers, so that a group skips the spheres that
-//! miss its row without reading them.
+//! miss its row without reading them. Where most boxes are small (a
+//! sphere a few pixels across or less, seen from afar), a group also
+//! checks each ball's [`Fixed`] spans, its slopes' exact extent, before
+//! testing it: the box is padded a pixel each way for any sample in the
+//! pixel, and is mostly padding around such a disc.
 //!
 //! A sphere whose box is the whole image and which reaches the eye plane
 //! (one around the eye, or beside it and big) is in no tile: every group
@@ -22,11 +26,12 @@ use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
 use crate::kernel::simd::screen_bins::{
-    PAD_ANGLE, PAD_DISC, PAD_REL, PixelBox, Reach, SLIVER, View, behind, box_of, pixel_box_within,
-    whole_box,
+    PAD_ANGLE, PAD_DISC, PAD_REL, PixelBox, Reach, SLIVER, View, behind, box_of, lines_defined,
+    pixel_box_within, slopes, whole_box,
 };
+use crate::math;
 use crate::prepared::{Ball, Prepared};
-use wide::f64x4;
+use wide::{f32x8, f64x4};
 
 /// Columns of a tile: one lane group.
 pub(crate) const TILE_W: u32 = 8;
@@ -55,6 +60,16 @@ pub(crate) struct ScreenTiles {
     tile_h: u32,
     /// Rows per bit of an entry's row mask (`tile_h / 8`).
     rows_per_bit: u32,
+    /// Where each ball's [`Fixed`] spans start (two words a ball).
+    spans: usize,
+    /// A lane's coordinate in those units is `q * scale + origin`, with
+    /// `q` its ray's `q.x` or `q.y` (one rounding: `scale` is a power of
+    /// two).
+    span_scale: f32,
+    span_origin: [f32; 2],
+    /// Whether the groups check the spans: most of the boxed balls are
+    /// [`small`] (the rest have whole spans).
+    pub spans_pay: bool,
     /// Whether the tiles were built; without them every group tests
     /// every sphere.
     pub built: bool,
@@ -80,6 +95,10 @@ impl ScreenTiles {
         tiles_x: 0,
         tile_h: 0,
         rows_per_bit: 0,
+        spans: 0,
+        span_scale: 0.0,
+        span_origin: [0.0; 2],
+        spans_pay: false,
         built: false,
         used: 0,
     };
@@ -87,15 +106,16 @@ impl ScreenTiles {
     /// Builds the tiles of `balls` (prepared for `head`'s camera), on
     /// `fork`'s threads.
     ///
-    /// Each ball's `near` is set to its nearest depth `t`; `records`
-    /// (four words per ball) is scratch; `region` (at offset `base` of the
-    /// frame's words) holds the lists, in its first `limit` words (all of
-    /// it is scratch for the sort).
+    /// Each ball's `near` is set to its nearest depth `t`, and its
+    /// [`Fixed`] spans to its two words of `tight` (at offset `spans` of
+    /// the frame's words); `records` (four words per ball) is scratch;
+    /// `region` (at offset `base`) holds the lists, in its first `limit`
+    /// words (all of it is scratch for the sort).
     pub fn build<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
         balls: &mut [Ball],
-        records: &mut [u32],
+        (records, tight, spans): (&mut [u32], &mut [u32], usize),
         region: &mut [u32],
         (base, limit): (usize, usize),
     ) -> Self {
@@ -112,12 +132,15 @@ impl ScreenTiles {
         let (records, _) = records.as_chunks_mut::<4>();
         // Classify: boxed (a record of depth key, index and box), always
         // (a record keyed to sort after every boxed one), or never.
+        let fixed = Fixed::for_view(&view);
+        let (tight, _) = tight.as_chunks_mut::<2>();
+        let n = balls.len();
         let kept = fork::compact(
             fork,
             &mut records[..balls.len()],
-            &mut *balls,
+            (&mut *balls, &mut tight[..n]),
             0,
-            &|start, out, piece: &mut [Ball]| {
+            &|start, out, (piece, tight): (&mut [Ball], &mut [[u32; 2]])| {
                 let mut k = 0;
                 let mut keep = |rec: Option<[u32; 4]>| {
                     if let Some(rec) = rec {
@@ -126,15 +149,23 @@ impl ScreenTiles {
                     }
                 };
                 let (fours, rest) = piece.as_chunks_mut::<4>();
-                for (i, four) in fours.iter_mut().enumerate() {
+                let (tight4, tight_rest) = tight.as_chunks_mut::<4>();
+                for (i, (four, tight)) in fours.iter_mut().zip(tight4).enumerate() {
                     let first = start + 4 * i;
-                    for rec in classify4(four, first, &view, inv_focal_q, whole) {
+                    for rec in classify4(four, tight, first, (&view, fixed), inv_focal_q, whole) {
                         keep(rec);
                     }
                 }
                 let first = start + 4 * fours.len();
-                for (i, ball) in rest.iter_mut().enumerate() {
-                    keep(classify(ball, first + i, &view, inv_focal_q, whole));
+                for (i, (ball, tight)) in rest.iter_mut().zip(tight_rest).enumerate() {
+                    keep(classify(
+                        ball,
+                        tight,
+                        first + i,
+                        (&view, fixed),
+                        inv_focal_q,
+                        whole,
+                    ));
                 }
                 k
             },
@@ -153,6 +184,12 @@ impl ScreenTiles {
             tiles_x: head.width.div_ceil(TILE_W),
             tile_h: 0,
             rows_per_bit: 0,
+            spans,
+            // Exact: the units and the retina scale are powers of two.
+            span_scale: fixed.scale() / head.retina_scale,
+            span_origin: [head.width, head.height]
+                .map(|size| (size as f32 / 2.0 + 1.5) * fixed.scale()),
+            spans_pay: false,
             built: false,
             used: 0,
         };
@@ -169,13 +206,15 @@ impl ScreenTiles {
         let room = limit.min(region.len()) - always_len;
         let region = &mut region[always_len..];
         let tiles_x = tiles.tiles_x;
-        let heights = fork::reduce(
+        let (heights, smalls) = fork::reduce(
             fork,
             records,
             0,
             &|_, piece| count_entries(piece),
-            &|a, b| core::array::from_fn(|k| a[k] + b[k]),
+            &|(a, sa), (b, sb)| (core::array::from_fn(|k| a[k] + b[k]), sa + sb),
         );
+        // The spans pay where most boxes are small.
+        tiles.spans_pay = 2 * smalls >= records.len();
         let mut chosen = None;
         for (k, &entries) in heights.iter().enumerate() {
             let tile_h = 8u32 << k;
@@ -230,6 +269,24 @@ impl ScreenTiles {
             bit: 1 << ((row - ty * self.tile_h) / self.rows_per_bit),
         }
     }
+
+    /// Every ball's [`Fixed`] spans, two words a ball, from the frame's
+    /// `words`.
+    #[inline]
+    pub fn spans<'w>(&self, words: &'w [u32]) -> &'w [u32] {
+        &words[self.spans..]
+    }
+
+    /// The coordinates of a group's lanes, for the [`Fixed`] spans: those
+    /// of its rays' `q.x`, and that of their shared `q.y`.
+    #[inline]
+    pub fn lanes(&self, qx: f32x8, qy: f32) -> (f32x8, f32) {
+        let [ox, oy] = self.span_origin;
+        (
+            qx * f32x8::splat(self.span_scale) + f32x8::splat(ox),
+            qy * self.span_scale + oy,
+        )
+    }
 }
 
 /// One row's tiles (see [`ScreenTiles::row`]).
@@ -266,19 +323,22 @@ pub(crate) fn entry_index(entry: u32) -> usize {
 /// the most rows an image has.
 const TILE_HEIGHTS: usize = (Camera::MAX_SIZE.trailing_zeros() - 2) as usize;
 
-/// The entries tiles of `8 << k` rows would take, for each `k`.
-fn count_entries(records: &[[u32; 4]]) -> [usize; TILE_HEIGHTS] {
+/// The entries tiles of `8 << k` rows would take, for each `k`, and how
+/// many of the balls are [`small`].
+fn count_entries(records: &[[u32; 4]]) -> ([usize; TILE_HEIGHTS], usize) {
     let mut sums = [0usize; TILE_HEIGHTS];
+    let mut smalls = 0;
     for r in records {
         let (x0, x1) = (r[2] & 0xffff, r[2] >> 16);
         let (y0, y1) = (r[3] & 0xffff, r[3] >> 16);
+        smalls += usize::from(x1 - x0 <= u32::from(SMALL_BOX) && y1 - y0 <= u32::from(SMALL_BOX));
         let across = (x1 / TILE_W - x0 / TILE_W + 1) as usize;
         for (k, sum) in sums.iter_mut().enumerate() {
             let shift = 3 + k as u32;
             *sum += across * ((y1 >> shift) - (y0 >> shift) + 1) as usize;
         }
     }
-    sums
+    (sums, smalls)
 }
 
 /// The key of a record of a sphere every group tests: after every
@@ -293,15 +353,142 @@ const ALWAYS: u32 = u32::MAX;
 #[inline(always)]
 fn classify(
     ball: &mut Ball,
+    tight: &mut [u32; 2],
     index: usize,
-    view: &View,
+    (view, fixed): (&View, Fixed),
     inv_focal_q: f64,
     whole: PixelBox,
 ) -> Option<[u32; 4]> {
     ball.near = f32::INFINITY;
     let reach = Reach::of(ball);
     let b = pixel_box_within(ball, view, reach)?;
+    *tight = if small(&b) {
+        tight_of(ball, view, reach, fixed)
+    } else {
+        [WHOLE_SPAN; 2]
+    };
     Some(record(ball, index, b, reach, inv_focal_q, whole))
+}
+
+/// The tight spans of a ball in front of the eye plane (see [`Fixed`]):
+/// [`pixel_box_within`]'s slopes, the same operations, as pixel
+/// coordinates.
+fn tight_of(ball: &Ball, view: &View, reach: Reach, fixed: Fixed) -> [u32; 2] {
+    let c = ball.center.as_dvec3();
+    let r = reach.radius;
+    let denom = c.z * c.z - r * r;
+    let inv = 1.0 / denom;
+    let axis = |c: f64, cz: f64, size: u32| {
+        let (radicand, m) = (c * c + denom, c * cz);
+        let rr = r * math::sqrt64(radicand);
+        let (k1, k2) = slopes(c, m, rr, r, inv);
+        let half = f64::from(size) / 2.0 - 0.5;
+        let ends = (
+            k1.min(k2) * view.focal + half,
+            k1.max(k2) * view.focal + half,
+        );
+        (lines_defined(denom, radicand, c, cz, r), ends)
+    };
+    let front = denom > 0.0;
+    let (x, y) = (axis(c.x, c.z, view.width), axis(c.y, c.z, view.height));
+    [fixed.span(front && x.0, x.1), fixed.span(front && y.0, y.1)]
+}
+
+/// Each ball's tight spans, `[x, y]`, kept beside the tiles: the pixel
+/// coordinates (pixel `i`'s centre at `i`, a sample's offset in its pixel
+/// added) between which a ray can meet the ball's padded sphere, in
+/// units of `1 / scale` pixel from `-2`, rounded out by a unit more, as
+/// `lo | hi << 16`. A group tests a ball only for the lanes inside both
+/// (see `tiled::nearest_sorted`): the pixel box, padded a pixel each way
+/// for any sample in the pixel, is four or five pixels a side for a
+/// sphere of half a pixel, of which the disc covers about a hundredth.
+///
+/// A ray meets the sphere only if its projection on each axis's plane
+/// (`x`-`z`, `y`-`z`) meets the sphere's disc there, so only if its
+/// slope `q.x / q.z` lies between that disc's tangents' (for a disc wholly
+/// in front of the eye plane); the slope's pixel coordinate is `q.x /
+/// scale + W / 2 - 0.5` exactly (`q.z` is the focal length in the same
+/// scaled units). The unit of margin covers the `f64` slopes' rounding
+/// and the one rounding of a lane's coordinate in `f32` (below `2^-10`
+/// pixel at 16,384 pixels across, against a unit of at least `1 / 2`).
+/// An axis whose box is not bounded by its slopes (not defined, not
+/// finite, or the eye plane cutting the disc) is whole.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fixed {
+    scale: f64,
+}
+
+/// The widest pixel box (in each axis, pixels less one) whose ball gets
+/// tight spans: a larger sphere's box is little more than its disc, and
+/// checking the spans cost more than the tests they saved (5% of a frame's
+/// instructions on the 2^14 and 2^17 clouds, all spans kept).
+const SMALL_BOX: u16 = 7;
+
+/// Whether a ball of box `b` gets tight spans (see [`SMALL_BOX`]).
+#[inline(always)]
+fn small(b: &PixelBox) -> bool {
+    b.x1 - b.x0 <= SMALL_BOX && b.y1 - b.y0 <= SMALL_BOX
+}
+
+/// A tight span that every lane is inside.
+pub(crate) const WHOLE_SPAN: u32 = 0xffff << 16;
+
+impl Fixed {
+    /// The finest units (at most 1/64 pixel) in which every coordinate of
+    /// `view`'s pixels fits 16 bits.
+    pub fn for_view(view: &View) -> Self {
+        let size = f64::from(view.width.max(view.height)) + 4.0;
+        let mut scale = 64.0;
+        while size * scale > f64::from(u16::MAX) {
+            scale /= 2.0;
+        }
+        Self { scale }
+    }
+
+    /// Units per pixel.
+    pub fn scale(self) -> f32 {
+        self.scale as f32
+    }
+
+    /// The span from pixel coordinate `lo` to `hi`, rounded out, when
+    /// `bounded` and both are finite; the whole span otherwise.
+    #[inline(always)]
+    fn span(self, bounded: bool, (lo, hi): (f64, f64)) -> u32 {
+        if !(bounded && lo.is_finite() && hi.is_finite()) {
+            return WHOLE_SPAN;
+        }
+        // Clamped to 16 bits, which keeps the order (a lane's coordinate
+        // always fits).
+        let lo = (math::floor64((lo + 2.0) * self.scale) - 1.0).clamp(0.0, 65535.0);
+        let hi = (math::ceil64((hi + 2.0) * self.scale) + 1.0).clamp(0.0, 65535.0);
+        lo as u32 | (hi as u32) << 16
+    }
+}
+
+/// `2^52`: below it, an `f64`'s units are whole.
+const TWO_52: f64 = (1u64 << 52) as f64;
+
+/// [`Fixed::span`] of four balls' slopes' pixel coordinates `(lo, hi)`,
+/// the same operations, for the lanes of `bounded` (the rest whole).
+#[inline(always)]
+fn spans4(fixed: Fixed, bounded: f64x4, (lo, hi): (f64x4, f64x4)) -> [u32; 4] {
+    let bounded = (bounded & lo.is_finite() & hi.is_finite()).to_bitmask();
+    let (units, most) = (f64x4::splat(fixed.scale), f64x4::splat(65535.0));
+    let lo = ((lo + 2.0) * units).floor() - 1.0;
+    let hi = ((hi + 2.0) * units).ceil() + 1.0;
+    // Whole numbers in 0 ..= 65535, so `2^52` more has them as its low
+    // bits: the conversion, without `as`'s checks for the out of range.
+    let bits = |v: f64x4| -> [u64; 4] {
+        bytemuck::cast(v.fast_max(f64x4::ZERO).fast_min(most) + f64x4::splat(TWO_52))
+    };
+    let (lo, hi) = (bits(lo), bits(hi));
+    core::array::from_fn(|lane| {
+        if bounded >> lane & 1 == 1 {
+            (lo[lane] & 0xffff) as u32 | ((hi[lane] & 0xffff) as u32) << 16
+        } else {
+            WHOLE_SPAN
+        }
+    })
 }
 
 /// The end of [`classify`], for a ball of box `b` and reach `reach` (a
@@ -347,8 +534,9 @@ fn record(
 /// million spheres.
 fn classify4(
     balls: &mut [Ball; 4],
+    tight: &mut [[u32; 2]; 4],
     first: usize,
-    view: &View,
+    (view, fixed): (&View, Fixed),
     inv_focal_q: f64,
     whole: PixelBox,
 ) -> [Option<[u32; 4]>; 4] {
@@ -369,6 +557,7 @@ fn classify4(
     let denom = cz * cz - r * r;
     let inv = f64x4::ONE / denom;
     let (zero, sliver) = (f64x4::ZERO, f64x4::splat(SLIVER));
+    let front = denom.simd_gt(zero);
     let (zz, rr2) = (cz * cz, r * r);
     let axis = |c: f64x4, size: u32| {
         let (radicand, m) = (c * c + denom, c * cz);
@@ -388,13 +577,17 @@ fn classify4(
             hi.ceil() + 1.0,
         ]
         .map(|e| e.to_array());
+        (defined, ends, (lo, hi))
+    };
+    let (x, y) = (axis(cx, view.width), axis(cy, view.height));
+    let lanes = |(defined, ends, _): (f64x4, [[f64; 4]; 4], _)| {
         let defined = defined.to_bitmask();
         (
             core::array::from_fn::<_, 4, _>(|lane| defined >> lane & 1 == 1),
             core::array::from_fn::<_, 4, _>(|lane| ends.map(|e| e[lane])),
         )
     };
-    let (xs, ys) = (axis(cx, view.width), axis(cy, view.height));
+    let (xs, ys) = (lanes(x), lanes(y));
     let (cz, r, distance, denom) = (
         cz.to_array(),
         r.to_array(),
@@ -403,6 +596,7 @@ fn classify4(
     );
     // A loop, not `array::from_fn`: its closure was a call per ball.
     let mut out = [None; 4];
+    let mut smalls = 0;
     for (lane, (ball, out)) in balls.iter_mut().zip(&mut out).enumerate() {
         ball.near = f32::INFINITY;
         if behind(cz[lane], r[lane]) {
@@ -412,10 +606,23 @@ fn classify4(
             distance: distance[lane],
             radius: r[lane],
         };
-        let x = (xs.0[lane], xs.1[lane]);
-        let y = (ys.0[lane], ys.1[lane]);
-        *out = box_of(denom[lane] > 0.0, x, y, view)
-            .map(|b| record(ball, first + lane, b, reach, inv_focal_q, whole));
+        let (x_, y_) = ((xs.0[lane], xs.1[lane]), (ys.0[lane], ys.1[lane]));
+        *out = box_of(denom[lane] > 0.0, x_, y_, view).map(|b| {
+            smalls |= u32::from(small(&b)) << lane;
+            record(ball, first + lane, b, reach, inv_focal_q, whole)
+        });
+    }
+    *tight = [[WHOLE_SPAN; 2]; 4];
+    if smalls != 0 {
+        let spans = [
+            spans4(fixed, front & x.0, x.2),
+            spans4(fixed, front & y.0, y.2),
+        ];
+        for (lane, tight) in tight.iter_mut().enumerate() {
+            if smalls >> lane & 1 == 1 {
+                *tight = [spans[0][lane], spans[1][lane]];
+            }
+        }
     }
     out
 }
@@ -466,7 +673,7 @@ mod tests {
     #[test]
     fn classify4_equals_classify() {
         let mut next = crate::testing::uniform(0x9e37_79b9_7f4a_7c15);
-        let (mut compared, mut cut) = (0, 0);
+        let (mut compared, mut cut, mut bounded) = (0, 0, 0);
         for (focal, width, height) in [(1098.0, 1024, 1024), (40.0, 640, 480), (4e4, 61, 61)] {
             let view = View {
                 focal,
@@ -499,11 +706,25 @@ mod tests {
                 };
                 let mut four: [Ball; 4] = core::array::from_fn(&mut ball);
                 let mut one = four;
-                let got = classify4(&mut four, 8, &view, inv_focal_q, whole);
+                let mut tight = [[0; 2]; 4];
+                let fixed = Fixed::for_view(&view);
+                let got = classify4(&mut four, &mut tight, 8, (&view, fixed), inv_focal_q, whole);
                 for (k, ball) in one.iter_mut().enumerate() {
-                    let want = classify(ball, 8 + k, &view, inv_focal_q, whole);
+                    let mut tight_one = [0; 2];
+                    let want = classify(
+                        ball,
+                        &mut tight_one,
+                        8 + k,
+                        (&view, fixed),
+                        inv_focal_q,
+                        whole,
+                    );
                     assert_eq!(got[k], want, "lane {k} of round {round}: {:?}", ball.center);
                     assert_eq!(four[k].near.to_bits(), ball.near.to_bits());
+                    if want.is_some() {
+                        assert_eq!(tight[k], tight_one, "spans of lane {k}, round {round}");
+                        bounded += usize::from(tight_one != [WHOLE_SPAN; 2]);
+                    }
                     compared += usize::from(want.is_some());
                     let c = ball.center.as_dvec3();
                     let r = f64::from(ball.r2).sqrt();
@@ -516,5 +737,8 @@ mod tests {
         // the image (not the whole, not none).
         assert!(compared > 80_000, "{compared}");
         assert!(cut > 500, "{cut}");
+        // The small balls (about 30% of those kept) have spans bounded
+        // on some axis.
+        assert!(bounded > compared / 5, "{bounded} of {compared}");
     }
 }
