@@ -321,6 +321,32 @@ fn small_storage_coarsens_or_drops_the_search() {
 }
 
 #[test]
+fn every_height_of_tile_matches_every_sphere() {
+    // Words from little more than the records and spans up to plenty:
+    // tiles of 64 rows down to one, each with its own rows to a bit of an
+    // entry's mask.
+    let spheres = cloud(3000, Vec3::ZERO, 300.0, (1.0, 6.0), 11);
+    let s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -900.0), 60.0, 64, 64),
+        2,
+    );
+    for words in [
+        |n| 6 * n + 1500,
+        |n| 6 * n + 3000,
+        |n| 6 * n + 5000,
+        |n| 6 * n + 8000,
+        |n| 6 * n + 12_000,
+        |n| 6 * n + 18_000,
+        |n| 6 * n + 27_000,
+        |n| 6 * n + 40_000,
+    ] as [fn(usize) -> usize; 8]
+    {
+        assert!(check(&s, HitMode::Near, Some(words)) > 500);
+    }
+}
+
+#[test]
 fn matches_the_inline_frame() {
     // The same scene through Frame<N> and FrameIn: equal bit for bit.
     let spheres = cloud(200, Vec3::ZERO, 100.0, (3.0, 9.0), 8);

@@ -6,10 +6,12 @@
 //! has already hit.
 //!
 //! A tile is one lane group wide (8 columns) and `tile_h` rows tall
-//! (8 at the finest, doubled until the lists fit the words given); each
+//! (one at the finest, doubled until the lists fit the words given); each
 //! entry packs the sphere's index (24 bits) with a mask of the eighths of
-//! the tile's rows the box covers, so that a group skips the spheres that
-//! miss its row without reading them. Where most boxes are small (a
+//! the tile's rows the box covers (a bit a row in tiles of 8 rows or
+//! fewer), so that a group skips the spheres that miss its row without
+//! reading them. Tiles of fewer than 8 rows fit only where the boxes are
+//! few or small: there a group's list holds little but its own row's. Where most boxes are small (a
 //! sphere a few pixels across or less, seen from afar), a group also
 //! checks each ball's [`Fixed`] spans, its slopes' exact extent, before
 //! testing it: the box is padded a pixel each way for any sample in the
@@ -58,7 +60,7 @@ pub(crate) struct ScreenTiles {
     entries: usize,
     tiles_x: u32,
     tile_h: u32,
-    /// Rows per bit of an entry's row mask (`tile_h / 8`).
+    /// Rows per bit of an entry's row mask (`tile_h / 8`, at least 1).
     rows_per_bit: u32,
     /// Where each ball's [`Fixed`] spans start (two words a ball).
     spans: usize,
@@ -217,7 +219,7 @@ impl ScreenTiles {
         tiles.spans_pay = 2 * smalls >= records.len();
         let mut chosen = None;
         for (k, &entries) in heights.iter().enumerate() {
-            let tile_h = 8u32 << k;
+            let tile_h = 1u32 << k;
             let rows = head.height.div_ceil(tile_h);
             let table_len = (tiles_x * rows) as usize + 1;
             if table_len <= room && entries <= room - table_len {
@@ -233,7 +235,7 @@ impl ScreenTiles {
         };
         tiles.used = always_len + table_len + entries_len;
         tiles.tile_h = tile_h;
-        tiles.rows_per_bit = tile_h / MASK_BITS;
+        tiles.rows_per_bit = (tile_h / MASK_BITS).max(1);
         tiles.entries = tiles.table + table_len;
         tiles.built = true;
 
@@ -319,11 +321,11 @@ pub(crate) fn entry_index(entry: u32) -> usize {
     (entry >> MASK_BITS) as usize
 }
 
-/// Heights of tile tried: 8 rows, doubled up to `8 << (TILE_HEIGHTS - 1)`,
+/// Heights of tile tried: 1 row, doubled up to `1 << (TILE_HEIGHTS - 1)`,
 /// the most rows an image has.
-const TILE_HEIGHTS: usize = (Camera::MAX_SIZE.trailing_zeros() - 2) as usize;
+const TILE_HEIGHTS: usize = (Camera::MAX_SIZE.trailing_zeros() + 1) as usize;
 
-/// The entries tiles of `8 << k` rows would take, for each `k`, and how
+/// The entries tiles of `1 << k` rows would take, for each `k`, and how
 /// many of the balls are [`small`].
 fn count_entries(records: &[[u32; 4]]) -> ([usize; TILE_HEIGHTS], usize) {
     let mut sums = [0usize; TILE_HEIGHTS];
@@ -334,7 +336,7 @@ fn count_entries(records: &[[u32; 4]]) -> ([usize; TILE_HEIGHTS], usize) {
         smalls += usize::from(x1 - x0 <= u32::from(SMALL_BOX) && y1 - y0 <= u32::from(SMALL_BOX));
         let across = (x1 / TILE_W - x0 / TILE_W + 1) as usize;
         for (k, sum) in sums.iter_mut().enumerate() {
-            let shift = 3 + k as u32;
+            let shift = k as u32;
             *sum += across * ((y1 >> shift) - (y0 >> shift) + 1) as usize;
         }
     }
@@ -641,9 +643,10 @@ impl Enter for Tiles {
         let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
         let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
         // Shifts, not divisions: a tile's height is a power of two.
-        debug_assert!(self.tile_h.is_power_of_two() && self.tile_h >= MASK_BITS);
+        debug_assert!(self.tile_h.is_power_of_two());
         let shift = self.tile_h.trailing_zeros();
-        let bit_shift = shift - MASK_BITS.trailing_zeros();
+        // A row a bit in tiles of up to 8 rows.
+        let bit_shift = shift.saturating_sub(MASK_BITS.trailing_zeros());
         let last = self.tile_h - 1;
         for ty in (y0 >> shift).max(lo)..=(y1 >> shift).min(hi - 1) {
             let top = ty << shift;
