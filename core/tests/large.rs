@@ -4,7 +4,8 @@
 //! 4096 spheres: both hit modes, the eye outside and inside the cloud and
 //! inside a sphere, spheres across the image border and behind the eye,
 //! coincident spheres of different colours (the first-listed rule), with
-//! samples, and with storage too small for the finest tiles or for any;
+//! samples, specks from afar (checked by their tight spans), every height
+//! of tile, and with storage too small for the finest tiles or for any;
 //! and a frame prepared on threads (a [`Fork`]) equals one prepared
 //! without.
 
