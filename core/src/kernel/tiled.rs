@@ -273,12 +273,12 @@ fn walk<const SPANS: bool>(
             break;
         }
         if SPANS {
-            let open = !ahead;
-            // Only an open lane inside the ball's spans can change: the
-            // row's, then the lanes' (most of a small sphere's box is
-            // padding, which the spans leave out).
-            // All in lanes, to one branch that seldom goes to the test: a
+            // Only an open lane inside both of the ball's spans can
+            // change (most of a small sphere's box is padding, which the
+            // spans leave out). The row's span is checked in the lanes
+            // too, so that one branch decides, and seldom for the test: a
             // branch on the row alone went either way at random.
+            let open = !ahead;
             let (y0, y1) = span(spans[2 * index + 1]);
             let (x0, x1) = span(spans[2 * index]);
             let row = v.simd_ge(f32x8::splat(y0)) & v.simd_le(f32x8::splat(y1));

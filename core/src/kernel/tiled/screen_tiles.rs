@@ -11,11 +11,13 @@
 //! the tile's rows the box covers (a bit a row in tiles of 8 rows or
 //! fewer), so that a group skips the spheres that miss its row without
 //! reading them. Tiles of fewer than 8 rows fit only where the boxes are
-//! few or small: there a group's list holds little but its own row's. Where most boxes are small (a
-//! sphere a few pixels across or less, seen from afar), a group also
-//! checks each ball's [`Fixed`] spans, its slopes' exact extent, before
-//! testing it: the box is padded a pixel each way for any sample in the
-//! pixel, and is mostly padding around such a disc.
+//! few or small: there a group's list holds little but its own row's.
+//!
+//! Where most boxes are small (a sphere a few pixels across or less, seen
+//! from afar), a group also checks each ball's [`Fixed`] spans, its
+//! slopes' exact extent, before testing it: the box is padded a pixel
+//! each way for any sample in the pixel, and is mostly padding around
+//! such a disc.
 //!
 //! A sphere whose box is the whole image and which reaches the eye plane
 //! (one around the eye, or beside it and big) is in no tile: every group
