@@ -35,8 +35,10 @@ pub const WORDS_PER_SPHERE: usize = 18;
 pub const EXTRA_WORDS: usize = 1 << 16;
 
 /// The search words a frame of `spheres` spheres should be given:
-/// [`WORDS_PER_SPHERE`] per sphere and [`EXTRA_WORDS`] more. Measured on clouds of `2^10` to
-/// `2^20` spheres, this is room for the finest tiles and cells.
+/// [`WORDS_PER_SPHERE`] per sphere and [`EXTRA_WORDS`] more. On the
+/// bench's clouds of `2^10` to `2^20` spheres the tiles come out 8 to 64
+/// rows tall with this (finer ones did not render those views faster),
+/// and one to four rows tall where the spheres are specks.
 pub const fn storage_words(spheres: usize) -> usize {
     WORDS_PER_SPHERE * spheres + EXTRA_WORDS
 }
