@@ -38,7 +38,7 @@ pub const EXTRA_WORDS: usize = 1 << 16;
 /// [`WORDS_PER_SPHERE`] per sphere and [`EXTRA_WORDS`] more. On the
 /// bench's clouds of `2^10` to `2^20` spheres the tiles come out 8 to 64
 /// rows tall with this (finer ones did not render those views faster),
-/// and one to four rows tall where the spheres are specks.
+/// and two or four rows tall from ten times as far (the spheres specks).
 pub const fn storage_words(spheres: usize) -> usize {
     WORDS_PER_SPHERE * spheres + EXTRA_WORDS
 }
