@@ -272,3 +272,43 @@ fn spread(v: u32) -> u32 {
     x = (x | x << 4) & 0x030c_30c3;
     (x | x << 2) & 0x0924_9249
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Borrowed, Camera, Material, PreparedSphere, Vec3};
+
+    /// The tiles check the balls' tight spans where the spheres are specks
+    /// and not where they are a few pixels across: without this, the
+    /// tests of the far views in `tests/large.rs` would pass as well with
+    /// the spans never checked.
+    #[test]
+    fn spans_are_checked_for_specks_only() {
+        const N: usize = 512;
+        let mut next = crate::testing::uniform(11);
+        let mut spheres = [Sphere::new(Vec3::ZERO, 40.0, Material::matte(1.0)); N];
+        for s in &mut spheres {
+            s.center =
+                Vec3::new(next() as f32, next() as f32, next() as f32) * 600.0 - Vec3::splat(300.0);
+        }
+        // A sphere of radius 40 is 0.4 pixel across at 12,000 through
+        // this lens, about five pixels at 900.
+        for (eye_z, specks) in [(-12_000.0, true), (-900.0, false)] {
+            let camera = Camera::new(Vec3::new(0.0, 0.0, eye_z), 60.0, 64, 48);
+            let scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
+            let mut balls = [PreparedSphere::default(); N];
+            let mut words = [0u32; 6 * N + 20_000];
+            let mut storage = Borrowed::new(&mut balls, &mut words);
+            let (_, _, search) = prepare(
+                &Sequential,
+                &scene,
+                HitMode::Near,
+                Kernel::Auto,
+                &mut storage,
+            )
+            .unwrap();
+            assert!(search.screen.built, "eye at {eye_z}");
+            assert_eq!(search.screen.spans_pay, specks, "eye at {eye_z}");
+        }
+    }
+}

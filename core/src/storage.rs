@@ -37,7 +37,8 @@ pub const EXTRA_WORDS: usize = 1 << 16;
 /// The search words a frame of `spheres` spheres should be given:
 /// [`WORDS_PER_SPHERE`] per sphere and [`EXTRA_WORDS`] more. On the
 /// bench's clouds of `2^10` to `2^20` spheres the tiles come out 8 to 64
-/// rows tall with this (finer ones did not render those views faster),
+/// rows tall with this (finer ones did not render those views faster:
+/// `benches/README.md`, "A million spheres from afar"),
 /// and two or four rows tall from ten times as far (the spheres specks).
 pub const fn storage_words(spheres: usize) -> usize {
     WORDS_PER_SPHERE * spheres + EXTRA_WORDS

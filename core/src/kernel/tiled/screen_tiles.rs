@@ -335,7 +335,7 @@ fn count_entries(records: &[[u32; 4]]) -> ([usize; TILE_HEIGHTS], usize) {
     for r in records {
         let (x0, x1) = (r[2] & 0xffff, r[2] >> 16);
         let (y0, y1) = (r[3] & 0xffff, r[3] >> 16);
-        smalls += usize::from(x1 - x0 <= u32::from(SMALL_BOX) && y1 - y0 <= u32::from(SMALL_BOX));
+        smalls += usize::from(small_box((x0, x1), (y0, y1)));
         let across = (x1 / TILE_W - x0 / TILE_W + 1) as usize;
         for (k, sum) in sums.iter_mut().enumerate() {
             let shift = k as u32;
@@ -431,7 +431,15 @@ const SMALL_BOX: u16 = 7;
 /// Whether a ball of box `b` gets tight spans (see [`SMALL_BOX`]).
 #[inline(always)]
 fn small(b: &PixelBox) -> bool {
-    b.x1 - b.x0 <= SMALL_BOX && b.y1 - b.y0 <= SMALL_BOX
+    small_box((b.x0.into(), b.x1.into()), (b.y0.into(), b.y1.into()))
+}
+
+/// [`small`] of a box by its columns and rows: the rule the frame's
+/// choice to check the spans counts by, from the records.
+#[inline(always)]
+fn small_box((x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> bool {
+    let most = u32::from(SMALL_BOX);
+    x1 - x0 <= most && y1 - y0 <= most
 }
 
 /// A tight span that every lane is inside.
