@@ -16,6 +16,7 @@
 
 use proptest::prelude::*;
 use spherecast_core::{Frame, HitMode, Kernel, Rgb};
+use spherecast_testkit::budget::EdgeBudget;
 use spherecast_testkit::reference::{Expect, Reference, Slack};
 use spherecast_testkit::scenes::{
     Case, GRID, TestScene, coloured, crowd_case, ordinary_case, view_case,
@@ -46,19 +47,11 @@ fn bits(image: &[Rgb]) -> Vec<[u32; 3]> {
         .collect()
 }
 
-/// Pixels with an undecided sample may be at most this share of all the
-/// pixels a run has checked, once it has checked [`WARM_UP`] of them
-/// (every sample of a 3 x 3 pixel must be decided for the pixel to be,
-/// and a small image can be all edge; the test prints the measured share).
-/// An image with more than 3/4 of it plus 16 undecided is rejected as a
-/// case (its decided pixels still checked). Measured: 3.8% over the default 64
-/// cases, 1.8% over 1,000 (`PROPTEST_CASES=1000`).
-const EDGE_SHARE: f64 = 0.1;
-
-const WARM_UP: usize = 20_000;
-
-/// Edge and total pixel counts of the run so far.
-static RUN: std::sync::Mutex<(usize, usize)> = std::sync::Mutex::new((0, 0));
+/// Colour scenes' images, every channel counted (a pixel is an edge in
+/// a channel when a sample of it is undecided there, so a 3 x 3 pixel is
+/// an edge more often). Measured: a mean share of 2.6-2.9% in six runs
+/// of 1,000 cases (`PROPTEST_CASES=1000`).
+static COLOUR_EDGES: EdgeBudget = EdgeBudget::new(0.1);
 
 proptest! {
     #![proptest_config(config())]
@@ -67,9 +60,9 @@ proptest! {
     #[test]
     fn colour_pixels_match_the_reference(case in coloured(prop_oneof![ordinary_case(), view_case()].boxed())) {
         let (w, h) = (case.scene.camera.width, case.scene.camera.height);
-        let mut edges = 0usize;
         for kernel in Kernel::ALL {
             let image = rgb(&case.scene, case.hit, kernel);
+            let mut edges = 0;
             for x in 0..3 {
                 let reference = Reference::channel(&case.scene, case.hit, Slack::default(), x);
                 let channel: Vec<f32> = image.iter().map(|c| c.to_array()[x]).collect();
@@ -77,18 +70,8 @@ proptest! {
                     .check_mean_frame(case.scene.samples, &channel)
                     .map_err(|e| TestCaseError::fail(format!("{kernel:?} channel {x}: {e}")))?;
             }
+            COLOUR_EDGES.charge(edges, 3 * (w * h) as usize, &format!("{kernel:?}"))?;
         }
-        let pixels = 6 * (w * h) as usize;
-        // An image the reference leaves mostly undecided (a thin strip
-        // filled by two coinciding spheres, say) says little: rejected,
-        // after its decided pixels were checked above. The run's share
-        // below keeps the test from being vacuous as a whole.
-        prop_assume!(edges * 4 <= pixels * 3 + 16 * 6, "most pixels undecided");
-        let mut run = RUN.lock().unwrap();
-        *run = (run.0 + edges, run.1 + pixels);
-        let share = run.0 as f64 / run.1 as f64;
-        println!("run so far: {:.1}% of {} channel pixels undecided", share * 100.0, run.1);
-        prop_assert!(run.1 < WARM_UP || share <= EDGE_SHARE, "{:.1}% edge pixels over the run", share * 100.0);
     }
 
     /// Scalar and SIMD agree on every decided pixel of a colour scene.

@@ -22,22 +22,18 @@
 //!   the spheres they may show). Failures print the pixel and the expected
 //!   outcome; the case prints as a scene file.
 //!
-//! Edge pixels. The reference is only as strong as it is decisive: one
-//! that called every pixel an edge would pass any image. So every property
-//! that checks images against it also bounds the edge pixels it declared
-//! ([`EdgeBudget`]): per image, at most a base plus a fraction of the
-//! pixels, and over the whole run (once it has seen [`WARM_UP`] pixels) at
-//! most a share of all pixels checked, plus [`ALLOWANCE`]. The bounds are what was measured
-//! over 1,000 cases per property (`PROPTEST_CASES=1000`), with headroom;
-//! each budget says its measured values.
+//! Edge pixels. Every property that checks images against the reference
+//! also bounds the edge pixels it declared ([`EdgeBudget`]): over the run,
+//! the mean of each image's share of edge pixels stays under a bound. The
+//! means were measured in six runs of 1,000 cases per property
+//! (`PROPTEST_CASES=1000`); each budget says its range.
 //!
 //! `PROPTEST_CASES` sets the number of cases (default 256 per property).
-
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use spherecast_core::{Frame, HitMode, Kernel, Material, Tone, ToneMap, Vec3, figure};
+use spherecast_testkit::budget::EdgeBudget;
 use spherecast_testkit::reference::{EPS, Expect, Reference, Slack};
 use spherecast_testkit::scenes::{
     Case, GRID, TestScene, crowd_case, extreme_case, ordinary_case, uniform, view_case,
@@ -61,106 +57,36 @@ fn render(scene: &TestScene, hit: HitMode, kernel: Kernel) -> Vec<f32> {
     out
 }
 
-/// Pixels a property must have checked before its run-wide share of edge
-/// pixels is held to the budget (a few cases of tiny images prove
-/// nothing either way).
-const WARM_UP: usize = 20_000;
-
-/// Edge pixels the run-wide bound forgives on top of its share: about two
-/// 48 x 48 images that are all edge (an extreme scene with the eye on a
-/// sphere), so that one unlucky draw early in a run does not fail it. With
-/// this allowance, 2,000 simulated runs of 256 cases (drawn from the
-/// measured images) stayed below every share set here at the 99.9th
-/// percentile; a reference that called every pixel an edge fails every
-/// budget within the first 20,000 pixels.
-const ALLOWANCE: usize = 5_000;
-
-/// How many edge pixels the reference may declare in one property's
-/// images (see the module docs).
-struct EdgeBudget {
-    /// Per image: at most `base + fraction * pixels` edge pixels.
-    base: usize,
-    /// See `base`.
-    fraction: f64,
-    /// Over the run: at most this share of all pixels checked.
-    overall: f64,
-    edges: AtomicUsize,
-    pixels: AtomicUsize,
-}
-
-impl EdgeBudget {
-    const fn new(base: usize, fraction: f64, overall: f64) -> Self {
-        Self {
-            base,
-            fraction,
-            overall,
-            edges: AtomicUsize::new(0),
-            pixels: AtomicUsize::new(0),
-        }
-    }
-
-    /// Counts `edges` of `pixels` toward the budget.
-    fn charge(&self, edges: usize, pixels: usize, what: &str) -> Result<(), TestCaseError> {
-        let per_image = self.base as f64 + self.fraction * pixels as f64;
-        prop_assert!(
-            edges as f64 <= per_image,
-            "{}: {} of {} pixels are edge pixels, budget {}",
-            what,
-            edges,
-            pixels,
-            per_image
-        );
-        let total_edges = self.edges.fetch_add(edges, Ordering::Relaxed) + edges;
-        let total = self.pixels.fetch_add(pixels, Ordering::Relaxed) + pixels;
-        prop_assert!(
-            total < WARM_UP || total_edges as f64 <= self.overall * total as f64 + ALLOWANCE as f64,
-            "{}: {} of the {} pixels checked so far are edge pixels, more than {}% + {}",
-            what,
-            total_edges,
-            total,
-            100.0 * self.overall,
-            ALLOWANCE
-        );
-        Ok(())
-    }
-}
-
 /// Ordinary scenes, no perturbation (`pixels_match_the_reference`).
-/// Measured: 2.0% of all pixels; the worst image 16 + 0.53 of its pixels
-/// (a 9 x 27 image, 145 edge pixels); images of a few pixels are
-/// sometimes all edge, which the base of 16 allows.
-static EXACT_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.05);
+/// Measured: a mean share of 1.4-2.3% a run.
+static EXACT_EDGES: EdgeBudget = EdgeBudget::new(0.05);
 
 /// Ordinary scenes scaled by an arbitrary factor (the rounding widens the
-/// reference a little). Measured: 3.4%; worst image 16 + 0.42 of it.
-static SCALE_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.08);
+/// reference a little). Measured: 3.5-4.4%.
+static SCALE_EDGES: EdgeBudget = EdgeBudget::new(0.08);
 
 /// Pans that do not give the same matrix back (an angle's worth of
-/// rounding). Measured: 4.1%; worst image 16 + 0.08 of it.
-static PAN_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.10);
+/// rounding). Measured: 1.4-2.7%.
+static PAN_EDGES: EdgeBudget = EdgeBudget::new(0.10);
 
 /// Sphere order: the reference's edges (depth ties among them) of the
-/// unpermuted scene, the same scenes as `EXACT_EDGES`. Measured: 0.8%
-/// of the first 20,000 pixels.
-static ORDER_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 0.05);
+/// unpermuted scene, the same scenes as `EXACT_EDGES`. Measured:
+/// 0.2-0.3%.
+static ORDER_EDGES: EdgeBudget = EdgeBudget::new(0.05);
 
 /// Sphere order on scenes with two coincident spheres (the generator's
 /// exact depth ties, 15% of its cases): there every pixel of the pair is
-/// an edge by rights, and a run that draws several large ones early went
-/// past the run-wide share (once in about forty runs). The per-image bound
-/// still holds them.
-static COINCIDENT_ORDER_EDGES: EdgeBudget = EdgeBudget::new(16, 0.75, 1.0);
+/// an edge by rights. Measured: 8.9-12.8%.
+static COINCIDENT_ORDER_EDGES: EdgeBudget = EdgeBudget::new(0.35);
 
 /// Translations by up to 10^4 round every coordinate by up to 5e-4, as
 /// large as a small sphere's features (radii go down to 1/64): whole
-/// images may be edge pixels, so only the run is bounded. Measured: 31.5%
-/// (simulated runs: 38% at the 99.9th percentile).
-static TRANSLATION_EDGES: EdgeBudget = EdgeBudget::new(0, 1.0, 0.45);
+/// images may be edge pixels. Measured: 30.8-33.2%.
+static TRANSLATION_EDGES: EdgeBudget = EdgeBudget::new(0.45);
 
 /// Extreme scenes: the eye on a sphere makes every pixel of it an edge
-/// (its hit is within rounding of t = 0), so only the run is bounded.
-/// Measured: 11.8% (simulated runs: 28% at the 99.9th percentile).
-static EXTREME_EDGES: EdgeBudget = EdgeBudget::new(0, 1.0, 0.35);
+/// (its hit is within rounding of t = 0). Measured: 13.7-15.7%.
+static EXTREME_EDGES: EdgeBudget = EdgeBudget::new(0.35);
 
 /// Checks `image` against `reference` and charges its edge pixels to
 /// `budget`.

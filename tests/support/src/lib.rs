@@ -3,7 +3,8 @@
 //! ([`scenes`]), an independent `f64` reading of the model that knows where
 //! the picture is discontinuous ([`reference`](mod@reference)), and approximate
 //! comparisons that say by how much they failed ([`compare`],
-//! [`assert_close!`]).
+//! [`assert_close!`]), and the bound on how much of an image the
+//! reference may leave undecided ([`budget`]).
 //!
 //! It depends on `spherecast-core` only: the core crate's integration
 //! tests (`core/tests/`) use it as a dev-dependency, and both link the same
@@ -11,6 +12,7 @@
 
 #![deny(missing_docs)]
 
+pub mod budget;
 pub mod compare;
 pub mod reference;
 pub mod scenes;
