@@ -16,6 +16,10 @@
 //! ten times as far through the same lens (`cloud::far`): a disc of
 //! about 73 pixels, its spheres a pixel or less across.
 //!
+//! `load/1048576` reads the `2^20` cloud's scene file and its
+//! `[[sphere_table]]` CSV of 47 MB (`cloud::write`, in a temporary
+//! folder): parse, check and build the scene, spheres per second.
+//!
 //! The scenes take a while to draw (a second for `2^20`); filter to what
 //! is needed, e.g. `cargo bench --bench cloud -- render/1048576`.
 
@@ -25,11 +29,14 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use spherecast::HostFrame;
 use spherecast::render::{Threads, render_brightness};
 use spherecast_core::{HitMode, Kernel};
-use spherecast_tests::cloud::{SIZES, cloud, far, inside};
+use spherecast_tests::cloud::{SIZES, cloud, far, inside, write};
 
 fn clouds(c: &mut Criterion) {
     for n in SIZES {
         let scene = cloud(n, 1);
+        if n == 1 << 20 {
+            load(c, &scene);
+        }
         let mut frame = HostFrame::new(&scene, HitMode::Near).expect("a valid cloud");
         let mut out = vec![0.0f32; frame.pixel_count()];
         frames(c, "render", n, &frame, &mut out);
@@ -71,6 +78,27 @@ fn clouds(c: &mut Criterion) {
             frames(c, "far", n, &frame, &mut out);
         }
     }
+}
+
+/// Group `load`: the scene file of `scene` and its table, read from disk
+/// (from the page cache after the first of criterion's warm-up runs).
+fn load(c: &mut Criterion, scene: &spherecast::HostScene) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = write(scene, dir.path()).expect("the cloud's files written");
+    let n = scene.spheres.len();
+    let mut group = c.benchmark_group("load");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function(BenchmarkId::from_parameter(n), |b| {
+        b.iter(|| {
+            let loaded = spherecast::scene_file::load(&path).expect("the cloud loads");
+            assert_eq!(loaded.spheres.len(), n);
+            loaded
+        });
+    });
+    group.finish();
 }
 
 /// Group `name`'s benchmark `n`: frames of `frame` (prepared outside the

@@ -604,30 +604,4 @@ mod tests {
         );
         assert!(got.contains(&format!("(sphere {})", rows + 3)), "{got}");
     }
-
-    #[test]
-    #[ignore = "writes a 48 MiB table and times it; run in release: \
-                cargo test --release -p spherecast --lib table -- --ignored --nocapture"]
-    fn a_million_rows_load_in_well_under_a_second() {
-        let rows = 1 << 20;
-        let (_dir, path) = table(&big_table(rows));
-        let bytes = std::fs::metadata(&path).unwrap().len();
-        // Warm the page cache, then take the best of three.
-        read_table(&path, &DEFAULTS, 0).unwrap();
-        let mut best = f64::INFINITY;
-        for _ in 0..3 {
-            let start = std::time::Instant::now();
-            let spheres = read_table(&path, &DEFAULTS, 0).unwrap();
-            best = best.min(start.elapsed().as_secs_f64());
-            assert_eq!(spheres.len(), rows);
-        }
-        println!(
-            "{rows} rows ({:.1} MiB): {best:.3} s, {:.0} MiB/s",
-            bytes as f64 / (1 << 20) as f64,
-            bytes as f64 / (1 << 20) as f64 / best
-        );
-        if !cfg!(debug_assertions) {
-            assert!(best < 0.8, "{best:.3} s");
-        }
-    }
 }
