@@ -25,7 +25,10 @@
 
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
 use spherecast::HostFrame;
 use spherecast::render::{Threads, render_brightness};
 use spherecast_core::{HitMode, Kernel};
@@ -40,20 +43,12 @@ fn clouds(c: &mut Criterion) {
         let mut frame = HostFrame::new(&scene, HitMode::Near).expect("a valid cloud");
         let mut out = vec![0.0f32; frame.pixel_count()];
         frames(c, "render", n, &frame, &mut out);
-        let mut group = c.benchmark_group("prepare");
-        group
-            .sample_size(10)
-            .measurement_time(Duration::from_secs(3));
-        group.throughput(Throughput::Elements(n as u64));
+        let mut group = new_group(c, "prepare", 3, n);
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
             b.iter(|| frame.update(&scene, HitMode::Near).expect("a valid cloud"));
         });
         group.finish();
-        let mut group = c.benchmark_group("image");
-        group
-            .sample_size(10)
-            .measurement_time(Duration::from_secs(3));
-        group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+        let mut group = new_group(c, "image", 3, frame.pixel_count());
         for t in [1, 2] {
             let threads = Threads::new(t).expect("a pool of two threads");
             group.bench_function(BenchmarkId::new(n.to_string(), t), |b| {
@@ -86,11 +81,7 @@ fn load(c: &mut Criterion, scene: &spherecast::HostScene) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let path = write(scene, dir.path()).expect("the cloud's files written");
     let n = scene.spheres.len();
-    let mut group = c.benchmark_group("load");
-    group
-        .sample_size(10)
-        .measurement_time(Duration::from_secs(5));
-    group.throughput(Throughput::Elements(n as u64));
+    let mut group = new_group(c, "load", 5, n);
     group.bench_function(BenchmarkId::from_parameter(n), |b| {
         b.iter(|| {
             let loaded = spherecast::scene_file::load(&path).expect("the cloud loads");
@@ -104,15 +95,28 @@ fn load(c: &mut Criterion, scene: &spherecast::HostScene) {
 /// Group `name`'s benchmark `n`: frames of `frame` (prepared outside the
 /// timing), rays per second.
 fn frames(c: &mut Criterion, name: &str, n: usize, frame: &HostFrame, out: &mut [f32]) {
-    let mut group = c.benchmark_group(name);
-    group
-        .sample_size(10)
-        .measurement_time(Duration::from_secs(3));
-    group.throughput(Throughput::Elements(frame.pixel_count() as u64));
+    let mut group = new_group(c, name, 3, frame.pixel_count());
     group.bench_function(BenchmarkId::from_parameter(n), |b| {
         b.iter(|| frame.render(Kernel::Simd, out).expect("right size"));
     });
     group.finish();
+}
+
+/// A group of ten samples over `seconds`, its throughput in `elements`
+/// (spheres or pixels) an iteration: the scenes are too large for
+/// criterion's default hundred.
+fn new_group<'c>(
+    c: &'c mut Criterion,
+    name: &str,
+    seconds: u64,
+    elements: usize,
+) -> BenchmarkGroup<'c, WallTime> {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(seconds));
+    group.throughput(Throughput::Elements(elements as u64));
+    group
 }
 
 criterion_group!(benches, clouds);
