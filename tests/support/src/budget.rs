@@ -61,7 +61,8 @@ impl EdgeBudget {
         prop_assert!(
             sum <= self.mean * images as f64 + ALLOWANCE,
             "{}: the {} images checked so far (this one {} of {} pixels) are on average {:.1}% \
-             edge pixels, more than {}% + {} images' worth",
+             edge pixels, more than {}% + {} images' worth (a bound on the run: once over it, \
+             every case fails, so the shrunk case below is only the last one counted)",
             what,
             images,
             edges,
