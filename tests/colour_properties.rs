@@ -126,7 +126,11 @@ proptest! {
     #[test]
     fn a_full_turn_leaves_the_colour_picture_identical(case in coloured(ordinary_case())) {
         let mut turned = case.scene.clone();
-        turned.camera.pan(360.0);
+        // Away from zero: `%` keeps the sign, so -10 and 350 are not the
+        // same angle to the frame, and a turn toward zero was rejected by
+        // the check below in about half the cases (more than proptest's
+        // 1,024 rejects from 2,000 cases on).
+        turned.camera.pan(if case.scene.camera.pan < 0.0 { -360.0 } else { 360.0 });
         // The same angles modulo 360 (in f64, as the frame reduces them):
         // the same frame.
         prop_assume!(f64::from(turned.camera.pan) % 360.0 == f64::from(case.scene.camera.pan) % 360.0);
