@@ -30,6 +30,13 @@ impl Rng {
     }
 }
 
+/// The benches' recipe: `n` spheres filling 30% of a ball of radius 400
+/// at the origin, radii within 30% of `400 (0.3 / n)^(1/3)`.
+fn bench_cloud(n: usize, seed: u64) -> Vec<Sphere> {
+    let r = 400.0 * (0.3 / n as f32).cbrt();
+    cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), seed)
+}
+
 /// `n` spheres in a ball of radius `spread` about `centre`, radii
 /// `r_lo .. r_hi`, every third glossy, some coloured.
 fn cloud(n: usize, centre: Vec3, spread: f32, (r_lo, r_hi): (f32, f32), seed: u64) -> Vec<Sphere> {
@@ -163,8 +170,7 @@ fn camera(eye: Vec3, f: f32, w: u32, h: u32) -> Camera {
 #[test]
 fn cloud_seen_from_outside_matches_every_sphere() {
     for (n, seed) in [(64, 1), (1000, 2), (4096, 3)] {
-        let r = 400.0 * (0.3 / n as f32).cbrt();
-        let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), seed);
+        let spheres = bench_cloud(n, seed);
         for hit in [HitMode::Near, HitMode::Far] {
             let s = scene(
                 spheres.clone(),
@@ -206,8 +212,7 @@ fn cloud_through_a_long_lens_matches_every_sphere() {
     // Ten and a thousand times as far, the lens as much longer: the same
     // framing, the spheres a few pixels across at 10^5 radii.
     let n = 4096;
-    let r = 400.0 * (0.3 / n as f32).cbrt();
-    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 8);
+    let spheres = bench_cloud(n, 8);
     for k in [10.0, 1000.0] {
         let s = scene(
             spheres.clone(),
@@ -225,8 +230,7 @@ fn specks_from_afar_match_every_sphere() {
     // groups check the balls' tight spans. With samples, the spans must
     // hold every sample's ray, not only the pixel's centre.
     let n = 4096;
-    let r = 400.0 * (0.3 / n as f32).cbrt();
-    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 10);
+    let spheres = bench_cloud(n, 10);
     for samples in [1, 3] {
         let mut cam = camera(Vec3::new(30.0, -20.0, -12000.0), 1000.0, 64, 48);
         cam.pan = 0.1;
@@ -442,8 +446,7 @@ fn a_frame_prepared_on_threads_is_the_same_frame() {
     // Enough spheres that every pass splits: the sorts and the lists split
     // at 16 Ki records.
     let n = 70_000;
-    let r = 400.0 * (0.3 / n as f32).cbrt();
-    let spheres = cloud(n, Vec3::ZERO, 400.0, (0.7 * r, 1.3 * r), 10);
+    let spheres = bench_cloud(n, 10);
     let mut s = scene(
         spheres,
         camera(Vec3::new(0.0, 0.0, -1200.0), 120.0, 96, 80),
