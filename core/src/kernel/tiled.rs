@@ -378,30 +378,22 @@ fn occluded<B: Balls>(
         let same: f32x8 = bytemuck::cast(cells.simd_eq(i32x8::splat(id)));
         let mask = same & left;
         left &= !mask;
-        // `lowest`, not `wide`'s `reduce_min`: that one shuffles with a
-        // legacy-SSE `pshufd` in inline assembly, which between AVX
-        // instructions cost most of a 2^10-cloud frame on a Zen 3 (see
-        // `math`'s module note).
-        let floor = mask.select(pl, f32x8::splat(f32::INFINITY)).lowest();
-        sweep(
-            grid,
-            words,
-            l_his,
-            balls,
-            id,
-            floor,
-            o,
-            l,
-            mask,
-            &mut blocked,
-        );
+        sweep(grid, words, l_his, balls, id, pl, o, l, mask, &mut blocked);
     }
     blocked
 }
 
-/// Tests the spheres of cell `id` that reach beyond `floor` toward
-/// the light against the shadow rays of `active`, into `blocked`, until
-/// every lane of `active` is blocked.
+/// Tests the spheres of cell `id` against the shadow rays of `active`
+/// (whose points lie `pl` along the light), into `blocked`, until no lane
+/// of `active` that is still open lies behind the next sphere's reach
+/// toward the light (`l_hi`): the list reaches farthest first, so the
+/// rest lie behind too.
+///
+/// The end is decided in the lanes, not against the lowest `pl`: that
+/// horizontal minimum, formed per cell, was a chain of shuffles the first
+/// comparison waited on (a fifth of the shadow search's time in a 2^10
+/// cloud, `perf annotate`), and a lane blocked already no longer holds
+/// the walk open.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn sweep(
@@ -410,7 +402,7 @@ fn sweep(
     l_his: &[u32],
     balls: &[Ball],
     id: i32,
-    floor: f32,
+    pl: f32x8,
     o: &Origin<f32x8>,
     l: Vec3,
     active: f32x8,
@@ -418,13 +410,10 @@ fn sweep(
 ) {
     for &j in grid.list(words, id) {
         let j = j as usize;
-        // Farthest toward the light first: the rest lie behind too.
-        if f32::from_bits(l_his[j]) <= floor {
+        let reach = f32x8::splat(f32::from_bits(l_his[j]));
+        if (reach.simd_gt(pl) & active & !*blocked).none() {
             break;
         }
         *blocked |= hit::shadow_ray(balls, j, o, l) & active;
-        if (active & !*blocked).none() {
-            break;
-        }
     }
 }
