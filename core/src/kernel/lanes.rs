@@ -327,9 +327,19 @@ impl Real for f32x8 {
     fn index_ne(a: u32x8, b: u32x8) -> Self {
         f32x8::from_bits(!a.simd_eq(b))
     }
+    /// In vector registers, by a lane shuffle to lane 0: indexing the
+    /// array stored the vector and loaded one lane back, a wait at every
+    /// group's shading (perf: a tenth of the tiled kernel's own time in a
+    /// 2^10 cloud). In memory the lane is a load either way.
     #[inline]
     fn first_index(index: u32x8, m: Self) -> usize {
-        index.as_array()[m.to_bitmask().trailing_zeros() as usize] as usize
+        let k = m.to_bitmask().trailing_zeros();
+        if !super::VECTOR_REGISTERS {
+            return index.as_array()[k as usize] as usize;
+        }
+        let v: f32x8 = bytemuck::cast(index);
+        let v: u32x8 = bytemuck::cast(v.shuffle(u32x8::splat(k)));
+        v.as_array()[0] as usize
     }
     #[inline]
     fn index_lane(index: u32x8, k: usize) -> usize {
