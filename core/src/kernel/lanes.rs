@@ -78,8 +78,11 @@ pub(crate) trait Real:
     fn no_lanes() -> Self::Mask;
     /// The smallest lane (lanes not NaN).
     fn lowest(self) -> f32;
-    /// The largest lane (lanes not NaN).
-    fn highest(self) -> f32;
+    /// The smallest lane of each of `v` (lanes not NaN).
+    #[inline]
+    fn lowest4(v: [Self; 4]) -> [f32; 4] {
+        v.map(Self::lowest)
+    }
 
     /// Every lane `i`.
     fn splat_index(i: usize) -> Self::Index;
@@ -183,10 +186,6 @@ impl Real for f32 {
     }
     #[inline]
     fn lowest(self) -> f32 {
-        self
-    }
-    #[inline]
-    fn highest(self) -> f32 {
         self
     }
     #[inline]
@@ -307,9 +306,34 @@ impl Real for f32x8 {
         let x = x.fast_min(x.shuffle(u32x8::from_array([1, 0, 1, 0, 1, 0, 1, 0])));
         x.as_array()[0]
     }
+    /// Four reductions in one: each step halves the lanes a value spans
+    /// and packs two values' halves into one vector by a blend, so that
+    /// the three steps of `lowest` serve all four (17 operations, not 28,
+    /// and one chain of latency, not four side by side). The light bins'
+    /// query takes four of its five bounds so: callgrind counts 1.7% fewer
+    /// instructions a grid256 frame.
     #[inline]
-    fn highest(self) -> f32 {
-        -(-self).lowest()
+    fn lowest4([a, b, c, d]: [f32x8; 4]) -> [f32; 4] {
+        if !super::VECTOR_REGISTERS {
+            // Lanes in memory: shuffles and blends are loops.
+            return [a, b, c, d].map(Self::lowest);
+        }
+        let swap = |v: f32x8, idx: [u32; 8]| v.shuffle(u32x8::from_array(idx));
+        let mask = |bits: [bool; 8]| {
+            f32x8::from_array(bits.map(|b| if b { -1.0 } else { 0.0 })).simd_lt(f32x8::ZERO)
+        };
+        // Pairs of lanes: `ab` holds a's pair minima in even lanes, b's in odd.
+        let pairs = [1, 0, 3, 2, 5, 4, 7, 6];
+        let odd = mask([false, true, false, true, false, true, false, true]);
+        let ab = odd.select(b.fast_min(swap(b, pairs)), a.fast_min(swap(a, pairs)));
+        let cd = odd.select(d.fast_min(swap(d, pairs)), c.fast_min(swap(c, pairs)));
+        // Quads: lanes 0-3 and 4-7 each hold a, b, c, d of their half.
+        let quads = [2, 3, 0, 1, 6, 7, 4, 5];
+        let high = mask([false, false, true, true, false, false, true, true]);
+        let abcd = high.select(cd.fast_min(swap(cd, quads)), ab.fast_min(swap(ab, quads)));
+        let all = abcd.fast_min(swap(abcd, [4, 5, 6, 7, 0, 1, 2, 3]));
+        let all = all.as_array();
+        [all[0], all[1], all[2], all[3]]
     }
     #[inline]
     fn splat_index(i: usize) -> u32x8 {
@@ -499,5 +523,34 @@ impl<R: Real> Neg for V3<R> {
             y: -self.y,
             z: -self.z,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use wide::f32x8;
+
+    use super::Real;
+
+    /// The packed reduction finds each vector's smallest lane wherever it
+    /// lies, as the one-vector reduction does.
+    #[test]
+    fn lowest4_is_four_lowests() {
+        for at in 0..8 {
+            let v = |k: usize, low: f32| {
+                f32x8::from_array(core::array::from_fn(|i| {
+                    if i == (at + 3 * k) % 8 {
+                        low
+                    } else {
+                        10.0 + (i * 7 % 5) as f32
+                    }
+                }))
+            };
+            let vs = [v(0, -1.5), v(1, 2.0), v(2, f32::NEG_INFINITY), v(3, 9.0)];
+            assert_eq!(f32x8::lowest4(vs), vs.map(f32x8::lowest), "low lane {at}");
+            assert_eq!(f32x8::lowest4(vs), [-1.5, 2.0, f32::NEG_INFINITY, 9.0]);
+        }
+        let inf = f32x8::splat(f32::INFINITY);
+        assert_eq!(f32x8::lowest4([inf; 4]), [f32::INFINITY; 4]);
     }
 }

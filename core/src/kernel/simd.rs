@@ -319,15 +319,22 @@ fn occluded<R: Real, const N: usize>(
     };
     let bins = &bins.shadow;
     let l = pre.light;
-    let (inf, neg_inf) = (R::splat(f32::INFINITY), R::splat(f32::NEG_INFINITY));
+    let inf = R::splat(f32::INFINITY);
     let p = o.p;
     let pu = p.dot_one(bins.u);
     let pw = p.dot_one(bins.w);
+    // The largest of a lane as minus the smallest of minus it.
+    let [u_lo, minus_u_hi, w_lo, minus_w_hi] = R::lowest4([
+        R::select(active, pu, inf),
+        R::select(active, -pu, inf),
+        R::select(active, pw, inf),
+        R::select(active, -pw, inf),
+    ]);
     let query = Query {
-        u_lo: R::select(active, pu, inf).lowest(),
-        u_hi: R::select(active, pu, neg_inf).highest(),
-        w_lo: R::select(active, pw, inf).lowest(),
-        w_hi: R::select(active, pw, neg_inf).highest(),
+        u_lo,
+        u_hi: -minus_u_hi,
+        w_lo,
+        w_hi: -minus_w_hi,
         l_lo: R::select(active, p.dot_one(l), inf).lowest(),
     };
     // The bins' bounds eight at a time pay off where that is one vector
