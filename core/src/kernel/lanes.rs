@@ -297,7 +297,10 @@ impl Real for f32x8 {
     fn no_lanes() -> Self {
         f32x8::ZERO
     }
-    /// By halving with lane shuffles.
+    /// By halving with lane shuffles. Not `wide`'s `reduce_min`: that one
+    /// shuffles with a legacy-SSE `pshufd` in inline assembly, which
+    /// between AVX instructions cost most of a 2^10-cloud frame on a Zen 3
+    /// (see `math`'s module note).
     #[inline]
     fn lowest(self) -> f32 {
         let x = self;
