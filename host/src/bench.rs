@@ -119,6 +119,22 @@ impl<F: Fork> Fork for PassTimes<'_, F> {
     }
 }
 
+/// Each pass's shorter time of `best` and `passes`, two timings of the
+/// same preparation (`best` empty at first).
+pub fn best_passes(
+    best: Vec<(Pass, Duration)>,
+    passes: Vec<(Pass, Duration)>,
+) -> Vec<(Pass, Duration)> {
+    let same = best.len() == passes.len() && best.iter().zip(&passes).all(|(a, b)| a.0 == b.0);
+    if !same {
+        return passes;
+    }
+    best.into_iter()
+        .zip(passes)
+        .map(|((pass, a), (_, b))| (pass, a.min(b)))
+        .collect()
+}
+
 /// The line `bench --passes` prints: each pass of one preparation and its
 /// time, e.g. `prepare passes: validate 0.71 ms, curve order 1.52 ms, ...`.
 pub fn passes_line(passes: &[(Pass, Duration)]) -> String {
@@ -187,4 +203,31 @@ pub fn summary(
         ms(prepare),
         isa()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ms(v: u64) -> Duration {
+        Duration::from_millis(v)
+    }
+
+    #[test]
+    fn best_passes_keeps_each_pass_shortest_time() {
+        let first = best_passes(
+            Vec::new(),
+            vec![(Pass::Validate, ms(5)), (Pass::Spheres, ms(9))],
+        );
+        assert_eq!(first, vec![(Pass::Validate, ms(5)), (Pass::Spheres, ms(9))]);
+        let both = best_passes(first, vec![(Pass::Validate, ms(7)), (Pass::Spheres, ms(4))]);
+        assert_eq!(both, vec![(Pass::Validate, ms(5)), (Pass::Spheres, ms(4))]);
+    }
+
+    #[test]
+    fn best_passes_takes_a_different_preparation_whole() {
+        let best = vec![(Pass::Validate, ms(1)), (Pass::Spheres, ms(1))];
+        let other = vec![(Pass::Validate, ms(3)), (Pass::CurveOrder, ms(8))];
+        assert_eq!(best_passes(best, other.clone()), other);
+    }
 }

@@ -313,9 +313,9 @@ struct BenchArgs {
     #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
           value_parser = Whole::new(1, MAX_REPEAT))]
     repeat: usize,
-    /// Time each pass of one more preparation and print them, on a line
-    /// before the summary (a scene prepared for the large-scene search;
-    /// an inline scene is one pass).
+    /// Time each pass of a few more preparations and print each pass's
+    /// best, on a line before the summary (a scene prepared for the
+    /// large-scene search; an inline scene is one pass).
     #[arg(long)]
     passes: bool,
     #[command(flatten)]
@@ -836,13 +836,19 @@ fn bench_command(args: &BenchArgs) -> Result<(), Error> {
         prepare_time = prepare_time.min(start.elapsed());
     }
     if args.passes {
-        let passes = frame
-            .update_timed(&scene, args.look.hit(), &threads)
-            .map_err(|error| Error::Scene {
-                origin: origin.clone(),
-                error,
-            })?;
-        say(format_args!("{}\n", bench::passes_line(&passes)))?;
+        // Each pass's best over a few more preparations: one alone swings
+        // by a third on a shared machine.
+        let mut best = Vec::new();
+        for _ in 0..PREPARE_REPEAT {
+            let passes = frame
+                .update_timed(&scene, args.look.hit(), &threads)
+                .map_err(|error| Error::Scene {
+                    origin: origin.clone(),
+                    error,
+                })?;
+            best = bench::best_passes(best, passes);
+        }
+        say(format_args!("{}\n", bench::passes_line(&best)))?;
     }
     let kernel = args.look.kernel();
     say(format_args!(
