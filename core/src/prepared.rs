@@ -476,7 +476,7 @@ impl Setup {
 
     /// Sphere `index` of the scene, `s`, in camera space; `None` when it
     /// is too small for `f32` in the frame's units.
-    #[inline]
+    #[inline(always)]
     fn ball(&self, index: usize, s: &Sphere) -> Option<Ball> {
         let center: DVec3 = self.to_camera * (s.center.as_dvec3() - self.eye) * self.inv_scale;
         let r = f64::from(s.radius) * self.inv_scale;
@@ -522,7 +522,7 @@ impl Setup {
 
     /// The spheres that the records of `order` name, prepared in that
     /// order, each handed to `push`.
-    #[inline]
+    #[inline(always)]
     fn gather(&self, spheres: &[Sphere], order: &[[u32; 2]], mut push: impl FnMut(Ball)) {
         // Read at random, so in batches: a tight loop of copies keeps a
         // batch's loads in flight together, where one load before each
