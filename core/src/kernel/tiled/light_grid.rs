@@ -14,6 +14,8 @@
 //! disc's cell range by a hundredth of a cell more, far above the rounding
 //! of a query's cell coordinate (`f32`, at most 4096 cells a side).
 
+use core::ops::Range;
+
 use glam::{DVec2, DVec3, Vec3};
 use wide::{f32x8, i32x8};
 
@@ -452,13 +454,18 @@ struct Grid {
 
 impl Enter for Grid {
     #[inline]
-    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(usize, u32)) {
+    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(Range<usize>, u32)) {
         let (u0, u1) = (rec[2] & 0xffff, rec[2] >> 16);
         let (w0, w1) = (rec[3] & 0xffff, rec[3] >> 16);
-        for cw in w0.max(lo)..=w1.min(hi - 1) {
-            for cu in u0..=u1 {
-                emit((cw * self.nu + cu) as usize, rec[1]);
-            }
+        // A giant's empty range (`u0 > u1`) enters no cell (and would make
+        // a reversed run).
+        if u0 > u1 {
+            return;
+        }
+        // Half-open: the bounds are 16-bit, so `+ 1` cannot wrap.
+        for cw in w0.max(lo)..(w1 + 1).min(hi) {
+            let row = (cw * self.nu) as usize;
+            emit(row + u0 as usize..row + u1 as usize + 1, rec[1]);
         }
     }
 }

@@ -14,6 +14,8 @@
 //! first half's entries, then the second's), which cost more than the
 //! second thread gained.
 
+use core::ops::Range;
+
 use crate::fork::Fork;
 
 /// Records below which the fill is not split between threads.
@@ -21,9 +23,13 @@ const SPLIT_AT: usize = 16 * 1024;
 
 /// How records enter a grid's cells.
 pub(crate) trait Enter: Sync {
-    /// Calls `emit(cell, entry)` for each cell of rows `rows.0 .. rows.1`
-    /// that record `rec` enters, in the order of the cells.
-    fn enter(&self, rec: &[u32; 4], rows: (u32, u32), emit: impl FnMut(usize, u32));
+    /// Calls `emit(cells, entry)` for each run of consecutive cells (a
+    /// half-open range, part of one row) of rows `rows.0 .. rows.1` that
+    /// record `rec` enters with the same entry, in the order of the cells.
+    /// (Runs, not cells: the count then writes two words a run and the
+    /// fill walks a slice of cursors, where a call a cell spent a third
+    /// of the fill's time on the loop around the call.)
+    fn enter(&self, rec: &[u32; 4], rows: (u32, u32), emit: impl FnMut(Range<usize>, u32));
 }
 
 /// Counts into `table` (`cols * rows + 1` words) the entries `records`
@@ -118,7 +124,7 @@ fn splits<F: Fork>(fork: &F, records: &[[u32; 4]], rows: u32) -> bool {
 }
 
 /// Counts the entries of `records` in rows `rows` into `counts`, the
-/// counts of the cells from `first` on.
+/// counts of the cells from `first` on (all zero at first).
 fn count_rows<E: Enter>(
     grid: &E,
     records: &[[u32; 4]],
@@ -126,8 +132,24 @@ fn count_rows<E: Enter>(
     counts: &mut [u32],
     first: usize,
 ) {
+    // Two writes a run, not one a cell: each run adds one where it starts
+    // and takes one where it ends, and a running sum then gives each
+    // cell's count. A run ends within its row, so at most at the end of
+    // `counts`, where nothing need be taken. The partial sums wrap below
+    // zero on the way; the counts they end at do not.
     for rec in records {
-        grid.enter(rec, rows, |t, _| counts[t - first] += 1);
+        grid.enter(rec, rows, |cells, _| {
+            let start = &mut counts[cells.start - first];
+            *start = start.wrapping_add(1);
+            if let Some(end) = counts.get_mut(cells.end - first) {
+                *end = end.wrapping_sub(1);
+            }
+        });
+    }
+    let mut sum = 0u32;
+    for c in counts {
+        sum = sum.wrapping_add(*c);
+        *c = sum;
     }
 }
 
@@ -144,10 +166,11 @@ fn scatter_rows<E: Enter>(
     base: usize,
 ) {
     for rec in records {
-        grid.enter(rec, rows, |t, entry| {
-            let at = &mut cursors[t - first];
-            entries[*at as usize - base] = entry;
-            *at += 1;
+        grid.enter(rec, rows, |cells, entry| {
+            for at in &mut cursors[cells.start - first..cells.end - first] {
+                entries[*at as usize - base] = entry;
+                *at += 1;
+            }
         });
     }
 }

@@ -26,6 +26,8 @@
 //! nearest depth of 0. Spheres wholly behind the eye are in no list at
 //! all.
 
+use core::ops::Range;
+
 use super::lists::{self, Enter};
 use crate::Camera;
 use crate::fork::{self, Fork, Pass};
@@ -649,27 +651,31 @@ impl Enter for Tiles {
     /// Each tile of the band that the box of `rec` meets, with the mask of
     /// the eighths of its rows the box covers.
     #[inline]
-    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(usize, u32)) {
+    fn enter(&self, rec: &[u32; 4], (lo, hi): (u32, u32), mut emit: impl FnMut(Range<usize>, u32)) {
         let (x0, x1) = (rec[2] & 0xffff, rec[2] >> 16);
         let (y0, y1) = (rec[3] & 0xffff, rec[3] >> 16);
+        // Boxed records have `x0 <= x1`; an empty one would enter nothing.
+        if x0 > x1 {
+            return;
+        }
         // Shifts, not divisions: a tile's height is a power of two.
         debug_assert!(self.tile_h.is_power_of_two());
         let shift = self.tile_h.trailing_zeros();
         // A row a bit in tiles of up to 8 rows.
         let bit_shift = shift.saturating_sub(MASK_BITS.trailing_zeros());
         let last = self.tile_h - 1;
-        for ty in (y0 >> shift).max(lo)..=(y1 >> shift).min(hi - 1) {
+        // Half-open: the bounds are 16-bit, so `+ 1` cannot wrap.
+        for ty in (y0 >> shift).max(lo)..((y1 >> shift) + 1).min(hi) {
             let top = ty << shift;
             let from = y0.max(top) - top;
             let to = y1.min(top + last) - top;
             let (b0, b1) = (from >> bit_shift, to >> bit_shift);
             let mask = ((1u32 << (b1 + 1)) - 1) & !((1u32 << b0) - 1);
-            for tx in x0 / TILE_W..=x1 / TILE_W {
-                emit(
-                    (ty * self.tiles_x + tx) as usize,
-                    rec[1] << MASK_BITS | mask,
-                );
-            }
+            let row = (ty * self.tiles_x) as usize;
+            emit(
+                row + (x0 / TILE_W) as usize..row + (x1 / TILE_W) as usize + 1,
+                rec[1] << MASK_BITS | mask,
+            );
         }
     }
 }
