@@ -491,7 +491,7 @@ impl Setup {
         let (depth, resid_z) = if near {
             (0.0, center.z as f32)
         } else {
-            anchor(center, f64::from(self.focal))
+            anchor(center, distance, f64::from(self.focal))
         };
         let may_be_far = may_be_far(center, f64::from(depth), &self.retina);
         let needs_perp = depth == 0.0 || may_be_far || self.wide;
@@ -544,10 +544,11 @@ impl Setup {
 /// The anchor of a camera-space centre: the depth scale `s = C.z / f`
 /// rounded to `f32`, and what it leaves of `C.z`, so that `C - s q` has an
 /// exactly cancelled depth; `(0, C.z)` (the eye) for a centre with no
-/// useful anchor.
-fn anchor(center: DVec3, focal: f64) -> (f32, f32) {
+/// useful anchor. `distance` is `|C|`, which the caller has already taken.
+#[inline]
+fn anchor(center: DVec3, distance: f64, focal: f64) -> (f32, f32) {
     let eye = (0.0, center.z as f32);
-    if center.z <= MIN_ANCHOR_DEPTH * math::length64(center) {
+    if center.z <= MIN_ANCHOR_DEPTH * distance {
         return eye;
     }
     let s = (center.z / focal) as f32;
