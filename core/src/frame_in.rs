@@ -197,7 +197,9 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
                 .iter()
                 .enumerate()
                 .try_fold(SceneBounds::EMPTY, |bounds, (i, s)| {
-                    s.validate(start + i)?;
+                    if !s.is_valid() {
+                        s.validate(start + i)?;
+                    }
                     Ok(bounds.with(eye, s))
                 })
         },

@@ -87,6 +87,28 @@ impl Sphere {
             (0.0..=1.0).contains(&c)
         })
     }
+
+    /// Whether [`Sphere::validate`] passes, without the error it would
+    /// build: the large-scene preparation asks it of every sphere, and
+    /// the checks one field at a time, each with its location, cost a
+    /// tenth of a million-sphere preparation's instructions.
+    #[inline]
+    pub(crate) fn is_valid(&self) -> bool {
+        let m = &self.material;
+        let unit = |v: f32| (0.0..=1.0).contains(&v);
+        // `&`, not `&&`: no branch a field. A range excludes NaN and
+        // infinities except where it is open above.
+        self.center.is_finite()
+            & (self.radius > 0.0)
+            & self.radius.is_finite()
+            & brightness_ok(m.albedo)
+            & unit(m.specular)
+            & (m.shininess >= 0.0)
+            & m.shininess.is_finite()
+            & unit(m.color.r)
+            & unit(m.color.g)
+            & unit(m.color.b)
+    }
 }
 
 /// The ambient light: `A` lights the background, `k * A` a shadowed point.
@@ -321,5 +343,58 @@ fn finite_vec(v: Vec3, at: Location) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::NotFinite(at))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `is_valid` agrees with `validate` on spheres whose fields are now
+    /// and then values at and around the edges of their ranges.
+    #[test]
+    fn is_valid_agrees_with_validate() {
+        let edges = [
+            f32::NAN,
+            f32::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-30,
+            1.0,
+            1.0 + f32::EPSILON,
+            7.0,
+            MAX_BRIGHTNESS,
+            f32::MAX,
+            f32::INFINITY,
+        ];
+        let mut next = crate::testing::uniform(0x5eed_0f5f_e7e5);
+        // A field is an edge value one time in four, else `ok`: spheres
+        // with one bad field, several, and none.
+        let mut value = |ok: f32| {
+            if next() < 0.25 {
+                edges[(next() * edges.len() as f64) as usize % edges.len()]
+            } else {
+                ok
+            }
+        };
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..100_000 {
+            let material = Material::glossy(value(0.5), value(0.3), value(20.0))
+                .with_color(Rgb::new(value(0.2), value(0.9), value(1.0)));
+            let center = Vec3::new(value(1.0), value(-2.0), value(3.0));
+            let sphere = Sphere::new(center, value(0.5), material);
+            let want = sphere.validate(3).is_ok();
+            assert_eq!(sphere.is_valid(), want, "{sphere:?}");
+            if want {
+                valid += 1;
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(
+            valid > 1000 && invalid > 1000,
+            "{valid} valid, {invalid} not"
+        );
     }
 }
