@@ -89,9 +89,9 @@ impl Sphere {
     }
 
     /// Whether [`Sphere::validate`] passes, without the error it would
-    /// build: the large-scene preparation asks it of every sphere, and
-    /// the checks one field at a time, each with its location, cost a
-    /// tenth of a million-sphere preparation's instructions.
+    /// build: the large-scene preparation asks it of every sphere, where
+    /// the checks one field at a time, each with its location, took a
+    /// sixteenth of the preparation's instructions.
     #[inline]
     pub(crate) fn is_valid(&self) -> bool {
         let m = &self.material;
