@@ -77,37 +77,34 @@ impl Sphere {
             sphere: Some(index),
         };
         finite_vec(self.center, at(Field::Center))?;
-        check(self.radius, at(Field::Radius), |r| r > 0.0)?;
+        check(self.radius, at(Field::Radius), radius_ok)?;
         check(self.material.albedo, at(Field::Albedo), brightness_ok)?;
-        check(self.material.specular, at(Field::Specular), |s| {
-            (0.0..=1.0).contains(&s)
-        })?;
-        check(self.material.shininess, at(Field::Shininess), |n| n >= 0.0)?;
-        check_rgb(self.material.color, at(Field::Color), |c| {
-            (0.0..=1.0).contains(&c)
-        })
+        check(self.material.specular, at(Field::Specular), unit_ok)?;
+        check(self.material.shininess, at(Field::Shininess), shininess_ok)?;
+        check_rgb(self.material.color, at(Field::Color), unit_ok)
     }
 
     /// Whether [`Sphere::validate`] passes, without the error it would
     /// build: the large-scene preparation asks it of every sphere, where
     /// the checks one field at a time, each with its location, took a
-    /// sixteenth of the preparation's instructions.
+    /// sixteenth of the preparation's instructions. The same rules as
+    /// `validate`'s, joined with `&`, not `&&`: no branch a field.
     #[inline]
     pub(crate) fn is_valid(&self) -> bool {
         let m = &self.material;
-        let unit = |v: f32| (0.0..=1.0).contains(&v);
-        // `&`, not `&&`: no branch a field. A range excludes NaN and
-        // infinities except where it is open above.
+        let c = m.color;
+        // The rules reject NaN themselves, and every infinity but the
+        // two that the rules open above admit.
         self.center.is_finite()
-            & (self.radius > 0.0)
-            & self.radius.is_finite()
+            & radius_ok(self.radius)
+            & (self.radius < f32::INFINITY)
             & brightness_ok(m.albedo)
-            & unit(m.specular)
-            & (m.shininess >= 0.0)
-            & m.shininess.is_finite()
-            & unit(m.color.r)
-            & unit(m.color.g)
-            & unit(m.color.b)
+            & unit_ok(m.specular)
+            & shininess_ok(m.shininess)
+            & (m.shininess < f32::INFINITY)
+            & unit_ok(c.r)
+            & unit_ok(c.g)
+            & unit_ok(c.b)
     }
 }
 
@@ -260,7 +257,7 @@ impl<S: AsRef<[Sphere]>> SceneOf<S> {
         check(
             self.ambient.surface_ambient,
             at(Field::SurfaceAmbient),
-            |k| (0.0..=1.0).contains(&k),
+            unit_ok,
         )?;
         if let Some(bg) = self.background {
             check_rgb(bg, at(Field::Background), brightness_ok)?;
@@ -314,8 +311,24 @@ pub const MAX_SAMPLES: u32 = 16;
 /// this bound keeps `k*A + a` (and so every brightness) a finite `f32`.
 pub const MAX_BRIGHTNESS: f32 = 1e30;
 
+#[inline]
 fn brightness_ok(v: f32) -> bool {
     (0.0..=MAX_BRIGHTNESS).contains(&v)
+}
+
+#[inline]
+fn unit_ok(v: f32) -> bool {
+    (0.0..=1.0).contains(&v)
+}
+
+#[inline]
+fn radius_ok(r: f32) -> bool {
+    r > 0.0
+}
+
+#[inline]
+fn shininess_ok(n: f32) -> bool {
+    n >= 0.0
 }
 
 fn check(value: f32, at: Location, ok: impl Fn(f32) -> bool) -> Result<(), Error> {
