@@ -67,6 +67,7 @@ mod frame;
 mod frame_in;
 mod kernel;
 mod math;
+mod prefetch;
 mod prepared;
 mod scene;
 mod shade;

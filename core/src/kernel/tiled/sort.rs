@@ -14,6 +14,12 @@
 //! split: the sort is stable and key and index together are unique.
 
 use crate::fork::{self, Fork};
+use crate::prefetch::prefetch;
+
+/// How far ahead of each write a pass names the cache line of its run,
+/// in words: four lines. (Two and four lines did equally well on the 2^17
+/// cloud's sorts; the prefetch is what matters, `crate::prefetch`.)
+const AHEAD: usize = 64;
 
 /// Records below which a sort is not split between threads (small in the
 /// tests, so that they split several times).
@@ -97,6 +103,7 @@ fn split_sort<F: Fork, const W: usize>(
             let mut at = [0usize; 256];
             for r in half {
                 let v = digit(r, d);
+                prefetch(runs[v].as_ptr().wrapping_add(at[v] + AHEAD / W));
                 runs[v][at[v]] = *r;
                 at[v] += 1;
             }
@@ -149,7 +156,9 @@ fn radix<const W: usize>(records: &mut [[u32; W]], scratch: &mut [[u32; W]]) {
         };
         for r in from {
             let b = digit(r, d);
-            to[count[b] as usize] = *r;
+            let at = count[b] as usize;
+            prefetch(to.as_ptr().wrapping_add(at + AHEAD / W));
+            to[at] = *r;
             count[b] += 1;
         }
         in_scratch = !in_scratch;
