@@ -1,12 +1,15 @@
 //! A hint that memory is about to be written or read, for the passes of
-//! a large frame's preparation whose writes land far apart.
+//! a large frame's preparation that touch memory far apart.
 //!
-//! A radix pass scatters its records into 256 runs at once: each run is
-//! written in order, but no hardware prefetcher follows 256 streams, so
-//! every new cache line of a run waited on memory. Naming the line a few
-//! records ahead of each write lets those misses overlap (the 2^17
-//! cloud's depth sorts took about a third less time,
-//! `benches/README.md`, "Prefetching the sorts' runs").
+//! - A radix pass scatters its records into 256 runs at once: each run
+//!   is written in order, but no hardware prefetcher follows 256
+//!   streams, so every new cache line of a run waited on memory. Naming
+//!   the line a few records ahead of each write lets those misses
+//!   overlap (the 2^17 cloud's depth sorts took about a third less time).
+//! - The spheres are read in curve order, at random in the scene: the
+//!   batch after next is named while this batch is prepared.
+//!
+//! The figures are in `benches/README.md`, "Prefetching the sorts' runs".
 //!
 //! On targets without such an instruction (or without a cache) the hint
 //! is nothing.

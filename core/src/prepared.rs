@@ -43,6 +43,7 @@ use heapless::Vec;
 
 use crate::fork::{self, Fork};
 use crate::math;
+use crate::prefetch::prefetch;
 use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 
 /// One sphere as the kernels see it, in the frame's camera-space units:
@@ -526,11 +527,22 @@ impl Setup {
     fn gather(&self, spheres: &[Sphere], order: &[[u32; 2]], mut push: impl FnMut(Ball)) {
         // Read at random, so in batches: a tight loop of copies keeps a
         // batch's loads in flight together, where one load before each
-        // sphere's long computation waits alone.
+        // sphere's long computation waits alone. The spheres of the batch
+        // after next are prefetched meanwhile, so that their loads overlap
+        // the computing of this batch's balls too (the 2^20 cloud's
+        // spheres pass took about 0.75x the time, `benches/README.md`,
+        // "Prefetching the sorts' runs").
         let mut batch = [Sphere::new(glam::Vec3::ZERO, 1.0, crate::Material::matte(0.0)); BATCH];
-        for chunk in order.chunks(BATCH) {
+        for (k, chunk) in order.chunks(BATCH).enumerate() {
             for (slot, rec) in batch.iter_mut().zip(chunk) {
                 *slot = spheres[rec[1] as usize];
+            }
+            let ahead = (k + 2) * BATCH;
+            for rec in order.get(ahead..).unwrap_or_default().iter().take(BATCH) {
+                // Both ends: a sphere may straddle two cache lines.
+                let first = spheres.as_ptr().wrapping_add(rec[1] as usize);
+                prefetch(first);
+                prefetch(first.cast::<u8>().wrapping_add(size_of::<Sphere>() - 1));
             }
             for (s, rec) in batch.iter().zip(chunk) {
                 if let Some(ball) = self.ball(rec[1] as usize, s) {
