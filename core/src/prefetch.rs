@@ -9,7 +9,7 @@
 //! - The spheres are read in curve order, at random in the scene: the
 //!   batch after next is named while this batch is prepared.
 //!
-//! The figures are in `benches/README.md`, "Prefetching the sorts' runs".
+//! The figures are in `benches/README.md`, "Prefetching the sorts' runs and the spheres".
 //!
 //! On targets without such an instruction (or without a cache) the hint
 //! is nothing.

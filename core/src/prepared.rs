@@ -530,8 +530,8 @@ impl Setup {
         // sphere's long computation waits alone. The spheres of the batch
         // after next are prefetched meanwhile, so that their loads overlap
         // the computing of this batch's balls too (the 2^20 cloud's
-        // spheres pass took about 0.75x the time, `benches/README.md`,
-        // "Prefetching the sorts' runs").
+        // spheres pass took about 0.8x the time, `benches/README.md`,
+        // "Prefetching the sorts' runs and the spheres").
         let mut batch = [Sphere::new(glam::Vec3::ZERO, 1.0, crate::Material::matte(0.0)); BATCH];
         for (k, chunk) in order.chunks(BATCH).enumerate() {
             for (slot, rec) in batch.iter_mut().zip(chunk) {
