@@ -21,6 +21,8 @@
 //! [`CameraPath`], whose [`CameraPath::camera_at`] is the camera at a time.
 
 use serde::Deserialize;
+
+use crate::scene_file::three;
 use spherecast_core::{Camera, Vec3};
 
 /// The `[camera_path]` table as written. Exactly one of its three forms
@@ -43,6 +45,7 @@ pub struct PathTable {
 #[serde(deny_unknown_fields)]
 struct KeyTable {
     time: f64,
+    #[serde(default, with = "three::option")]
     eye: Option<[f64; 3]>,
     pan: Option<f64>,
     tilt: Option<f64>,
@@ -52,6 +55,7 @@ struct KeyTable {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OrbitTable {
+    #[serde(with = "three")]
     center: [f64; 3],
     radius: f64,
     #[serde(default)]
@@ -71,6 +75,7 @@ fn one() -> f64 {
 #[serde(deny_unknown_fields)]
 struct MoveTable {
     seconds: f64,
+    #[serde(default, with = "three::option")]
     track: Option<[f64; 3]>,
     pan: Option<f64>,
     tilt: Option<f64>,

@@ -16,6 +16,8 @@ use spherecast_core::{Ambient, Camera, Field, Location, Material, Rgb, Sphere, V
 use crate::path::{CameraPath, PathTable};
 use crate::{Error, HostScene, MAX_SPHERES};
 
+pub(crate) mod three;
+
 /// Reads and checks the scene file at `path`.
 ///
 /// # Errors
@@ -233,7 +235,8 @@ fn reword(message: &str, key: Option<&str>) -> String {
     {
         return format!("must be {wanted}: {big} is too large");
     } else if let Ok(length) = found.parse::<usize>() {
-        format!("{length} values")
+        let values = if length == 1 { "value" } else { "values" };
+        format!("{length} {values}")
     } else if let Some(v) = found.strip_prefix("floating point ") {
         v.trim_matches('`').to_owned()
     } else if let Some(v) = found.strip_prefix("integer ") {
@@ -292,6 +295,7 @@ struct ImageTable {
     #[serde(default = "default_surface_ambient")]
     surface_ambient: f64,
     /// Missing means the ambient grey.
+    #[serde(default, with = "three::option")]
     background: Option<[f64; 3]>,
     /// Signed, as `width` is.
     #[serde(default = "default_samples")]
@@ -301,6 +305,7 @@ struct ImageTable {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraTable {
+    #[serde(with = "three")]
     eye: [f64; 3],
     focal_length: f64,
     #[serde(default)]
@@ -312,12 +317,14 @@ struct CameraTable {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightTable {
+    #[serde(with = "three")]
     direction: [f64; 3],
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SphereTable {
+    #[serde(with = "three")]
     center: [f64; 3],
     radius: f64,
     albedo: f64,
@@ -325,7 +332,7 @@ struct SphereTable {
     specular: f64,
     #[serde(default = "default_shininess")]
     shininess: f64,
-    #[serde(default = "default_color")]
+    #[serde(default = "default_color", with = "three")]
     color: [f64; 3],
 }
 
@@ -342,7 +349,7 @@ struct TableEntry {
     specular: f64,
     #[serde(default = "default_shininess")]
     shininess: f64,
-    #[serde(default = "default_color")]
+    #[serde(default = "default_color", with = "three")]
     color: [f64; 3],
 }
 
@@ -471,6 +478,10 @@ mod tests {
             (
                 "invalid length 2, expected an array of length 3",
                 "must be an array of 3 numbers, not 2 values",
+            ),
+            (
+                "invalid length 1, expected an array of length 3",
+                "must be an array of 3 numbers, not 1 value",
             ),
             (
                 "invalid type: integer `3`, expected struct ImageTable",

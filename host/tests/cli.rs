@@ -277,6 +277,55 @@ fn wrong_types_name_the_field() {
 }
 
 #[test]
+fn arrays_of_more_than_three_numbers_are_refused() {
+    // serde's arrays read the first three values and dropped the rest:
+    // these all rendered, the extra numbers ignored.
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            LIGHT,
+            &spheres(&format!("{GOOD_SPHERE}\ncolor = [0.5, 0.2, 0.1, 9.0]")),
+        ),
+        &["sphere[2].color: must be an array of 3 numbers, not 4 values"],
+    );
+    bad_scene(
+        &scene_text(
+            &format!("{IMAGE}\nbackground = [0.1, 0.2, 0.3, 0.4, 0.5]"),
+            CAMERA,
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["image.background: must be an array of 3 numbers, not 5 values"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            CAMERA,
+            "direction = [1.0, -5.0, -2.0, 0.0]",
+            &spheres(GOOD_SPHERE),
+        ),
+        &["light.direction: must be an array of 3 numbers, not 4 values"],
+    );
+    bad_scene(
+        &scene_text(
+            IMAGE,
+            "eye = [0.0]\nfocal_length = 30.0",
+            LIGHT,
+            &spheres(GOOD_SPHERE),
+        ),
+        &["camera.eye: must be an array of 3 numbers, not 1 value"],
+    );
+    bad_scene(
+        &format!(
+            "{}[camera_path]\n[[camera_path.key]]\ntime = 0.0\neye = [0.0, 0.0, -20.0, 1.0]\n",
+            good_scene()
+        ),
+        &["camera_path.key[0].eye: must be an array of 3 numbers, not 4 values"],
+    );
+}
+
+#[test]
 fn type_errors_use_no_rust_words_and_duplicate_keys_are_named() {
     for message in [
         bad_scene(
