@@ -26,6 +26,7 @@
 //! `cargo test --release -p spherecast --lib table -- --ignored --nocapture`).
 
 use std::fs::File;
+use std::io::Read as _;
 use std::path::Path;
 
 use spherecast_core::{Field, Material, Rgb, Sphere, Vec3};
@@ -86,9 +87,12 @@ pub fn read_table(
     defaults: &TableDefaults,
     first_index: usize,
 ) -> Result<Vec<Sphere>, Error> {
-    let fail = |line: Option<u64>, message: String| Error::Table {
+    // The line a csv position is on, counted from its byte offset: the
+    // csv reader's own line numbers are short by one for each CRLF line
+    // and each blank line before the position (rust-csv issues 395, 208).
+    let fail = |at: Option<&csv::Position>, message: String| Error::Table {
         path: path.to_owned(),
-        line,
+        line: at.map(|at| line_of(path, at.byte()).unwrap_or(at.line())),
         message,
     };
     let file =
@@ -99,7 +103,7 @@ pub fn read_table(
         .from_reader(file);
     // The sphere index a csv error belongs to (the row being read).
     let csv_error = |e: csv::Error, index: usize| {
-        let line = e.position().map(csv::Position::line);
+        let line = e.position().cloned();
         let message = match e.kind() {
             csv::ErrorKind::UnequalLengths {
                 expected_len, len, ..
@@ -110,13 +114,17 @@ pub fn read_table(
             csv::ErrorKind::Io(io) => format!("cannot read the sphere table: {io}"),
             _ => crate::error::one_line(&e.to_string()),
         };
-        fail(line, message)
+        fail(line.as_ref(), message)
     };
 
     let header = reader
         .byte_headers()
         .map_err(|e| csv_error(e, first_index))?;
-    let at = columns(header).map_err(|message| fail(Some(1), message))?;
+    let header_at = header
+        .position()
+        .cloned()
+        .unwrap_or_else(csv::Position::new);
+    let at = columns(header).map_err(|message| fail(Some(&header_at), message))?;
     // The columns present as (place in COLUMNS, place in a row), in the
     // row's order, so that a row's first bad field is the one reported.
     let mut present: Vec<(usize, usize)> = at
@@ -147,7 +155,7 @@ pub fn read_table(
         {
             break;
         }
-        let line = record.position().map(csv::Position::line);
+        let line = record.position();
         let mut v = base;
         for &(c, k) in &present {
             // Trimmed here rather than by the reader, which would copy
@@ -187,6 +195,35 @@ pub fn read_table(
         spheres.push(sphere);
     }
     Ok(spheres)
+}
+
+/// The 1-based line of the record the csv reader placed at byte
+/// `offset` of the file at `path`: one more than the line ends before
+/// it, a line ending in `\n`, `\r\n` or a lone `\r` (the reader's
+/// three). The reader's offset is where it began to read the record, so
+/// before any blank lines it skipped: those are counted too, up to the
+/// record's first byte. Read again from the start, which only an error
+/// pays for; `None` if the file cannot be read.
+fn line_of(path: &Path, offset: u64) -> Option<u64> {
+    let mut file = std::io::BufReader::new(File::open(path).ok()?);
+    let (mut at, mut ends, mut after_cr) = (0u64, 0u64, false);
+    let mut chunk = [0u8; 1 << 16];
+    loop {
+        let n = file.read(&mut chunk).ok()?;
+        if n == 0 {
+            return Some(ends + 1);
+        }
+        for &b in &chunk[..n] {
+            let end = b == b'\r' || b == b'\n';
+            if at >= offset && !end {
+                return Some(ends + 1);
+            }
+            // A `\r\n` ends its line at the `\r`.
+            ends += u64::from(b == b'\r' || (b == b'\n' && !after_cr));
+            after_cr = b == b'\r';
+            at += 1;
+        }
+    }
 }
 
 /// Where each of [`COLUMNS`] is in a row, from the header; the message
@@ -411,6 +448,30 @@ mod tests {
     fn a_byte_order_mark_and_crlf_lines_are_fine() {
         let s = read("\u{feff}x,y,z,radius\r\n1,2,3,4\r\n", 0).unwrap();
         assert_eq!(s[0].center, Vec3::new(1.0, 2.0, 3.0));
+    }
+
+    #[test]
+    fn lines_are_counted_across_crlf_blank_lines_and_quoted_line_ends() {
+        // The csv reader's own line numbers were one short for each CRLF
+        // line and each blank line before the row.
+        let bad = "6,0,10,-3";
+        for (text, line) in [
+            (format!("x,y,z,radius\r\n0,0,10,5\r\n{bad}\r\n"), 3),
+            (format!("x,y,z,radius\r\n0,0,10,5\r\n\r\n{bad}\r\n"), 4),
+            (format!("x,y,z,radius\n0,0,10,5\n\n\n{bad}\n"), 5),
+            (format!("x,y,z,radius\n\n0,0,10,5\n{bad}"), 4),
+            (format!("\n\nx,y,z,radius\n{bad}\n"), 4),
+            (format!("x,y,z,radius\r0,0,10,5\r\r{bad}\r"), 4),
+            (format!("x,y,z,radius\n0,0,10,\"5\n\"\n{bad}\n"), 4),
+        ] {
+            let message = error(&text, 0);
+            assert!(
+                message.starts_with(&format!("atoms.csv:{line}: column radius: -3")),
+                "{text:?}: {message}"
+            );
+        }
+        let text = "\r\n\r\nx,y,z,radius,spin\r\n1,2,3,4,5\r\n";
+        assert!(error(text, 0).starts_with("atoms.csv:3: column `spin`"));
     }
 
     #[test]
