@@ -192,8 +192,10 @@ enum Command {
     /// Time the render alone (no parsing, no toning, no file output).
     ///
     /// The last line printed is the summary: kernel, size, spheres,
-    /// threads, median and best time per frame, Mrays/s (one ray per
-    /// pixel) and the instruction set the binary was built for.
+    /// samples, grey or rgb, threads, median and best time per frame,
+    /// Mrays/s (pixels times samples squared, the rays cast), the time to
+    /// prepare the frame, and the instruction set the binary was built
+    /// for.
     ///
     /// Example: spherecast bench fig8 --scale 5 --threads 1
     Bench(BenchArgs),
@@ -225,7 +227,9 @@ enum Command {
 #[derive(Args)]
 struct RenderArgs {
     /// The scene file: TOML in MODEL.md's format (`spherecast scene fig1`
-    /// prints a complete one); `-` reads it from standard input.
+    /// prints a complete one), or a molecule (`.pdb`, `.cif`, `.xyz`:
+    /// an atom a sphere, CPK colours, the camera framing it); `-` reads
+    /// TOML from standard input.
     scene: PathBuf,
     /// The image to write; `.png` or `.pfm` picks the format. `-` writes
     /// it to standard output (then --format says which).
@@ -306,8 +310,8 @@ impl Default for FiguresArgs {
 
 #[derive(Args)]
 struct BenchArgs {
-    /// A scene file path, a preset name (fig1 .. fig10), or `-` to read
-    /// the scene from standard input.
+    /// A scene file path (TOML or a molecule, as for `render`), a preset
+    /// name (fig1 .. fig10), or `-` to read the scene from standard input.
     scene: String,
     /// Frames to time (after one untimed warm-up frame).
     #[arg(long, value_name = "R", default_value = "10", allow_negative_numbers = true,
