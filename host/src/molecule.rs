@@ -113,7 +113,7 @@ fn read_pdbtbx(path: &Path, kind: Kind) -> Result<Vec<Atom>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot open: {e}"))?;
     let text = text_of(&bytes);
     let text = match kind {
-        Kind::Pdb => std::borrow::Cow::Owned(complete_pdb(&text)),
+        Kind::Pdb => std::borrow::Cow::Owned(complete_pdb(&text)?),
         _ => text,
     };
     let mut options = pdbtbx::ReadOptions::new();
@@ -188,13 +188,23 @@ fn without_panics<T>(read: impl FnOnce() -> T) -> Result<T, String> {
 /// leave the element columns (77-78) blank. Such a line gets occupancy 1
 /// and B factor 0 where they are missing, and the element the PDB format
 /// puts in the name's first two columns ([`element_of_name`]). A line cut
-/// inside its coordinates is left as it is, for pdbtbx to reject.
-fn complete_pdb(text: &str) -> String {
+/// before its coordinates end is an error: pdbtbx rejects most of them,
+/// but let a bare `ATOM` at the end of a cut file through, unread.
+fn complete_pdb(text: &str) -> Result<String, String> {
     let mut out = String::with_capacity(text.len() + text.len() / 8);
-    for line in text.lines() {
-        let record = line.get(..6);
-        let hetero = record == Some("HETATM");
-        if !(hetero || record == Some("ATOM  ")) || line.len() < 54 || !line.is_ascii() {
+    for (n, line) in text.lines().enumerate() {
+        let record = line.get(..6).unwrap_or(line).trim_end();
+        let hetero = record == "HETATM";
+        let atom = hetero || record == "ATOM";
+        if atom && line.len() < 54 {
+            return Err(format!(
+                "line {}: Line too short: the {record} record ends at column {}, \
+                 before its coordinates end (column 54)",
+                n + 1,
+                line.chars().count(),
+            ));
+        }
+        if !atom || !line.is_ascii() {
             out.push_str(line);
             out.push('\n');
             continue;
@@ -216,7 +226,7 @@ fn complete_pdb(text: &str) -> String {
         out.push_str(&fixed);
         out.push('\n');
     }
-    out
+    Ok(out)
 }
 
 /// Deuterium or tritium (`D`, `T`, any case), which pdbtbx does not know
@@ -251,12 +261,20 @@ fn element_of_name(name: &str, hetero: bool) -> Option<&'static str> {
         .or_else(one)
 }
 
-/// pdbtbx's first breaking error (or its first error) as one line: its
-/// title, where, and its explanation.
+/// pdbtbx's first breaking error, else its first error that fails the
+/// loose checks, else its first error, as one line: its title, where, and
+/// its explanation. (Not simply the first: a file cut inside an `ATOM`
+/// line was blamed on a short `HEADER`, a warning the loose checks let
+/// through.)
 fn describe(errors: &[pdbtbx::PDBError]) -> String {
     let first = errors
         .iter()
         .find(|e| e.level() == pdbtbx::ErrorLevel::BreakingError)
+        .or_else(|| {
+            errors
+                .iter()
+                .find(|e| e.fails(pdbtbx::StrictnessLevel::Loose))
+        })
         .or(errors.first());
     let Some(e) = first else {
         return "not a readable structure".into();
@@ -916,14 +934,36 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
             let got = error(name, text);
             assert!(got.starts_with(want), "{got}");
         }
-        // Lines on which pdbtbx 0.12 panics (its residue name `expect`ed):
-        // a short `ATOM` line, and a whole one with a blank residue name.
+        // A file cut inside or right after an atom line's record name, or
+        // inside its coordinates, after a HEADER shorter than the format's
+        // 66 columns (which the loose checks let through): the cut line is
+        // named, not the HEADER. A bare `ATOM` had been read as no atom.
+        let atom = ALANINE.lines().next().unwrap();
+        for (cut, ends) in [(6, 6), (4, 4), (25, 25), (50, 50)] {
+            let text = format!("HEADER    ALANINE\n{atom}\n{}\n", &atom[..cut]);
+            let got = error("cut.pdb", &text);
+            let want = format!(
+                "cut.pdb: line 3: Line too short: the ATOM record ends at column {ends}, \
+                 before its coordinates end (column 54)"
+            );
+            assert_eq!(got, want, "{text:?}");
+        }
+        // Not a number where a coordinate is, after such a HEADER: pdbtbx's
+        // error of that line, not its warning of the HEADER.
+        let bad_number = atom.replacen("11.104", "11.1x4", 1);
+        let got = error("x.pdb", &format!("HEADER    ALANINE\n{bad_number}\n"));
+        assert!(got.starts_with("x.pdb: line 2: "), "{got}");
+        // A line on which pdbtbx 0.12 panics (its residue name `expect`ed):
+        // a whole one with a blank residue name. (A short `ATOM` line did
+        // too, before the check above.)
+        assert!(
+            error("garbage.pdb", "garbage\nATOM  xx\n").starts_with(
+                "garbage.pdb: line 2: Line too short: the ATOM record ends at column 8,"
+            )
+        );
         let blank_residue =
             "ATOM      1  N       A   1      11.104   6.134  -6.504  1.00  0.00           N\n";
-        for (name, text) in [
-            ("garbage.pdb", "garbage\nATOM  xx\n"),
-            ("blank.pdb", blank_residue),
-        ] {
+        for (name, text) in [("blank.pdb", blank_residue)] {
             let got = error(name, text);
             assert!(
                 got.starts_with(&format!(
