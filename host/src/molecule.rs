@@ -963,15 +963,11 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
         );
         let blank_residue =
             "ATOM      1  N       A   1      11.104   6.134  -6.504  1.00  0.00           N\n";
-        for (name, text) in [("blank.pdb", blank_residue)] {
-            let got = error(name, text);
-            assert!(
-                got.starts_with(&format!(
-                    "{name}: not a structure pdbtbx can read (it gave up: "
-                )),
-                "{got}"
-            );
-        }
+        let got = error("blank.pdb", blank_residue);
+        assert!(
+            got.starts_with("blank.pdb: not a structure pdbtbx can read (it gave up: "),
+            "{got}"
+        );
         // Whatever the panic says, the error is one line.
         let two_lines = without_panics(|| -> u8 { panic!("first\n  second") });
         assert_eq!(
