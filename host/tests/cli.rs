@@ -701,12 +701,22 @@ fn molecules_render_framed_and_fit_frames_any_scene() {
     let xyz = "8\nwater and methane\nO 0.0 0.0 0.0\nH 0.96 0.0 0.0\nH -0.24 0.93 0.0\n\
                C 4.0 0.0 0.0\nH 4.63 0.63 0.63\nH 3.37 -0.63 0.63\nH 3.37 0.63 -0.63\nH 4.63 -0.63 -0.63\n";
     fs::write(dir.path().join("m.xyz"), xyz).unwrap();
-    // A file on which the PDB parser panics: one line, exit 2, no file.
-    fs::write(dir.path().join("bad.pdb"), "garbage\nATOM  xx\n").unwrap();
+    // A file on which the PDB parser panics (pdbtbx 0.12 `expect`s a
+    // residue name): one line, exit 2, no file.
+    let blank_residue =
+        "ATOM      1  N       A   1      11.104   6.134  -6.504  1.00  0.00           N\n";
+    fs::write(dir.path().join("bad.pdb"), blank_residue).unwrap();
     fails(
         dir.path(),
         &["render", "bad.pdb", "-o", "bad.png"],
-        &["bad.pdb: not a structure pdbtbx can read"],
+        &["bad.pdb: not a structure pdbtbx can read (it gave up: "],
+    );
+    // A cut one (it panicked too, before the line check): the line named.
+    fs::write(dir.path().join("cut.pdb"), "garbage\nATOM  xx\n").unwrap();
+    fails(
+        dir.path(),
+        &["render", "cut.pdb", "-o", "cut.png"],
+        &["cut.pdb: line 2: Line too short: the ATOM record ends at column 8"],
     );
     succeeds(dir.path(), &["render", "m.xyz", "-o", "m.png"]);
     let (w, h, _, pixels) = decode_png_of(&dir.path().join("m.png"), png::ColorType::Rgb);
