@@ -652,16 +652,24 @@ fn encode_apng(
         .map_err(io::Error::other)?;
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
     let mut spent = Duration::ZERO;
+    let mut written = 0u32;
     for frame in rx {
         let began = Instant::now();
         writer
             .write_image_data(&frame.samples)
             .map_err(io::Error::other)?;
         spent += began.elapsed();
+        written += 1;
         progress.tick();
     }
-    // Short of frames (the renderer stopped): an error, and the file is
-    // not kept.
+    // Short of frames (the renderer stopped): an error, so the file is not
+    // kept. Counted here: the encoder's `finish` does not check the count
+    // unless told to validate the sequence.
+    if written != frames {
+        return Err(io::Error::other(format!(
+            "{written} of {frames} frames were rendered"
+        )));
+    }
     writer.finish().map_err(io::Error::other)?;
     Ok(spent)
 }

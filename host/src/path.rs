@@ -345,8 +345,18 @@ fn keyframes(tables: &[KeyTable]) -> Result<Keys, String> {
             keys.tilt.push((time, finite(&at("tilt"), tilt)?));
         }
         if let Some(f) = key.focal_length {
-            keys.focal_length
-                .push((time, positive(&at("focal_length"), f)?));
+            let f = positive(&at("focal_length"), f)?;
+            // The camera holds it in f32: a focal length that rounds to 0
+            // there is no lens.
+            if f as f32 == 0.0 {
+                return Err(format!(
+                    "{} = {}: must be at least {:e} (it rounds to 0 in f32)",
+                    at("focal_length"),
+                    shortest(f),
+                    f32::from_bits(1)
+                ));
+            }
+            keys.focal_length.push((time, f));
         }
     }
     Ok(keys)
@@ -354,14 +364,36 @@ fn keyframes(tables: &[KeyTable]) -> Result<Keys, String> {
 
 fn orbit_path(o: &OrbitTable) -> Result<Orbit, String> {
     let at = |field: &str| format!("camera_path.orbit.{field}");
-    Ok(Orbit {
+    let orbit = Orbit {
         center: finite3(&at("center"), o.center)?,
         radius: positive(&at("radius"), o.radius)?,
         height: finite(&at("height"), o.height)?,
         turns: finite(&at("turns"), o.turns)?,
         seconds: positive(&at("seconds"), o.seconds)?,
         start: finite(&at("start"), o.start)?,
-    })
+    };
+    // Every camera of the orbit must be finite in f32: the eye's farthest
+    // reach on each axis, and the last pan (the first is `start`).
+    let c = orbit.center;
+    let reach = [
+        c[0].abs() + orbit.radius,
+        (c[1] + orbit.height).abs(),
+        c[2].abs() + orbit.radius,
+    ];
+    if reach.iter().any(|&x| x > LIMIT) {
+        return Err(format!(
+            "{}: center, radius and height take the eye beyond f32's range (3.4e38)",
+            at("radius")
+        ));
+    }
+    if orbit.angle(orbit.seconds).abs() > LIMIT {
+        return Err(format!(
+            "{} = {}: start + 360 * turns is beyond f32's range (3.4e38)",
+            at("turns"),
+            shortest(orbit.turns)
+        ));
+    }
+    Ok(orbit)
 }
 
 /// Moves as keys: one key with every value at time 0 (the scene's
@@ -404,14 +436,29 @@ fn move_path(moves: &[MoveTable], camera: &Camera) -> Result<Keys, String> {
             // cameras that the model's moves give.
             let moved = Vec3::from_array(eye.map(|x| x as f32))
                 + Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+            if !moved.is_finite() {
+                return Err(format!(
+                    "{}: moves the eye beyond f32's range (3.4e38)",
+                    at("track")
+                ));
+            }
             eye = moved.to_array().map(f64::from);
         }
-        if let Some(d) = m.pan {
-            pan = f64::from(pan as f32 + finite(&at("pan"), d)? as f32);
-        }
-        if let Some(d) = m.tilt {
-            tilt = f64::from(tilt as f32 + finite(&at("tilt"), d)? as f32);
-        }
+        // The angles as the moves add them, in f32.
+        let turn = |field: &str, angle: f64, d: Option<f64>| -> Result<f64, String> {
+            let Some(d) = d else { return Ok(angle) };
+            let turned = angle as f32 + finite(&at(field), d)? as f32;
+            if turned.is_finite() {
+                Ok(f64::from(turned))
+            } else {
+                Err(format!(
+                    "{}: turns the {field} beyond f32's range (3.4e38)",
+                    at(field)
+                ))
+            }
+        };
+        pan = turn("pan", pan, m.pan)?;
+        tilt = turn("tilt", tilt, m.tilt)?;
         time += seconds;
         finite(&at("seconds"), time)?;
         push(&mut keys, time, eye, pan, tilt);

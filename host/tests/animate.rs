@@ -449,3 +449,54 @@ fn bad_input_is_one_line_with_no_file_and_no_folder() {
         &["directory `nodir` does not exist"],
     );
 }
+
+#[test]
+fn paths_that_leave_f32s_range_are_refused_before_any_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cam = camera([0.0, 0.0, -20.0], 30.0, 0.0, 0.0);
+    let base = format!("{HEAD}{cam}{LIGHT}{GREY_SPHERES}");
+    let step =
+        |key: &str, value: &str| format!("[[camera_path.move]]\nseconds = 1.0\n{key} = {value}\n");
+    let cases = [
+        (
+            "track.toml",
+            format!(
+                "{base}{}{}",
+                step("track", "[3e38, 0.0, 0.0]"),
+                step("track", "[3e38, 0.0, 0.0]")
+            ),
+            "camera_path.move[1].track: moves the eye beyond f32's range",
+        ),
+        (
+            "pan.toml",
+            format!("{base}{}{}", step("pan", "3e38"), step("pan", "3e38")),
+            "camera_path.move[1].pan: turns the pan beyond f32's range",
+        ),
+        (
+            "turns.toml",
+            format!(
+                "{base}[camera_path.orbit]\ncenter = [0.0, 0.0, 40.0]\nradius = 60.0\n\
+                 turns = 3e38\nseconds = 2.0\n"
+            ),
+            "camera_path.orbit.turns = 3e38: start + 360 * turns is beyond f32's range",
+        ),
+        (
+            "lens.toml",
+            format!("{base}[[camera_path.key]]\ntime = 0.0\nfocal_length = 1e-50\n"),
+            "camera_path.key[0].focal_length = 1e-50: must be at least",
+        ),
+    ];
+    // An APNG the failure must leave as it was (it once replaced it with
+    // the frames rendered before the bad one).
+    fs::write(d.join("keep.png"), b"precious").unwrap();
+    for (name, text, needle) in cases {
+        fs::write(d.join(name), text).unwrap();
+        fails(
+            d,
+            &["animate", name, "-o", "keep.png", "--fps", "2"],
+            &[needle],
+        );
+        assert_eq!(fs::read(d.join("keep.png")).unwrap(), b"precious");
+    }
+}
