@@ -533,6 +533,7 @@ fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
     } else {
         // First, so that `-o adir` says it is a directory.
         output::check_target(&args.output)?;
+        output::check_not_input(&args.output, &args.scene)?;
     }
     let depth = args.pixels.depth.depth();
     let format = match args.format {
@@ -572,7 +573,7 @@ fn render_command(args: &RenderArgs, given: &Given) -> Result<(), Error> {
     }
     args.view.view().apply(&mut scene)?;
     if args.view.fit {
-        scene.camera = spherecast::fit::fit(&scene.camera, &scene.spheres);
+        scene.camera = spherecast::fit::fit(&scene.camera, &scene.spheres).ok_or(Error::Fit)?;
     }
     let renderer = Renderer::new(&args.look, &args.pixels)?;
     if to_stdout {
@@ -640,6 +641,14 @@ fn figures_command(args: &FiguresArgs) -> Result<(), Error> {
         path: args.out_dir.clone(),
         reason: format!("cannot create the directory: {e}"),
     })?;
+    // Every file's place too (a folder named `fig5.png`, a read-only file):
+    // a failure after the first figures were written would leave a mix.
+    for name in preset::names()
+        .map(|name| format!("{name}.png"))
+        .chain([SHEET.to_owned()])
+    {
+        output::check_target(&args.out_dir.join(name))?;
+    }
     let dir = args.out_dir.display().to_string();
     let dir = dir.trim_end_matches(std::path::MAIN_SEPARATOR);
     say(format_args!(

@@ -90,6 +90,21 @@ pub enum Error {
         /// The resulting size error.
         error: spherecast_core::Error,
     },
+    /// `--pan`, `--tilt` or `--track` would take the camera out of
+    /// MODEL.md's range (an eye beyond `f32`'s).
+    #[error("{option}: {}", describe(error))]
+    View {
+        /// The option as given (`--track 0,0,3e38`).
+        option: String,
+        /// The camera field it broke.
+        error: spherecast_core::Error,
+    },
+    /// `--fit` found no eye within `f32`'s range from which every sphere
+    /// is in the image.
+    #[error(
+        "--fit: no eye within f32's range has every sphere in the image (the spheres reach too far for the view)"
+    )]
+    Fit,
     /// An output file name whose extension names no supported format.
     #[error(
         "unsupported output extension in `{}`: use .png or .pfm, or give --format",

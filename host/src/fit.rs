@@ -25,15 +25,21 @@ use spherecast_core::{Camera, Sphere, Vec3};
 /// sphere a hair outside, moved back by the few units in the last place
 /// that it takes.
 ///
-/// No spheres, a camera with no image (`focal_length <= 0`, a zero width
-/// or height) or non-finite values give the camera back unchanged too.
-pub fn fit(camera: &Camera, spheres: &[Sphere]) -> Camera {
+/// No spheres, or a camera with no image (`focal_length <= 0`, a zero
+/// width or height), give the camera back unchanged too. `None`: no eye
+/// within `f32`'s range holds every sphere (a sphere as far out as
+/// `3e38`, or an eye deep inside one of such a radius), or the values are
+/// not finite.
+pub fn fit(camera: &Camera, spheres: &[Sphere]) -> Option<Camera> {
     let Some(view) = View::new(camera) else {
-        return *camera;
+        return Some(*camera);
     };
     let need = view.needed(camera.eye, spheres);
-    if !(need > 0.0 && need.is_finite()) {
-        return *camera;
+    if need.is_nan() || need == f64::INFINITY {
+        return None;
+    }
+    if need <= 0.0 {
+        return Some(*camera);
     }
     let axis = view.to_world.z_axis;
     let eye = camera.eye.as_dvec3();
@@ -51,11 +57,11 @@ pub fn fit(camera: &Camera, spheres: &[Sphere]) -> Camera {
         let ulp = f64::from(fitted.eye.abs().max_element().max(f32::MIN_POSITIVE)) * 2f64.powi(-23);
         back += left.max(ulp);
     }
-    // A move past f32's range helps nobody.
-    if !fitted.eye.is_finite() {
-        return *camera;
+    // A move past f32's range, or one that still leaves a sphere out.
+    if !fitted.eye.is_finite() || view.needed(fitted.eye, spheres) > 0.0 {
+        return None;
     }
-    fitted
+    Some(fitted)
 }
 
 /// The camera's orientation and the inward unit normals of its view's
@@ -206,7 +212,7 @@ mod tests {
         for camera in cameras() {
             let spheres = scatter();
             assert!(overshoot(&camera, &spheres) > 0.0, "{camera:?}");
-            let fitted = fit(&camera, &spheres);
+            let fitted = fit(&camera, &spheres).unwrap();
             let inside = overshoot(&fitted, &spheres);
             // Inside, up to the f32 rotation the test projects with.
             assert!(inside <= 1e-3, "{camera:?}: {inside} px outside");
@@ -226,7 +232,7 @@ mod tests {
             closer.eye += -moved * 1e-3;
             assert!(overshoot(&closer, &spheres) > 0.0, "{camera:?}");
             // Fitting again changes nothing.
-            assert_eq!(fit(&fitted, &spheres), fitted, "{camera:?}");
+            assert_eq!(fit(&fitted, &spheres), Some(fitted), "{camera:?}");
         }
     }
 
@@ -242,24 +248,24 @@ mod tests {
                 })
                 .collect();
             assert!(overshoot(&camera, &spheres) < 0.0);
-            assert_eq!(fit(&camera, &spheres), camera);
+            assert_eq!(fit(&camera, &spheres), Some(camera));
         }
         // A move past f32's range (3e38 off the axis in a view of half
-        // width 0.4 needs 7.5e38).
+        // width 0.4 needs 7.5e38): no camera.
         let camera = cameras()[1];
         assert_eq!((camera.width, camera.focal_length), (320, 400.0));
         let vast = [ball(3e38, 0.0, 0.0, 1.0), ball(-3e38, 0.0, 0.0, 1.0)];
-        assert_eq!(fit(&camera, &vast), camera);
+        assert_eq!(fit(&camera, &vast), None);
         // No spheres, and cameras with no image.
         let camera = cameras()[0];
-        assert_eq!(fit(&camera, &[]), camera);
+        assert_eq!(fit(&camera, &[]), Some(camera));
         let spheres = scatter();
         for mut odd in [camera, camera, camera] {
             odd.focal_length = 0.0;
-            assert_eq!(fit(&odd, &spheres), odd);
+            assert_eq!(fit(&odd, &spheres), Some(odd));
             odd.focal_length = 1.0;
             odd.width = 0;
-            assert_eq!(fit(&odd, &spheres), odd);
+            assert_eq!(fit(&odd, &spheres), Some(odd));
         }
     }
 
@@ -272,7 +278,7 @@ mod tests {
         // 40 * sqrt(120^2 + 32^2).
         let camera = Camera::new(Vec3::new(0.0, 0.0, -20.0), 120.0, 64, 64);
         let spheres = [ball(200.0, 0.0, 40.0, 40.0)];
-        let fitted = fit(&camera, &spheres);
+        let fitted = fit(&camera, &spheres).unwrap();
         let d = (40.0 * (120f64.powi(2) + 32f64.powi(2)).sqrt() + 120.0 * 200.0) / 32.0 - 60.0;
         assert!(
             (f64::from(camera.eye.z - fitted.eye.z) - d).abs() < 1e-3,
@@ -297,9 +303,9 @@ mod tests {
                 )
             })
             .collect();
-        let fitted = fit(&camera, &spheres);
+        let fitted = fit(&camera, &spheres).unwrap();
         assert!(fitted.eye.z < camera.eye.z);
         assert!(overshoot(&fitted, &spheres) <= 1e-2);
-        assert_eq!(fit(&fitted, &spheres), fitted);
+        assert_eq!(fit(&fitted, &spheres), Some(fitted));
     }
 }

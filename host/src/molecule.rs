@@ -554,10 +554,15 @@ const MARGIN: f32 = 0.05;
 /// background.
 ///
 /// # Errors
-/// As [`load_atoms`].
+/// As [`load_atoms`], and atoms so far apart that no camera within
+/// `f32`'s range frames them.
 pub fn load(path: &Path) -> Result<crate::HostScene, Error> {
     let spheres = load_atoms(path)?;
-    let camera = framing_camera(&spheres, SIZE, SIZE);
+    let camera = framing_camera(&spheres, SIZE, SIZE).ok_or_else(|| Error::Molecule {
+        path: path.to_owned(),
+        message: "the atoms lie too far apart to frame: the eye would be beyond f32's range"
+            .to_owned(),
+    })?;
     let mut scene = crate::HostScene::with_spheres(camera, Vec3::new(-1.0, -1.5, -2.0), spheres);
     scene.ambient = spherecast_core::Ambient {
         ambient: 0.6,
@@ -579,8 +584,9 @@ const SIZE: u32 = 1024;
 ///
 /// No spheres give a camera at `(0, 0, -10)`. The size is taken as given
 /// (a zero width or height gives a focal length of 0, which a frame
-/// rejects).
-pub fn framing_camera(spheres: &[Sphere], width: u32, height: u32) -> Camera {
+/// rejects). `None` where no eye within `f32`'s range frames them
+/// ([`crate::fit::fit`]).
+pub fn framing_camera(spheres: &[Sphere], width: u32, height: u32) -> Option<Camera> {
     let shorter = width.min(height) as f32;
     let focal_length = shorter / 2.0 / (FIELD_OF_VIEW / 2.0).to_radians().tan();
     let start = if spheres.is_empty() {
@@ -591,15 +597,16 @@ pub fn framing_camera(spheres: &[Sphere], width: u32, height: u32) -> Camera {
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), s| {
                 (lo.min(s.center - s.radius), hi.max(s.center + s.radius))
             });
-        let centre = (lo + hi) * 0.5;
+        // Halved first: the sum of two coordinates near 3e38 overflows.
+        let centre = lo * 0.5 + hi * 0.5;
         // In front of every sphere, then back as far as the view needs.
         Vec3::new(centre.x, centre.y, lo.z)
     };
     // Fitting with a longer focal length (a narrower view) leaves the
     // margin free around the spheres at the true one.
     let narrow = Camera::new(start, focal_length / (1.0 - 2.0 * MARGIN), width, height);
-    let eye = crate::fit::fit(&narrow, spheres).eye;
-    Camera::new(eye, focal_length, width, height)
+    let eye = crate::fit::fit(&narrow, spheres)?.eye;
+    Some(Camera::new(eye, focal_length, width, height))
 }
 
 #[cfg(test)]
@@ -1033,7 +1040,7 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
     fn the_framing_camera_holds_every_atom_with_a_margin() {
         for (w, h) in [(256, 256), (640, 200), (90, 300)] {
             let spheres = blob();
-            let camera = framing_camera(&spheres, w, h);
+            let camera = framing_camera(&spheres, w, h).unwrap();
             assert_eq!((camera.pan, camera.tilt), (0.0, 0.0));
             assert_eq!((camera.width, camera.height), (w, h));
             let shorter = w.min(h) as f32;
@@ -1044,16 +1051,16 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
             assert!((camera.eye.y - 43.0).abs() < 1e-4);
             assert!(camera.eye.z < -100.0 - 1.7);
             // Every atom inside: fitting does not move the eye...
-            assert_eq!(crate::fit::fit(&camera, &spheres), camera);
+            assert_eq!(crate::fit::fit(&camera, &spheres), Some(camera));
             // ... even with the margin taken off, just...
             let mut tight = camera;
             tight.focal_length /= 1.0 - 2.0 * MARGIN;
-            assert_eq!(crate::fit::fit(&tight, &spheres).eye, camera.eye);
+            assert_eq!(crate::fit::fit(&tight, &spheres).unwrap().eye, camera.eye);
             // ... but a little more than the margin, and it must.
             tight.focal_length *= 1.001;
-            assert!(crate::fit::fit(&tight, &spheres).eye.z < camera.eye.z);
+            assert!(crate::fit::fit(&tight, &spheres).unwrap().eye.z < camera.eye.z);
         }
-        let none = framing_camera(&[], 10, 10);
+        let none = framing_camera(&[], 10, 10).unwrap();
         assert_eq!(none.eye, Vec3::new(0.0, 0.0, -10.0));
     }
 
@@ -1061,8 +1068,8 @@ HETATM 3 H H2 . HOH A 1 . ? -0.760 0.590 0.000 1.00 0.00 ? 1 HOH A H2 1
     fn a_loaded_molecule_is_framed() {
         let (_dir, path) = file("ala.pdb", ALANINE);
         let spheres = load_atoms(&path).unwrap();
-        let camera = framing_camera(&spheres, 320, 240);
-        assert_eq!(crate::fit::fit(&camera, &spheres), camera);
+        let camera = framing_camera(&spheres, 320, 240).unwrap();
+        assert_eq!(crate::fit::fit(&camera, &spheres), Some(camera));
         assert!(camera.eye.z < -6.504 - 1.55);
     }
 }

@@ -248,6 +248,29 @@ pub fn check_target(path: &Path) -> Result<PathBuf, Error> {
     }
 }
 
+/// Refuses an output that is the file `input` (a scene or table the
+/// command reads), under any name or through any link: writing it would
+/// replace what was read with an image. An output or input that does not
+/// exist (a preset name, `-`) is no such file.
+///
+/// # Errors
+/// [`Error::OutputPath`] naming the input.
+pub fn check_not_input(output: &Path, input: &Path) -> Result<(), Error> {
+    let (Ok(out), Ok(read)) = (fs::canonicalize(output), fs::canonicalize(input)) else {
+        return Ok(());
+    };
+    if out == read {
+        return Err(Error::OutputPath {
+            path: output.to_owned(),
+            reason: format!(
+                "it is the input file `{}`, which would be replaced by the image",
+                input.display()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The path a chain of symbolic links at `path` ends in (`path` itself
 /// when it is no link). A relative link is read from the link's own
 /// directory, as the system does.

@@ -99,8 +99,23 @@ fn parse_in(
     };
     let mut scene = file.into_scene().map_err(scene_error)?;
     // The tables' spheres after the [[sphere]] entries, in file order.
-    for table in tables {
+    for (k, table) in tables.iter().enumerate() {
         let defaults = table.defaults();
+        // The entry's own values are checked even where every row has the
+        // column (the rows would not show a bad default).
+        let probe = Sphere::new(Vec3::ZERO, 1.0, defaults.material);
+        if let Err(error) = probe.validate(0) {
+            let message = crate::error::describe(&error).replacen(
+                "sphere[0]",
+                &format!("sphere_table[{k}]"),
+                1,
+            );
+            return Err(Error::Syntax {
+                origin: origin.to_owned(),
+                position: None,
+                message,
+            });
+        }
         let path = folder.join(&table.path);
         let rows = crate::table::read_table(&path, &defaults, scene.spheres.len())?;
         scene.spheres.extend(rows);
@@ -413,7 +428,8 @@ impl SceneFile {
         );
         camera.pan = self.camera.pan as f32;
         camera.tilt = self.camera.tilt as f32;
-        let mut scene = HostScene::with_spheres(camera, vec3(self.light.direction), Vec::new());
+        let mut scene =
+            HostScene::with_spheres(camera, direction(self.light.direction), Vec::new());
         scene.ambient = Ambient {
             ambient: self.image.ambient as f32,
             surface_ambient: self.image.surface_ambient as f32,
@@ -442,6 +458,24 @@ fn color(c: [f64; 3]) -> Rgb {
 
 fn vec3(v: [f64; 3]) -> Vec3 {
     Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+/// The light's direction in `f32`: where its components are so small or
+/// so large that `f32` would round them to 0 or to infinity (any non-zero
+/// vector is a direction in MODEL.md), scaled first by a power of two,
+/// which is exact and changes no direction, to a largest component in
+/// `(1/2, 1]`. Other vectors are kept as written.
+fn direction(v: [f64; 3]) -> Vec3 {
+    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(largest.is_finite() && largest > 0.0)
+        || (2f64.powi(-60)..=2f64.powi(60)).contains(&largest)
+    {
+        return vec3(v);
+    }
+    // In two halves: a power of two for a subnormal `largest` overflows.
+    let e = -(largest.log2().ceil() as i32);
+    let (a, b) = (2f64.powi(e / 2), 2f64.powi(e - e / 2));
+    vec3(v.map(|x| x * a * b))
 }
 
 #[cfg(test)]
@@ -552,6 +586,29 @@ mod tests {
         assert_eq!((scene.camera.pan, scene.camera.tilt), (0.0, 0.0));
         let m = scene.spheres[0].material;
         assert_eq!((m.albedo, m.specular, m.shininess), (2.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn a_light_of_tiny_or_huge_components_keeps_its_direction() {
+        let light = |d: &str| {
+            let text = format!(
+                "[image]\nwidth = 2\nheight = 1\n[camera]\neye = [0, 0, 0]\n\
+                 focal_length = 1\n[light]\ndirection = {d}\n\
+                 [[sphere]]\ncenter = [0, 0, 5]\nradius = 1\nalbedo = 2\n"
+            );
+            parse(&text, "t").map(|scene| scene.light)
+        };
+        // f32 would have made these 0 (refused) and infinite.
+        let same = |a: Vec3, b: Vec3| (a.normalize() - b.normalize()).length() < 1e-6;
+        let tiny = light("[1e-46, 0, -3e-46]").unwrap();
+        assert!(same(tiny, Vec3::new(1.0, 0.0, -3.0)), "{tiny}");
+        assert!(tiny.abs().max_element() > 0.5 && tiny.abs().max_element() <= 1.0);
+        let huge = light("[1e300, -2e300, 0]").unwrap();
+        assert!(same(huge, Vec3::new(1.0, -2.0, 0.0)), "{huge}");
+        assert_eq!(light("[5e-324, 0, 0]").unwrap(), Vec3::X);
+        // Ordinary vectors as written, and zero still refused.
+        assert_eq!(light("[1, -5, -2]").unwrap(), Vec3::new(1.0, -5.0, -2.0));
+        assert!(light("[0, 0, 0]").is_err());
     }
 
     #[test]

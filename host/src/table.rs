@@ -38,8 +38,9 @@ use crate::error::number;
 /// entry.
 ///
 /// Only the material has defaults: `x, y, z` and `radius` must be columns
-/// of every table. A default that breaks MODEL.md's ranges is reported on
-/// the first row that uses it.
+/// of every table. A scene file's entry is checked on its own as it is
+/// read (`sphere_table[0].albedo = -1: ...`); here, a default that breaks
+/// MODEL.md's ranges is reported on the first row that uses it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableDefaults {
     /// The albedo, specular proportion, shininess and colour of a sphere

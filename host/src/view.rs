@@ -3,6 +3,7 @@
 
 use spherecast_core::{Camera, Field, Location, Vec3};
 
+use crate::error::number;
 use crate::{Error, HostScene};
 
 /// A change of view: `--scale`, `--pan`, `--tilt`, `--track`.
@@ -25,7 +26,8 @@ impl View {
     ///
     /// # Errors
     /// [`Error::Scale`] when a scaled size rounds outside `1..=16384`
-    /// pixels.
+    /// pixels or the scaled focal length leaves `f32`'s range;
+    /// [`Error::View`] when a move takes the pan, tilt or eye beyond it.
     pub fn apply(&self, scene: &mut HostScene) -> Result<(), Error> {
         let cam = &mut scene.camera;
         if let Some(k) = self.scale {
@@ -51,11 +53,65 @@ impl View {
             cam.width = width;
             cam.height = height;
             cam.focal_length = (f64::from(cam.focal_length) * k) as f32;
+            let f = cam.focal_length;
+            if !(f.is_finite() && f > 0.0) {
+                return Err(Error::Scale {
+                    scale: k,
+                    error: out_of_range(Field::FocalLength, f),
+                });
+            }
         }
+        // Each move checked as it is made, so that the error names the
+        // option, not a field of the file the user did not change.
+        let moved = |option: String, field, ok: bool, value: f32| {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::View {
+                    option,
+                    error: out_of_range(field, value),
+                })
+            }
+        };
         cam.pan(self.pan);
+        moved(
+            format!("--pan {}", number(self.pan)),
+            Field::Pan,
+            cam.pan.is_finite(),
+            cam.pan,
+        )?;
         cam.tilt(self.tilt);
+        moved(
+            format!("--tilt {}", number(self.tilt)),
+            Field::Tilt,
+            cam.tilt.is_finite(),
+            cam.tilt,
+        )?;
         cam.track(self.track);
+        let t = self.track.to_array().map(number);
+        moved(
+            format!("--track {}", t.join(",")),
+            Field::Eye,
+            cam.eye.is_finite(),
+            f32::INFINITY,
+        )?;
         Ok(())
+    }
+}
+
+/// The error for `field` holding `value`: not finite, or out of range.
+fn out_of_range(field: Field, value: f32) -> spherecast_core::Error {
+    let at = Location {
+        field,
+        sphere: None,
+    };
+    if value.is_finite() {
+        spherecast_core::Error::OutOfRange {
+            at,
+            value: f64::from(value),
+        }
+    } else {
+        spherecast_core::Error::NotFinite(at)
     }
 }
 

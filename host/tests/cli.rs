@@ -950,6 +950,143 @@ fn an_existing_output_survives_a_failed_render() {
 }
 
 #[test]
+#[cfg(unix)]
+fn the_scene_file_is_not_an_output() {
+    use std::os::unix::fs::symlink;
+    let dir = dir_with_scene(&good_scene());
+    symlink("scene.toml", dir.path().join("link.png")).unwrap();
+    for args in [
+        vec![
+            "render",
+            "scene.toml",
+            "-o",
+            "scene.toml",
+            "--format",
+            "png",
+        ],
+        vec![
+            "render",
+            "scene.toml",
+            "-o",
+            "./scene.toml",
+            "--format",
+            "pfm",
+        ],
+        vec!["render", "scene.toml", "-o", "link.png"],
+    ] {
+        fails(
+            dir.path(),
+            &args,
+            &["cannot write", "it is the input file `scene.toml`"],
+        );
+    }
+}
+
+#[test]
+fn moves_and_fits_beyond_f32s_range_name_the_option() {
+    let one = "[[sphere]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nalbedo = 1.0\n";
+    let far_eye = scene_text(
+        IMAGE,
+        "eye = [0.0, 0.0, 3e38]\nfocal_length = 30.0",
+        LIGHT,
+        one,
+    );
+    let long_lens = scene_text(
+        IMAGE,
+        "eye = [0.0, 0.0, -20.0]\nfocal_length = 3e38",
+        LIGHT,
+        one,
+    );
+    // The eye deep inside a sphere of radius 3e38: no eye within f32's
+    // range sees all of it.
+    let vast = scene_text(
+        IMAGE,
+        CAMERA,
+        LIGHT,
+        "[[sphere]]\ncenter = [0.0, 0.0, 3e38]\nradius = 3e38\nalbedo = 1.0\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, text) in [
+        ("far.toml", &far_eye),
+        ("lens.toml", &long_lens),
+        ("vast.toml", &vast),
+    ] {
+        fs::write(d.join(name), text).unwrap();
+    }
+    let render = |scene: &'static str, extra: &[&'static str]| {
+        let mut args = vec!["render", scene, "-o", "out.png"];
+        args.extend_from_slice(extra);
+        args
+    };
+    fails(
+        d,
+        &render("far.toml", &["--track", "0,0,3e38"]),
+        &["--track 0,0,3e38: camera.eye: must be a finite number"],
+    );
+    fails(
+        d,
+        &render("lens.toml", &["--scale", "10"]),
+        &["--scale 10: camera.focal_length: must be a finite number"],
+    );
+    fails(
+        d,
+        &render("vast.toml", &["--fit"]),
+        &["--fit: no eye within f32's range has every sphere in the image"],
+    );
+    succeeds(d, &render("vast.toml", &[]));
+}
+
+#[test]
+fn a_tables_own_defaults_are_checked_even_where_every_row_has_the_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fs::write(d.join("t.csv"), "x,y,z,radius,albedo\n0,0,40,5,1\n").unwrap();
+    for (entry, needle) in [
+        (
+            "albedo = -1.0",
+            "scene.toml: sphere_table[1].albedo = -1: must be",
+        ),
+        (
+            "specular = 2.0",
+            "scene.toml: sphere_table[1].specular = 2: must be",
+        ),
+        (
+            "color = [0.5, 1.5, 0.0]",
+            "scene.toml: sphere_table[1].color",
+        ),
+    ] {
+        let tables = format!(
+            "[[sphere_table]]\npath = \"t.csv\"\n\n[[sphere_table]]\npath = \"t.csv\"\n{entry}\n"
+        );
+        fs::write(
+            d.join("scene.toml"),
+            scene_text(IMAGE, CAMERA, LIGHT, &tables),
+        )
+        .unwrap();
+        fails(d, &["render", "scene.toml", "-o", "out.png"], &[needle]);
+    }
+}
+
+#[test]
+fn figures_check_every_file_before_writing_any() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figs");
+    fs::create_dir_all(out.join("fig5.png")).unwrap();
+    for k in 1..=4 {
+        fs::write(out.join(format!("fig{k}.png")), b"old").unwrap();
+    }
+    fails(
+        dir.path(),
+        &["figures", "--out-dir", "figs", "--scale", "0.1"],
+        &["cannot write `figs/fig5.png`: it is a directory"],
+    );
+    for k in 1..=4 {
+        assert_eq!(fs::read(out.join(format!("fig{k}.png"))).unwrap(), b"old");
+    }
+}
+
+#[test]
 fn a_successful_render_replaces_the_output_and_leaves_no_temporary_file() {
     let dir = dir_with_scene(&good_scene());
     let out = dir.path().join("out.png");

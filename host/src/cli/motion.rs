@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use spherecast::animate::{self, Animation, MAX_FPS, MAX_FRAMES, Settings, Target};
 use spherecast::view::View;
-use spherecast::{Error, preset, scene_file};
+use spherecast::{Error, output, preset, scene_file};
 
 use super::{EncodingArg, Given, LookArgs, ScaleArgs, ToneArg, Whole, say};
 
@@ -137,6 +137,7 @@ pub(super) fn animate_command(args: &AnimateArgs, given: &Given) -> Result<(), E
     }
     let target = Target::for_path(&args.output)?;
     target.check()?;
+    output::check_not_input(&args.output, Path::new(&args.scene))?;
     let animation = animation(&args.scene)?;
     let frames = animate::frame_count(
         animation.path.duration(),
