@@ -192,3 +192,41 @@ proptest! {
         }
     }
 }
+
+/// A channel that every sample gives as 0 stays within rounding of 0 in
+/// the pixel (the f32 sum of up to 256 offsets of -0.7: measured up to
+/// 1.1e-6 at 13 x 13) and never goes below it, at any sample count and on every
+/// kernel: the mean adds the samples as offsets from the background,
+/// whose rounding once left such a pixel a few `eps` below zero (`-3e-7`
+/// at 7 x 7 samples on a background of 0.7), and a brightness is never
+/// negative.
+#[test]
+fn a_black_channel_never_goes_below_zero_under_any_samples() {
+    use spherecast_core::{Ambient, Camera, Material, Sphere, Vec3};
+    for samples in 1..=TestScene::MAX_SAMPLES {
+        // A matte red sphere with no green filling the image, on a bright
+        // background; no ambient on the surface, so its green is 0 (a
+        // highlight would be white).
+        let camera = Camera::new(Vec3::ZERO, 8.0, 8, 8);
+        let mut scene = TestScene::new(camera, Vec3::new(-1.0, -1.0, -2.0));
+        scene.ambient = Ambient {
+            ambient: 1.0,
+            surface_ambient: 0.0,
+        };
+        scene.background = Some(Rgb::new(0.7, 0.7, 0.7));
+        scene.samples = samples;
+        let red = Material::matte(1.0).with_color(Rgb::new(1.0, 0.0, 0.3));
+        scene
+            .push(Sphere::new(Vec3::new(0.0, 0.0, 10.0), 8.0, red))
+            .unwrap();
+        for kernel in [Kernel::Scalar, Kernel::Simd, Kernel::Binned] {
+            let image = rgb(&scene, HitMode::Near, kernel);
+            for (k, c) in image.iter().enumerate() {
+                assert!(
+                    (0.0..=1e-5).contains(&c.g) && c.r >= 0.0 && c.b >= 0.0,
+                    "{kernel:?}, {samples} x {samples} samples, pixel {k}: {c:?}"
+                );
+            }
+        }
+    }
+}

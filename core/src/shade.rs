@@ -164,7 +164,8 @@ pub(crate) trait Paint: Copy + Default {
         b: Self::Lanes<R>,
         c: Self::Lanes<R>,
     ) -> Self::Lanes<R>;
-    /// `a + k d`, channel by channel.
+    /// `max(a + k d, 0)`, channel by channel: a sample mean (see
+    /// [`Samples::mean`]).
     fn mul_add<R: Real>(d: Self::Lanes<R>, k: f32, a: Self::Lanes<R>) -> Self::Lanes<R>;
     /// Stores the first `out.len()` (at most `R::LANES`) lanes.
     fn store<R: Real>(v: Self::Lanes<R>, out: &mut [Self]);
@@ -252,7 +253,7 @@ impl Paint for f32 {
 
     #[inline]
     fn mul_add<R: Real>(d: R, k: f32, a: R) -> R {
-        a + d * R::splat(k)
+        (a + d * R::splat(k)).max(R::splat(0.0))
     }
 
     #[inline]
@@ -312,8 +313,12 @@ impl Paint for Rgb {
 
     #[inline]
     fn mul_add<R: Real>(d: [R; 3], k: f32, a: [R; 3]) -> [R; 3] {
-        let k = R::splat(k);
-        [a[0] + d[0] * k, a[1] + d[1] * k, a[2] + d[2] * k]
+        let (k, zero) = (R::splat(k), R::splat(0.0));
+        [
+            (a[0] + d[0] * k).max(zero),
+            (a[1] + d[1] * k).max(zero),
+            (a[2] + d[2] * k).max(zero),
+        ]
     }
 
     #[inline]
@@ -403,7 +408,12 @@ impl Samples {
         }
     }
 
-    /// The pixel from the sum of [`Samples::add`]: `bg + sum / n^2`.
+    /// The pixel from the sum of [`Samples::add`]: `bg + sum / n^2`, and
+    /// never below 0. The offsets from the background keep a pixel that
+    /// every sample misses exactly at the background, but where every
+    /// sample is 0 (a black channel, no ambient) the rounding of `bg` in
+    /// `sum` and in `1 / n^2` left a few `eps bg` below 0, which MODEL.md's
+    /// brightness never is.
     #[inline]
     pub fn mean<P: Paint, R: Real>(self, acc: P::Lanes<R>, bg: P::Lanes<R>) -> P::Lanes<R> {
         if self.n == 1 {
