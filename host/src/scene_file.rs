@@ -91,6 +91,11 @@ fn parse_in(
         let path = e.path().to_string();
         syntax(e.into_inner(), Some(path))
     })?;
+    file.check_narrowing().map_err(|message| Error::Syntax {
+        origin: origin.to_owned(),
+        position: None,
+        message,
+    })?;
     let camera_path = file.camera_path.take();
     let tables = std::mem::take(&mut file.sphere_table);
     let scene_error = |error| Error::Scene {
@@ -410,6 +415,54 @@ fn default_shininess() -> f64 {
 }
 
 impl SceneFile {
+    /// Refuses a number that the `f32` of the kernels cannot hold: one
+    /// beyond its range (which would become infinite, and be refused as
+    /// "not a finite number" though it was written finite), and a radius
+    /// or focal length that rounds to 0 (refused as "= 0"). The message
+    /// gives the number as written. (The light's direction is scaled
+    /// instead: see [`direction`].)
+    fn check_narrowing(&self) -> Result<(), String> {
+        let check = |field, sphere, x: f64| {
+            let at = Location { field, sphere };
+            if x.is_finite() && x.abs() > f64::from(f32::MAX) {
+                return Err(format!(
+                    "{at} = {x:e}: too large for a 32-bit float (at most 3.4e38)"
+                ));
+            }
+            let positive = matches!(field, Field::Radius | Field::FocalLength);
+            if positive && x > 0.0 && x as f32 == 0.0 {
+                return Err(format!(
+                    "{at} = {x:e}: rounds to 0 in a 32-bit float (the smallest is {:e})",
+                    f32::from_bits(1)
+                ));
+            }
+            Ok(())
+        };
+        let each = |field, sphere, v: &[f64]| v.iter().try_for_each(|&x| check(field, sphere, x));
+        let (image, camera) = (&self.image, &self.camera);
+        check(Field::Ambient, None, image.ambient)?;
+        check(Field::SurfaceAmbient, None, image.surface_ambient)?;
+        each(
+            Field::Background,
+            None,
+            image.background.as_ref().map_or(&[], |b| &b[..]),
+        )?;
+        each(Field::Eye, None, &camera.eye)?;
+        check(Field::FocalLength, None, camera.focal_length)?;
+        check(Field::Pan, None, camera.pan)?;
+        check(Field::Tilt, None, camera.tilt)?;
+        for (i, s) in self.sphere.iter().enumerate() {
+            let i = Some(i);
+            each(Field::Center, i, &s.center)?;
+            check(Field::Radius, i, s.radius)?;
+            check(Field::Albedo, i, s.albedo)?;
+            check(Field::Specular, i, s.specular)?;
+            check(Field::Shininess, i, s.shininess)?;
+            each(Field::Color, i, &s.color)?;
+        }
+        Ok(())
+    }
+
     fn into_scene(self) -> Result<HostScene, spherecast_core::Error> {
         let size = |value: i64, field| {
             u32::try_from(value).map_err(|_| spherecast_core::Error::OutOfRange {
@@ -609,6 +662,46 @@ mod tests {
         // Ordinary vectors as written, and zero still refused.
         assert_eq!(light("[1, -5, -2]").unwrap(), Vec3::new(1.0, -5.0, -2.0));
         assert!(light("[0, 0, 0]").is_err());
+    }
+
+    #[test]
+    fn numbers_f32_cannot_hold_are_named_as_written() {
+        let scene = |camera: &str, sphere: &str| {
+            format!(
+                "[image]\nwidth = 2\nheight = 1\n[camera]\neye = [0, 0, 0]\n{camera}\n\
+                 [light]\ndirection = [0, 0, -1]\n\
+                 [[sphere]]\ncenter = [0, 0, 5]\nradius = 1\nalbedo = 2\n\
+                 [[sphere]]\n{sphere}\n"
+            )
+        };
+        let lens = "focal_length = 1";
+        for (text, wanted) in [
+            (
+                scene(lens, "center = [0, 1e39, 5]\nradius = 1\nalbedo = 1"),
+                "sphere[1].center = 1e39: too large for a 32-bit float (at most 3.4e38)",
+            ),
+            (
+                scene(lens, "center = [0, 0, 5]\nradius = 1e-50\nalbedo = 1"),
+                "sphere[1].radius = 1e-50: rounds to 0 in a 32-bit float (the smallest is 1e-45)",
+            ),
+            (
+                scene(
+                    "focal_length = 1e-46",
+                    "center = [0, 0, 5]\nradius = 1\nalbedo = 1",
+                ),
+                "camera.focal_length = 1e-46: rounds to 0",
+            ),
+            (
+                scene(lens, "center = [0, 0, 5]\nradius = 1\nalbedo = 4e38"),
+                "sphere[1].albedo = 4e38: too large",
+            ),
+        ] {
+            let message = parse(&text, "t").unwrap_err().to_string();
+            assert!(message.starts_with(&format!("t: {wanted}")), "{message}");
+        }
+        // What f32 holds, however small, is read as written.
+        let tiny = scene(lens, "center = [0, 0, 5]\nradius = 1e-45\nalbedo = 1");
+        assert!(parse(&tiny, "t").is_ok());
     }
 
     #[test]
