@@ -424,7 +424,9 @@ impl SceneFile {
     fn check_narrowing(&self) -> Result<(), String> {
         let check = |field, sphere, x: f64| {
             let at = Location { field, sphere };
-            if x.is_finite() && x.abs() > f64::from(f32::MAX) {
+            // (As f32 rounds: 3.4028235e38, f32::MAX as written, is not
+            // beyond it.)
+            if x.is_finite() && (x as f32).is_infinite() {
                 return Err(format!(
                     "{at} = {x:e}: too large for a 32-bit float (at most 3.4e38)"
                 ));
@@ -513,17 +515,17 @@ fn vec3(v: [f64; 3]) -> Vec3 {
     Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
 }
 
-/// The light's direction in `f32`: where its components are so small or
-/// so large that `f32` would round them to 0 or to infinity (any non-zero
-/// vector is a direction in MODEL.md), scaled first by a power of two,
-/// which is exact and changes no direction, to a largest component in
-/// `(1/2, 1]`. Other vectors are kept as written.
+/// The light's direction in `f32`. Where `f32` would round it to the zero
+/// vector or make a component infinite (any non-zero vector is a
+/// direction in MODEL.md), it is scaled first by a power of two, which is
+/// exact and changes no direction, to a largest component in `(1/2, 1]`.
+/// Every other vector is kept as written, so that a file written from a
+/// scene reads back to the same scene.
 fn direction(v: [f64; 3]) -> Vec3 {
+    let plain = vec3(v);
     let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if !(largest.is_finite() && largest > 0.0)
-        || (2f64.powi(-60)..=2f64.powi(60)).contains(&largest)
-    {
-        return vec3(v);
+    if (plain.is_finite() && plain != Vec3::ZERO) || !(largest.is_finite() && largest > 0.0) {
+        return plain;
     }
     // In two halves: a power of two for a subnormal `largest` overflows.
     let e = -(largest.log2().ceil() as i32);
@@ -659,8 +661,13 @@ mod tests {
         let huge = light("[1e300, -2e300, 0]").unwrap();
         assert!(same(huge, Vec3::new(1.0, -2.0, 0.0)), "{huge}");
         assert_eq!(light("[5e-324, 0, 0]").unwrap(), Vec3::X);
-        // Ordinary vectors as written, and zero still refused.
+        // Vectors f32 holds as written, however large or small, and zero
+        // still refused.
         assert_eq!(light("[1, -5, -2]").unwrap(), Vec3::new(1.0, -5.0, -2.0));
+        assert_eq!(
+            light("[1.1534845e18, 0, 1e-40]").unwrap(),
+            Vec3::new(1.1534845e18, 0.0, 1e-40)
+        );
         assert!(light("[0, 0, 0]").is_err());
     }
 
@@ -699,7 +706,12 @@ mod tests {
             let message = parse(&text, "t").unwrap_err().to_string();
             assert!(message.starts_with(&format!("t: {wanted}")), "{message}");
         }
-        // What f32 holds, however small, is read as written.
+        // What f32 holds, however small or large, is read as written.
+        let largest = scene(
+            lens,
+            "center = [0, 0, 3.4028235e38]\nradius = 1\nalbedo = 1",
+        );
+        assert!(parse(&largest, "t").is_ok());
         let tiny = scene(lens, "center = [0, 0, 5]\nradius = 1e-45\nalbedo = 1");
         assert!(parse(&tiny, "t").is_ok());
     }
