@@ -114,6 +114,11 @@ pub struct Ball {
     /// that `|q|^2 / f^2` exceeds [`WIDE`] (the error is at most that
     /// factor times a few `eps r^2` otherwise, `e` lying across the view).
     pub(crate) needs_perp: bool,
+    /// Whether the anchor's residual depth `resid_z` exceeds the radius (a
+    /// sphere more than about `1/eps` radii from the eye, seen through a
+    /// long lens): the kernels then form `|perp|^2` from a cross product
+    /// (see `hit::perp2`), and `needs_perp` is set.
+    pub(crate) far_anchor: bool,
     /// `1 / r`.
     pub(crate) inv_r: f32,
     /// What `center` leaves out of the exact centre (its rounding error),
@@ -138,6 +143,7 @@ impl Ball {
         center2: 0.0,
         may_be_far: false,
         needs_perp: false,
+        far_anchor: false,
         plain: false,
         c: 0.0,
         depth: 0.0,
@@ -495,13 +501,15 @@ impl Setup {
             anchor(center, distance, f64::from(self.focal))
         };
         let may_be_far = may_be_far(center, f64::from(depth), &self.retina);
-        let needs_perp = depth == 0.0 || may_be_far || self.wide;
+        let far_anchor = depth != 0.0 && f64::from(resid_z).abs() > r;
+        let needs_perp = depth == 0.0 || may_be_far || self.wide || far_anchor;
         Some(Ball {
             center: center.as_vec3(),
             center_lo: (center - center.as_vec3().as_dvec3()).as_vec3(),
             center2: center.length_squared() as f32,
             may_be_far,
             needs_perp,
+            far_anchor,
             plain: near,
             c: (center.length_squared() - r * r) as f32,
             depth,

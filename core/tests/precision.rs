@@ -1,8 +1,9 @@
 //! Far and tiny spheres render as the exact mathematics says: every pixel
 //! of scenes with a small angular radius (10^4 and 10^6 radii away, narrow
-//! and wide lenses, panned and tilted views, the eye a hair from a surface)
-//! against an `f64` evaluation of the model written here, independent of
-//! the kernels.
+//! and wide lenses, panned and tilted views, the eye a hair from a surface,
+//! specks 10^8 to 10^11 radii away) against an `f64` evaluation of the
+//! model written here, independent of the kernels. `PRECISION_WORST=1`
+//! prints each check's largest brightness error (`-- --nocapture`).
 //!
 //! The reference computes, per pixel ray, the exact distance `d` of each
 //! sphere's centre from the ray. A kernel may disagree on hit or miss only
@@ -10,8 +11,10 @@
 //! `1e-4 r` plus a relative `f32` rounding of the centre's offset from the
 //! view axis (its image position). Everywhere else hit and miss must match,
 //! and away from the silhouette, the terminator and shadow edges the
-//! brightness must match within `2e-3` of white. The old `b^2 - a2 c` form
-//! fails every scene here (the first one by 4 pixels of width).
+//! brightness must match within `2e-3` of white (`1e-2` for the specks past
+//! 10^9 radii, whose normals are off by some `eps^2 d / r`). The old
+//! `b^2 - a2 c` form fails every scene here (the first one by 4 pixels of
+//! width).
 
 use glam::{DVec3, Vec3};
 use spherecast_core::{Camera, Frame, HitMode, Kernel, Material, Scene, Sphere};
@@ -188,6 +191,12 @@ impl Reference {
 /// Renders `scene` with both kernels and checks every pixel; returns the
 /// number of pixels the reference sees a sphere in.
 fn check<const N: usize>(what: &str, scene: &Scene<N>) -> usize {
+    check_within(what, scene, 2e-3)
+}
+
+/// [`check`] with the brightness of smooth pixels within `tolerance` of
+/// white.
+fn check_within<const N: usize>(what: &str, scene: &Scene<N>, tolerance: f64) -> usize {
     let reference = Reference::new(scene);
     let frame = Frame::new(scene, HitMode::Near).unwrap();
     let white = f64::from(frame.white());
@@ -197,6 +206,7 @@ fn check<const N: usize>(what: &str, scene: &Scene<N>) -> usize {
         let mut out = vec![0.0f32; frame.pixel_count()];
         frame.render(kernel, &mut out).unwrap();
         let (mut flips, mut edges, mut compared) = (0, 0, 0);
+        let mut worst = 0.0f64;
         hits = 0;
         for j in 0..h {
             for i in 0..w {
@@ -216,8 +226,9 @@ fn check<const N: usize>(what: &str, scene: &Scene<N>) -> usize {
                 }
                 if exact.smooth && !exact.edge {
                     compared += 1;
+                    worst = worst.max((got - exact.b).abs() / white);
                     assert!(
-                        (got - exact.b).abs() <= 2e-3 * white,
+                        (got - exact.b).abs() <= tolerance * white,
                         "{what}, {kernel:?}: pixel ({i}, {j}) = {got}, exact {}: off by {:.2e} of white",
                         exact.b,
                         (got - exact.b).abs() / white
@@ -234,6 +245,9 @@ fn check<const N: usize>(what: &str, scene: &Scene<N>) -> usize {
         );
         assert!(compared > 0, "{what}: nothing compared");
         let _ = flips;
+        if std::env::var_os("PRECISION_WORST").is_some() {
+            eprintln!("{what}, {kernel:?}: worst {worst:.2e} of white, {edges} edges");
+        }
     }
     hits
 }
@@ -307,6 +321,43 @@ fn far_spheres_under_narrow_and_wide_lenses() {
                 let hits = check(&what, &s);
                 assert!(hits > 0, "{what}: the spheres are in view");
             }
+        }
+    }
+}
+
+/// Spheres 10^8 to 10^11 radii away, ten pixels wide through the lens that
+/// makes them so, on and off the axis, in units from 1e-15 to 1e15: past
+/// about `1/eps` radii the anchor's residual depth outgrows the radius,
+/// and the kernels drew such a sphere as nothing, a blob with a hole, or
+/// the whole frame (`hit::perp2`).
+#[test]
+fn specks_past_a_million_radii_through_very_long_lenses() {
+    for unit in [1e-15f64, 1.0, 1e15] {
+        for radii in [1e8f64, 1e9, 1e10, 1e11] {
+            let r = 0.5 * unit;
+            let d = radii * r;
+            let f = (10.0 / (2.0 / radii)) as f32;
+            let mut s = scene(
+                Camera::new(Vec3::ZERO, f, 40, 32),
+                Vec3::new(-0.3, -1.0, -0.4),
+                0.9,
+            );
+            let off = 40.0 / 3.0 / f64::from(f) * d;
+            for (k, c) in [DVec3::new(0.0, 0.0, d), DVec3::new(off, 0.0, d)]
+                .into_iter()
+                .enumerate()
+            {
+                let m = Material::glossy(1.0, 0.4 * k as f32, 6.0);
+                s.push(Sphere::new(c.as_vec3(), r as f32, m)).unwrap();
+            }
+            let what = format!("{radii:e} radii, unit {unit:e}");
+            // Past 10^9 radii the normal, formed from the anchor's f32
+            // residual, is off by some eps^2 radii / r (measured: 4.7e-3
+            // of white at 10^10, 9.5e-4 at 10^11).
+            let tolerance = if radii > 1e9 { 1e-2 } else { 2e-3 };
+            let hits = check_within(&what, &s, tolerance);
+            // Two discs about ten pixels across: some 150 pixels.
+            assert!((100..=200).contains(&hits), "{what}: {hits} sphere pixels");
         }
     }
 }

@@ -136,12 +136,33 @@ pub(crate) fn camera_ray<R: Real>(
     };
     let unsure = quick.abs().le(slack);
     let disc = if ball.needs_perp && R::any(unsure) {
-        let perp = e - q * (b * inv_a2);
-        R::select(unsure, r2 - perp.dot(perp), quick)
+        R::select(unsure, r2 - perp2(ball, e, q, b, inv_a2), quick)
     } else {
         quick
     };
     roots(disc, b, R::splat(ball.depth), inv_a2, mode)
+}
+
+/// `|perp|^2`, `perp = e - (b / a2) q` the offset of the sphere's centre
+/// from the ray, for the lanes the quick form leaves unsure.
+///
+/// As a vector, `perp`'s components are off by a few `eps |e|`. Where the
+/// anchor's residual depth `e.z` dwarfs the radius (`far_anchor`: a sphere
+/// more than about `1/eps` radii from the eye, through the long lens that
+/// makes it visible), `e.z - q.z (b / a2)` cancels to a fraction of `r`
+/// and that error, `eps |e.z|`, outgrows `r` itself: such a sphere came
+/// out blank or as a blob. `|q x e|^2 / a2` is the same quantity with
+/// `e.z` multiplied only by the retina's `q.x` and `q.y`, so off by a few
+/// `eps` of itself.
+#[inline(always)]
+fn perp2<R: Real>(ball: &Ball, e: V3<R>, q: V3<R>, b: R, inv_a2: R) -> R {
+    if ball.far_anchor {
+        let c = q.cross(e);
+        c.dot(c) * inv_a2
+    } else {
+        let perp = e - q * (b * inv_a2);
+        perp.dot(perp)
+    }
 }
 
 /// [`roots`] for the eye as anchor (`s = 0`, so `tau = t`), from the plain
@@ -230,8 +251,7 @@ pub(crate) fn camera_ray_general<R: Real>(
     let quick = (r2 - ee) + b * b * inv_a2;
     let unsure = quick.abs().le(ee * R::splat(UNSURE));
     let disc = if R::any(unsure) {
-        let perp = e - q * (b * inv_a2);
-        R::select(unsure, r2 - perp.dot(perp), quick)
+        R::select(unsure, r2 - perp2(ball, e, q, b, inv_a2), quick)
     } else {
         quick
     };

@@ -450,6 +450,16 @@ impl<R: Real> V3<R> {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
+    /// Lane-wise cross product.
+    #[inline]
+    pub fn cross(self, o: Self) -> Self {
+        Self {
+            x: self.y * o.z - self.z * o.y,
+            y: self.z * o.x - self.x * o.z,
+            z: self.x * o.y - self.y * o.x,
+        }
+    }
+
     /// Lane-wise dot product with one vector.
     #[inline]
     pub fn dot_one(self, o: Vec3) -> R {
