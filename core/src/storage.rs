@@ -53,6 +53,14 @@ pub const fn min_storage_words(spheres: usize) -> usize {
 
 /// Memory a [`FrameIn`](crate::FrameIn) prepares into: slots for the
 /// prepared spheres and `u32` words for the search.
+///
+/// [`parts`](Storage::parts) and [`parts_mut`](Storage::parts_mut) must
+/// give the same memory: a frame prepares through one and renders
+/// through the other, and keeps no copy. An implementation whose `parts`
+/// returns other slices (shorter ones, or another buffer) breaks that
+/// contract: the frame's render calls may then panic or draw garbage, as
+/// a `HashMap` may with a key type whose `Hash` and `Eq` disagree. The
+/// two provided, [`Borrowed`] and the host's `Vec` storage, keep it.
 pub trait Storage {
     /// Makes room for a frame of `spheres` spheres, if the storage can
     /// grow (to `spheres` slots and [`storage_words`]`(spheres)` words);

@@ -39,7 +39,11 @@ pub enum Kernel {
     /// One ray at a time, every sphere tested: the readable reference.
     Scalar,
     /// One ray at a time through the SIMD kernel's screen and light bins:
-    /// the fast kernel of microcontrollers with a scalar FPU or none.
+    /// the fast kernel of microcontrollers with a scalar FPU or none. (A
+    /// [`FrameIn`](crate::FrameIn), for scenes of thousands to millions of
+    /// spheres, has one search, eight lanes wide: there every kernel but
+    /// [`Kernel::Scalar`] renders through it, and rounds as the SIMD
+    /// kernel does.)
     Binned,
     /// Eight rays per `wide::f32x8` lane group, with screen and light bins.
     Simd,
