@@ -63,8 +63,8 @@ impl View {
         }
         // Each move checked as it is made, so that the error names the
         // option, not a field of the file the user did not change.
-        let moved = |option: String, field, ok: bool, value: f32| {
-            if ok {
+        let moved = |option: String, field, value: f32| {
+            if value.is_finite() {
                 Ok(())
             } else {
                 Err(Error::View {
@@ -74,27 +74,21 @@ impl View {
             }
         };
         cam.pan(self.pan);
-        moved(
-            format!("--pan {}", number(self.pan)),
-            Field::Pan,
-            cam.pan.is_finite(),
-            cam.pan,
-        )?;
+        moved(format!("--pan {}", number(self.pan)), Field::Pan, cam.pan)?;
         cam.tilt(self.tilt);
         moved(
             format!("--tilt {}", number(self.tilt)),
             Field::Tilt,
-            cam.tilt.is_finite(),
             cam.tilt,
         )?;
         cam.track(self.track);
-        let t = self.track.to_array().map(number);
-        moved(
-            format!("--track {}", t.join(",")),
-            Field::Eye,
-            cam.eye.is_finite(),
-            f32::INFINITY,
-        )?;
+        let track = self.track.to_array().map(number).join(",");
+        let eye = if cam.eye.is_finite() {
+            0.0
+        } else {
+            f32::INFINITY
+        };
+        moved(format!("--track {track}"), Field::Eye, eye)?;
         Ok(())
     }
 }
