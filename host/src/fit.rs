@@ -52,16 +52,14 @@ pub fn fit(camera: &Camera, spheres: &[Sphere]) -> Option<Camera> {
         fitted.eye = (eye - axis * back).as_vec3();
         let left = view.needed(fitted.eye, spheres);
         if left <= 0.0 {
-            break;
+            // (A move past f32's range helps nobody.)
+            return fitted.eye.is_finite().then_some(fitted);
         }
         let ulp = f64::from(fitted.eye.abs().max_element().max(f32::MIN_POSITIVE)) * 2f64.powi(-23);
         back += left.max(ulp);
     }
-    // A move past f32's range, or one that still leaves a sphere out.
-    if !fitted.eye.is_finite() || view.needed(fitted.eye, spheres) > 0.0 {
-        return None;
-    }
-    Some(fitted)
+    // Still a sphere out after every step back.
+    None
 }
 
 /// The camera's orientation and the inward unit normals of its view's
