@@ -350,7 +350,7 @@ fn keyframes(tables: &[KeyTable]) -> Result<Keys, String> {
             // there is no lens.
             if f as f32 == 0.0 {
                 return Err(format!(
-                    "{} = {}: must be at least {:e} (it rounds to 0 in f32)",
+                    "{} = {}: rounds to 0 in a 32-bit float (the smallest is {:e})",
                     at("focal_length"),
                     shortest(f),
                     f32::from_bits(1)

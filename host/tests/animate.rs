@@ -484,7 +484,7 @@ fn paths_that_leave_f32s_range_are_refused_before_any_frame() {
         (
             "lens.toml",
             format!("{base}[[camera_path.key]]\ntime = 0.0\nfocal_length = 1e-50\n"),
-            "camera_path.key[0].focal_length = 1e-50: must be at least",
+            "camera_path.key[0].focal_length = 1e-50: rounds to 0 in a 32-bit float (the smallest is 1e-45)",
         ),
     ];
     // An APNG the failure must leave as it was (it once replaced it with
