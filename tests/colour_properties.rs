@@ -194,9 +194,9 @@ proptest! {
 }
 
 /// A channel that every sample gives as 0 stays within rounding of 0 in
-/// the pixel (the f32 sum of up to 256 offsets of -0.7: measured up to
-/// 1.1e-6 at 13 x 13) and never goes below it, at any sample count and on every
-/// kernel: the mean adds the samples as offsets from the background,
+/// the pixel (the f32 sum of up to 256 offsets of -0.7: a bound of 1e-6
+/// failed at 13 x 13 with 1.1e-6) and never goes below it, at any sample
+/// count and on every kernel: the mean adds the samples as offsets from the background,
 /// whose rounding once left such a pixel a few `eps` below zero (`-3e-7`
 /// at 7 x 7 samples on a background of 0.7), and a brightness is never
 /// negative.

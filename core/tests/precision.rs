@@ -352,8 +352,8 @@ fn specks_past_a_million_radii_through_very_long_lenses() {
             }
             let what = format!("{radii:e} radii, unit {unit:e}");
             // Past 10^9 radii the normal, formed from the anchor's f32
-            // residual, is off by some eps^2 radii / r (measured: 4.7e-3
-            // of white at 10^10, 9.5e-4 at 10^11).
+            // residual, is off by some eps^2 radii / r (PRECISION_WORST:
+            // up to 6.2e-3 of white at 10^10, 9.5e-4 at 10^11).
             let tolerance = if radii > 1e9 { 1e-2 } else { 2e-3 };
             let hits = check_within(&what, &s, tolerance);
             // Two discs about ten pixels across: some 150 pixels.
