@@ -110,16 +110,23 @@ pub(crate) struct View {
     pub height: u32,
 }
 
-impl<const N: usize> ScreenBins<N> {
-    /// Bins the spheres of `pre` for its camera.
-    pub fn new(pre: &Prepared<Vec<Ball, N>>) -> Self {
-        const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
-        let view = &View {
+impl View {
+    /// The view of the frame `pre` was prepared for.
+    pub fn of<B>(pre: &Prepared<B>) -> Self {
+        View {
             // Exact: the retina scale is a power of two.
             focal: f64::from(pre.focal) / f64::from(pre.retina_scale),
             width: pre.width,
             height: pre.height,
-        };
+        }
+    }
+}
+
+impl<const N: usize> ScreenBins<N> {
+    /// Bins the spheres of `pre` for its camera.
+    pub fn new(pre: &Prepared<Vec<Ball, N>>) -> Self {
+        const { assert!(N <= 1 << 16, "sphere indices are stored as u16") };
+        let view = &View::of(pre);
         let spheres = &pre.spheres;
         let mut boxes = Vec::new();
         let mut by_top: Vec<u16, N> = Vec::new();

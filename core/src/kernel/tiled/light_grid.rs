@@ -83,6 +83,25 @@ pub(crate) struct LightGrid {
     pub built: bool,
 }
 
+/// What [`LightGrid::discs`] found of the discs, for [`LightGrid::lists`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Discs {
+    /// The light, and the plane's axes across it.
+    l: DVec3,
+    u: DVec3,
+    w: DVec3,
+    /// The bounds of the discs that are not giants (the third lane: the
+    /// largest radius).
+    lo: DVec3,
+    hi: DVec3,
+    /// The sum of those discs' diameters, and of their squares.
+    diameters: DVec2,
+    /// How many discs are giants (listed for every cell).
+    giants: usize,
+    /// The balls.
+    n: usize,
+}
+
 /// A cell range: columns `u0 ..= u1`, rows `w0 ..= w1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Cells {
@@ -123,25 +142,30 @@ impl LightGrid {
         region: &mut [u32],
         base: usize,
     ) -> Self {
+        let discs = Self::discs(fork, light, balls, records);
+        Self::lists(fork, &discs, balls, records, region, base)
+    }
+
+    /// The first pass of [`LightGrid::build`]: each ball's disc into its
+    /// record and its `l_hi` into the ball. The rest
+    /// ([`LightGrid::lists`]) reads the balls but writes none, so it can
+    /// run beside other work that reads them.
+    pub fn discs<F: Fork>(fork: &F, light: Vec3, balls: &mut [Ball], records: &mut [u32]) -> Discs {
         let l = light.as_dvec3();
         let (u, w) = plane(l);
-        let mut grid = LightGrid {
-            u: u.as_vec3(),
-            w: w.as_vec3(),
-            u0: 0.0,
-            w0: 0.0,
-            inv_cell: 0.0,
-            nu: 1,
-            nw: 1,
-            table: base,
-            entries: base,
-            always: base,
-            always_len: 0,
-            built: false,
-        };
         let n = balls.len();
+        let mut discs = Discs {
+            l,
+            u,
+            w,
+            lo: DVec3::ZERO,
+            hi: DVec3::ZERO,
+            diameters: DVec2::ZERO,
+            giants: 0,
+            n,
+        };
         if n == 0 {
-            return grid;
+            return discs;
         }
         // Each disc's centre and padded radius, and the ball's sort key,
         // kept in the records (a pass over them reads a quarter of the
@@ -176,7 +200,8 @@ impl LightGrid {
             &|_, (balls, records)| {
                 let (mut lo, mut hi, mut diameters) = none;
                 for (ball, rec) in balls.iter_mut().zip(records.iter_mut()) {
-                    let (cu, cw, r) = disc(ball, u, w, l);
+                    let ((cu, cw, r), l_hi) = disc(ball, u, w, l);
+                    ball.l_hi = l_hi;
                     (lo, hi) = bounds(lo, hi, (cu, cw, r));
                     // The sum of the diameters and of their squares.
                     let d = 2.0 * f64::from(r);
@@ -225,9 +250,55 @@ impl LightGrid {
             (lo, hi, diameters, 0)
         };
         fork.passed(Pass::LightDiscs);
-        if giants == n || giants > region.len() {
+        (discs.lo, discs.hi, discs.diameters, discs.giants) = (lo, hi, diameters, giants);
+        discs
+    }
+
+    /// The rest of [`LightGrid::build`] after [`LightGrid::discs`], with
+    /// the same `balls` and `records`.
+    pub fn lists<F: Fork>(
+        fork: &F,
+        discs: &Discs,
+        balls: &[Ball],
+        records: &mut [u32],
+        region: &mut [u32],
+        base: usize,
+    ) -> Self {
+        let Discs {
+            l,
+            u,
+            w,
+            lo,
+            hi,
+            diameters,
+            giants,
+            n,
+        } = *discs;
+        let mut grid = LightGrid {
+            u: u.as_vec3(),
+            w: w.as_vec3(),
+            u0: 0.0,
+            w0: 0.0,
+            inv_cell: 0.0,
+            nu: 1,
+            nw: 1,
+            table: base,
+            entries: base,
+            always: base,
+            always_len: 0,
+            built: false,
+        };
+        if n == 0 || giants == n || giants > region.len() {
             return grid;
         }
+        let (records, _) = records.as_chunks_mut::<4>();
+        let records = &mut records[..n];
+        let kept = |rec: &[u32; 4]| {
+            let f = |k: usize| f32::from_bits(rec[k]);
+            (f(0), f(1), f(2))
+        };
+        let giant = GIANT * diameters.x / n as f64;
+        let is_giant = move |r: f32| 2.0 * f64::from(r) > giant;
         // The giants' list first, then the table and the lists.
         let (always, region) = region.split_at_mut(giants);
         let base = base + giants;
@@ -285,17 +356,13 @@ impl LightGrid {
                         }
                     });
                 } else {
-                    fork::for_each(
-                        fork,
-                        (&mut *balls, &mut *records),
-                        &|start, (balls, records)| {
-                            for (i, (ball, rec)) in balls.iter_mut().zip(records).enumerate() {
-                                let (cu, cw, r) = disc(ball, u, w, l);
-                                let disc = (f64::from(cu), f64::from(cw), f64::from(r));
-                                *rec = entry(disc, !order_bits(ball.l_hi), start + i);
-                            }
-                        },
-                    );
+                    fork::for_each(fork, (balls, &mut *records), &|start, (balls, records)| {
+                        for (i, (ball, rec)) in balls.iter().zip(records).enumerate() {
+                            let ((cu, cw, r), _) = disc(ball, u, w, l);
+                            let disc = (f64::from(cu), f64::from(cw), f64::from(r));
+                            *rec = entry(disc, !order_bits(ball.l_hi), start + i);
+                        }
+                    });
                 }
                 discs_kept = false;
                 let (table, spare) = region.split_at_mut(table_len);
@@ -429,10 +496,10 @@ fn shadow_radius(ball: &Ball) -> f64 {
 const SHADOW_REL: f64 = 1e-5;
 
 /// The disc of `ball` in the plane of `u` and `w` (perpendicular to the
-/// light `l`), padded, in `f32`: centre `(cu, cw)` and radius; sets the
+/// light `l`), padded, in `f32`: centre `(cu, cw)` and radius; and the
 /// ball's `l_hi`.
 #[inline(always)]
-fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
+fn disc(ball: &Ball, u: DVec3, w: DVec3, l: DVec3) -> ((f32, f32, f32), f32) {
     let c = ball.center.as_dvec3();
     let r = shadow_radius(ball);
     let (cu, cw, cl) = (c.dot(u), c.dot(w), c.dot(l));
@@ -442,8 +509,8 @@ fn disc(ball: &mut Ball, u: DVec3, w: DVec3, l: DVec3) -> (f32, f32, f32) {
     // Rounded up to a multiple of 256 in the order of the floats' bits
     // (still an upper bound, by 3e-5 of itself at most): the sort's keys
     // then share their lowest byte, a radix pass fewer.
-    ball.l_hi = from_order_bits(order_bits((cl + r as f64) as f32) | KEY_LOW);
-    (cu, cw, r)
+    let l_hi = from_order_bits(order_bits((cl + r as f64) as f32) | KEY_LOW);
+    ((cu, cw, r), l_hi)
 }
 
 /// The light grid as a grid of cells for [`lists`]: rows of `nu`
@@ -802,8 +869,8 @@ mod shadow_tests {
             blocked += 1;
             // As the grid places the point and the disc.
             let (u, w) = plane(lf.as_dvec3());
-            let mut ball = pre.spheres[2];
-            let (cu, cw, r) = disc(&mut ball, u, w, lf.as_dvec3());
+            let ball = pre.spheres[2];
+            let ((cu, cw, r), l_hi) = disc(&ball, u, w, lf.as_dvec3());
             let pu = o.p.dot_one(u.as_vec3());
             let pw = o.p.dot_one(w.as_vec3());
             let pl = o.p.dot_one(lf);
@@ -814,11 +881,7 @@ mod shadow_tests {
                 "blocked {d:e} from the centre, disc {r:e} (r {:e})",
                 f64::from(ball.r2).sqrt()
             );
-            assert!(
-                pl < ball.l_hi,
-                "blocked from {pl} beyond l_hi {}",
-                ball.l_hi
-            );
+            assert!(pl < l_hi, "blocked from {pl} beyond l_hi {l_hi}");
             beyond_r += usize::from(d > f64::from(ball.r2).sqrt());
         }
         // The cases mean something: many shadow tests, many blocked, and

@@ -125,12 +125,21 @@ impl ScreenTiles {
         region: &mut [u32],
         (base, limit): (usize, usize),
     ) -> Self {
-        let view = View {
-            // Exact: the retina scale is a power of two.
-            focal: f64::from(head.focal) / f64::from(head.retina_scale),
-            width: head.width,
-            height: head.height,
-        };
+        let kept = Self::boxes(fork, head, balls, records, tight);
+        Self::lists(fork, head, kept, (records, spans), region, (base, limit))
+    }
+
+    /// The first pass of [`ScreenTiles::build`]: each ball's `near`, its
+    /// spans into `tight` and its record; returns how many records it
+    /// kept. The rest ([`ScreenTiles::lists`]) reads only the records.
+    pub fn boxes<F: Fork>(
+        fork: &F,
+        head: &Prepared<()>,
+        balls: &mut [Ball],
+        records: &mut [u32],
+        tight: &mut [u32],
+    ) -> usize {
+        let view = View::of(head);
         // A product per sphere, not a division: the depth bound's margin
         // (NEAR_MARGIN) is far above the ulp this rounds differently.
         let inv_focal_q = 1.0 / f64::from(head.focal);
@@ -176,8 +185,23 @@ impl ScreenTiles {
                 k
             },
         );
-        let records = &mut records[..kept];
         fork.passed(Pass::TileBoxes);
+        kept
+    }
+
+    /// The rest of [`ScreenTiles::build`] after [`ScreenTiles::boxes`]
+    /// kept `kept` records.
+    pub fn lists<F: Fork>(
+        fork: &F,
+        head: &Prepared<()>,
+        kept: usize,
+        (records, spans): (&mut [u32], usize),
+        region: &mut [u32],
+        (base, limit): (usize, usize),
+    ) -> Self {
+        let fixed = Fixed::for_view(&View::of(head));
+        let (records, _) = records.as_chunks_mut::<4>();
+        let records = &mut records[..kept];
         super::sort::sort_records_in(fork, records, region);
         fork.passed(Pass::TileSort);
         let boxed = records.partition_point(|r| r[0] != ALWAYS);
