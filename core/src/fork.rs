@@ -61,11 +61,17 @@ pub enum Pass {
     LightSort,
     /// The cells' lists filled.
     LightLists,
+    /// On two threads with the words for it, the tiles' sort, count and
+    /// lists on one thread and the light grid's count, sort and lists on
+    /// the other, at once (after the tile boxes and the light discs).
+    Overlapped,
 }
 
 impl Pass {
-    /// Every pass, in order.
-    pub const ALL: [Pass; 11] = [
+    /// Every pass: those of a preparation split pass by pass, in the
+    /// order they run, then [`Pass::Overlapped`]. An overlapped
+    /// preparation runs the first four, `LightDiscs` and `Overlapped`.
+    pub const ALL: [Pass; 12] = [
         Pass::Validate,
         Pass::CurveOrder,
         Pass::Spheres,
@@ -77,6 +83,7 @@ impl Pass {
         Pass::LightCount,
         Pass::LightSort,
         Pass::LightLists,
+        Pass::Overlapped,
     ];
 
     /// A short lower-case name (`"tile lists"`).
@@ -93,6 +100,7 @@ impl Pass {
             Pass::LightCount => "light count",
             Pass::LightSort => "light sort",
             Pass::LightLists => "light lists",
+            Pass::Overlapped => "overlapped lists",
         }
     }
 }

@@ -94,8 +94,8 @@ pub use frame_in::{FrameIn, Tiled};
 pub use kernel::Kernel;
 pub use scene::{Ambient, MAX_BRIGHTNESS, MAX_SAMPLES, Material, Scene, SceneOf, Sphere};
 pub use storage::{
-    Borrowed, EXTRA_WORDS, MAX_FRAME_SPHERES, PreparedSphere, Storage, WORDS_PER_SPHERE,
-    min_storage_words, storage_words,
+    Borrowed, EXTRA_WORDS, MAX_FRAME_SPHERES, OVERLAP_WORDS_PER_SPHERE, PreparedSphere, Storage,
+    WORDS_PER_SPHERE, min_storage_words, overlap_storage_words, storage_words,
 };
 pub use tone::{Pixel, Rgb565, Tone, ToneMap};
 

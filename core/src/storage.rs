@@ -8,7 +8,9 @@
 //! [`min_storage_words`]) coarsen the tiles and cells, and a structure
 //! with no room at all is left out (that search then tests every sphere).
 //! The screen tiles also need two words a sphere of tight spans (`6 n`
-//! words in all before them).
+//! words in all before them). [`overlap_storage_words`] adds four words a
+//! sphere, with which a preparation on two threads builds the two
+//! structures at once.
 //!
 //! The crate implements [`Storage`] for [`Borrowed`] (two slices the
 //! caller lends: a static buffer, an arena); a host implements it for its
@@ -42,6 +44,21 @@ pub const EXTRA_WORDS: usize = 1 << 16;
 /// and two or four rows tall from ten times as far (the spheres specks).
 pub const fn storage_words(spheres: usize) -> usize {
     WORDS_PER_SPHERE * spheres + EXTRA_WORDS
+}
+
+/// Search words per sphere that [`overlap_storage_words`] adds to
+/// [`storage_words`]: 16 bytes.
+pub const OVERLAP_WORDS_PER_SPHERE: usize = 4;
+
+/// The search words that let a frame of `spheres` spheres prepared on two
+/// or more threads ([`FrameIn::for_kernel_on`](crate::FrameIn::for_kernel_on)) build its
+/// two structures at once, one on each thread, from 16,384 spheres on:
+/// [`storage_words`] and [`OVERLAP_WORDS_PER_SPHERE`] more per sphere
+/// (the second structure's own records). With fewer, or on one thread,
+/// the structures are built one after the other, each pass split between
+/// the threads; the image is the same either way.
+pub const fn overlap_storage_words(spheres: usize) -> usize {
+    storage_words(spheres) + OVERLAP_WORDS_PER_SPHERE * spheres
 }
 
 /// The fewest search words a frame of `spheres` spheres works with (the

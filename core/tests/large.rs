@@ -11,8 +11,8 @@
 
 use spherecast_core::{
     Borrowed, Camera, Error, Field, Fork, Frame, FrameIn, HitMode, Kernel, Location, Material,
-    PreparedSphere, Rgb, SceneOf, Sequential, Sphere, Storage, Vec3, min_storage_words,
-    storage_words,
+    Pass, PreparedSphere, Rgb, SceneOf, Sequential, Sphere, Storage, Vec3, min_storage_words,
+    overlap_storage_words, storage_words,
 };
 
 /// A small xorshift generator: the scenes are seeded and reproducible.
@@ -421,6 +421,30 @@ impl Fork for Spawn {
     }
 }
 
+/// [`Spawn`], keeping the passes it is told of.
+#[derive(Default)]
+struct Watch {
+    passes: std::sync::Mutex<Vec<Pass>>,
+}
+
+impl Fork for Watch {
+    fn join<A, B, RA, RB>(&self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        Spawn.join(a, b)
+    }
+    fn width(&self) -> usize {
+        2
+    }
+    fn passed(&self, pass: Pass) {
+        self.passes.lock().unwrap().push(pass);
+    }
+}
+
 /// Runs `b` before `a` on one thread, claiming four threads: the sorts and
 /// lists split two levels deep, in the other order.
 struct Backwards;
@@ -458,16 +482,22 @@ fn a_frame_prepared_on_threads_is_the_same_frame() {
     let bg = [bg.r.to_bits(), bg.g.to_bits(), bg.b.to_bits()];
     assert!(expected.iter().filter(|&&p| p != bg).count() > 3000);
     assert_close(&expected, &image(&one, Kernel::Scalar), 96);
-    for words_for in [None, Some((|n| 8 * n + 2000) as fn(usize) -> usize)] {
+    let fewer = (|n| 8 * n + 2000) as fn(usize) -> usize;
+    let overlap = overlap_storage_words as fn(usize) -> usize;
+    for (words_for, overlaps) in [(None, false), (Some(fewer), false), (Some(overlap), true)] {
         let storage = || Owned {
             words_for,
             ..Owned::default()
         };
         let sequential = FrameIn::new(&s, HitMode::Near, storage()).unwrap();
         let want = image(&sequential, Kernel::Simd);
+        let watch = Watch::default();
         let threads =
-            FrameIn::for_kernel_on(&Spawn, &s, HitMode::Near, Kernel::Simd, storage()).unwrap();
+            FrameIn::for_kernel_on(&watch, &s, HitMode::Near, Kernel::Simd, storage()).unwrap();
         assert!(image(&threads, Kernel::Simd) == want, "two threads");
+        // With the words for it, the two structures' passes overlap.
+        let overlapped = watch.passes.lock().unwrap().contains(&Pass::Overlapped);
+        assert_eq!(overlapped, overlaps);
         let backwards =
             FrameIn::for_kernel_on(&Backwards, &s, HitMode::Near, Kernel::Simd, storage()).unwrap();
         assert!(

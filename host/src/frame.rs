@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use spherecast_core::{
     Error, Fork, Frame, FrameIn, HitMode, Kernel, Pass, Pixel, PreparedSphere, Rgb, Sequential,
-    Storage, Tone, ToneMap, storage_words,
+    Storage, Tone, ToneMap, overlap_storage_words, storage_words,
 };
 
 use crate::HostScene;
@@ -30,6 +30,19 @@ pub const INLINE_SPHERES: usize = 256;
 pub struct VecStorage {
     balls: Vec<PreparedSphere>,
     words: Vec<u32>,
+    overlap: bool,
+}
+
+impl VecStorage {
+    /// Empty storage for frames prepared on `threads` threads: from two
+    /// on, it grows to [`overlap_storage_words`] (16 bytes a sphere more),
+    /// with which a large frame builds its two search structures at once.
+    pub fn for_threads(threads: usize) -> Self {
+        Self {
+            overlap: threads >= 2,
+            ..Self::default()
+        }
+    }
 }
 
 impl Storage for VecStorage {
@@ -37,7 +50,11 @@ impl Storage for VecStorage {
         if self.balls.len() < spheres {
             self.balls.resize(spheres, PreparedSphere::default());
         }
-        let words = storage_words(spheres);
+        let words = if self.overlap {
+            overlap_storage_words(spheres)
+        } else {
+            storage_words(spheres)
+        };
         if self.words.len() < words {
             self.words.resize(words, 0);
         }
@@ -113,7 +130,8 @@ impl HostFrame {
     /// # Errors
     /// As [`HostFrame::new`].
     pub fn new_on(scene: &HostScene, hit: HitMode, threads: &Threads) -> Result<Self, Error> {
-        threads.fork(|fork| Self::prepare(fork, scene, hit, Kernel::Simd, VecStorage::default()))
+        let storage = VecStorage::for_threads(threads.count());
+        threads.fork(|fork| Self::prepare(fork, scene, hit, Kernel::Simd, storage))
     }
 
     fn prepare<F: Fork>(
@@ -206,7 +224,8 @@ impl HostFrame {
         match &mut self.0 {
             Kind::Large(frame) if !inline_suits(scene) => frame.update_on(fork, scene, hit),
             _ => {
-                *self = Self::prepare(fork, scene, hit, Kernel::Simd, VecStorage::default())?;
+                let storage = VecStorage::for_threads(fork.width());
+                *self = Self::prepare(fork, scene, hit, Kernel::Simd, storage)?;
                 Ok(())
             }
         }

@@ -822,6 +822,7 @@ fn bench_passes_times_each_pass_of_a_large_prepare() {
             .collect();
         let expected: Vec<&str> = spherecast_core::Pass::ALL
             .iter()
+            .filter(|&&p| p != spherecast_core::Pass::Overlapped)
             .map(|p| p.name())
             .collect();
         assert_eq!(names, expected, "{line}");
@@ -834,6 +835,40 @@ fn bench_passes_times_each_pass_of_a_large_prepare() {
                 .starts_with("spherecast simd")
         );
     }
+    // From 16,384 spheres on two threads, the two structures' sorts,
+    // counts and lists overlap, one on each thread.
+    let dir = tempfile::tempdir().unwrap();
+    table_scene(dir.path(), 20_000, "width = 64\nheight = 48");
+    let run = succeeds(
+        dir.path(),
+        &[
+            "bench",
+            "scene.toml",
+            "--repeat",
+            "1",
+            "--threads",
+            "2",
+            "--passes",
+        ],
+    );
+    let line = run
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("prepare passes: "))
+        .unwrap_or_else(|| panic!("{}", run.stdout));
+    let names: Vec<&str> = line["prepare passes: ".len()..]
+        .split(", ")
+        .map(|each| each.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap().0)
+        .collect();
+    let overlapped = [
+        "validate",
+        "curve order",
+        "spheres",
+        "tile boxes",
+        "light discs",
+        "overlapped lists",
+    ];
+    assert_eq!(names, overlapped, "{line}");
     // A small scene is prepared inline: no passes to report.
     let small = dir_with_scene(&good_scene());
     let run = succeeds(

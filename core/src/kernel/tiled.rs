@@ -33,6 +33,12 @@
 //! small sphere whose box meets none of its open lanes, are two words of
 //! their own array, written as the tiles are built: the words after the
 //! records.
+//!
+//! On two threads, each pass of a structure's build is split between
+//! them, or, with the words of
+//! [`overlap_storage_words`](crate::storage::overlap_storage_words), the
+//! two structures' sorts, counts and lists run at once, one structure on
+//! each thread ([`Search::build_overlapped`]).
 
 pub(crate) mod light_grid;
 mod lists;
@@ -50,11 +56,16 @@ use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
 use super::trace::surface;
-use crate::fork::Fork;
+use crate::fork::{Fork, Pass, Sequential};
 use crate::prepared::{Ball, Balls, Prepared};
 use crate::shade::{Paint, Samples, Surface};
+use crate::storage::overlap_storage_words;
 
 const LANES: usize = 8;
+
+/// Balls below which a two-thread preparation does not overlap the two
+/// structures' passes (see [`Search::build_overlapped`]).
+const OVERLAP_AT: usize = 16 * 1024;
 
 /// A frame's search structures: offsets into its words.
 #[derive(Clone, Copy, Debug)]
@@ -86,6 +97,9 @@ impl Search {
         words: &mut [u32],
     ) -> Self {
         let m = balls.len();
+        if fork.width() >= 2 && m >= OVERLAP_AT && words.len() >= overlap_storage_words(m) {
+            return Self::build_overlapped(fork, head, balls, words);
+        }
         let (records, rest) = words.split_at_mut(4 * m);
         // Each ball's two words of tight spans, then the screen tiles in
         // what they need of up to 40% of the words left; the light grid,
@@ -117,7 +131,63 @@ impl Search {
             &mut rest[used..],
             4 * m + used,
         );
-        // The records are done with: the bounds that end the walks.
+        Self::finish(screen, light, balls, words)
+    }
+
+    /// [`Search::build`] on two threads with the words of
+    /// [`overlap_storage_words`]: the first pass of each structure split
+    /// between the threads, then the sorts, counts and lists of the tiles
+    /// on one thread and of the light grid on the other. Split pass by
+    /// pass, those gain little on two threads: each pass reads what both
+    /// threads wrote in the one before, and the lists' scatter has each
+    /// thread read every record. Overlapped, each structure's passes stay
+    /// on one thread.
+    ///
+    /// The light grid has its own records (the last `4 m` words) and the
+    /// words past the tiles' share (`2/5` of the rest, as in `build`),
+    /// whether or not the tiles fill it; the tiles' sort has that share for
+    /// scratch, where `build` gives it every word after the spans.
+    fn build_overlapped<F: Fork>(
+        fork: &F,
+        head: &Prepared<()>,
+        balls: &mut [Ball],
+        words: &mut [u32],
+    ) -> Self {
+        let m = balls.len();
+        let (records, rest) = words.split_at_mut(4 * m);
+        let (tight, rest) = rest.split_at_mut(2 * m);
+        let (rest, light_records) = rest.split_at_mut(rest.len() - 4 * m);
+        let limit = rest.len() / 5 * 2;
+        let (tile_region, light_region) = rest.split_at_mut(limit);
+        let base = 6 * m;
+        let kept = ScreenTiles::boxes(fork, head, balls, records, tight);
+        let discs = LightGrid::discs(fork, head.light, balls, light_records);
+        let shared: &[Ball] = balls;
+        let (screen, light) = fork.join(
+            || {
+                let at = (4 * m, tile_region, (base, limit));
+                let (spans, region, bounds) = at;
+                ScreenTiles::lists(&Sequential, head, kept, (records, spans), region, bounds)
+            },
+            || {
+                LightGrid::lists(
+                    &Sequential,
+                    &discs,
+                    shared,
+                    light_records,
+                    light_region,
+                    base + limit,
+                )
+            },
+        );
+        fork.passed(Pass::Overlapped);
+        Self::finish(screen, light, balls, words)
+    }
+
+    /// The search of `screen` and `light`, with each ball's bounds written
+    /// over the records, which are done with.
+    fn finish(screen: ScreenTiles, light: LightGrid, balls: &[Ball], words: &mut [u32]) -> Self {
+        let m = balls.len();
         let (nears, l_his) = words[..2 * m].split_at_mut(m);
         for ((near, l_hi), ball) in nears.iter_mut().zip(l_his).zip(balls.iter()) {
             (*near, *l_hi) = (ball.near.to_bits(), ball.l_hi.to_bits());
