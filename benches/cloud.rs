@@ -7,8 +7,8 @@
 //!
 //! `image/<n>/<t>` is the whole time to an image on `t` threads of a
 //! rayon pool (one and two): prepare (split between the threads, see
-//! `spherecast_core::Fork`) and render, what a moving camera pays per
-//! frame.
+//! `spherecast_core::Fork`; on two, the tiles and the light grid built at
+//! once) and render, what a moving camera pays per frame.
 //!
 //! `inside/<n>` renders the `2^14` and `2^17` clouds from their centre
 //! (`cloud::inside`): half the spheres behind the eye, a slab of them cut
@@ -51,6 +51,9 @@ fn clouds(c: &mut Criterion) {
         let mut group = new_group(c, "image", 3, frame.pixel_count());
         for t in [1, 2] {
             let threads = Threads::new(t).expect("a pool of two threads");
+            // Made on its threads: on two, its storage has the words to
+            // build the tiles and the light grid at once.
+            let mut frame = HostFrame::new_on(&scene, HitMode::Near, &threads).expect("valid");
             group.bench_function(BenchmarkId::new(n.to_string(), t), |b| {
                 b.iter(|| {
                     frame
