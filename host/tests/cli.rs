@@ -789,77 +789,55 @@ fn bench_prints_the_prepare_time() {
     assert!(ms > 0.0 && prepare.ends_with(']'), "{last}");
 }
 
+/// The passes `bench --passes` names for the scene in `dir` on
+/// `threads`, each checked to come with a time, and the summary checked
+/// to stay the last line.
+fn bench_pass_names(dir: &Path, threads: &str) -> Vec<String> {
+    let args = [
+        "bench",
+        "scene.toml",
+        "--repeat",
+        "1",
+        "--threads",
+        threads,
+        "--passes",
+    ];
+    let run = succeeds(dir, &args);
+    let line = run
+        .stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("prepare passes: "))
+        .unwrap_or_else(|| panic!("{}", run.stdout));
+    let names = line
+        .split(", ")
+        .map(|each| {
+            let (name, ms) = each.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap();
+            assert!(ms.parse::<f64>().unwrap() >= 0.0, "{line}");
+            name.to_owned()
+        })
+        .collect();
+    let last = run.stdout.lines().last().unwrap();
+    assert!(last.starts_with("spherecast simd"), "{last}");
+    names
+}
+
 #[test]
 fn bench_passes_times_each_pass_of_a_large_prepare() {
     let dir = tempfile::tempdir().unwrap();
     table_scene(dir.path(), 3000, "width = 64\nheight = 48");
+    // Every pass once, in the order they run.
+    let expected: Vec<&str> = spherecast_core::Pass::ALL
+        .iter()
+        .filter(|&&p| p != spherecast_core::Pass::Overlapped)
+        .map(|p| p.name())
+        .collect();
     for threads in ["1", "2"] {
-        let run = succeeds(
-            dir.path(),
-            &[
-                "bench",
-                "scene.toml",
-                "--repeat",
-                "1",
-                "--threads",
-                threads,
-                "--passes",
-            ],
-        );
-        let line = run
-            .stdout
-            .lines()
-            .find_map(|l| l.strip_prefix("prepare passes: "))
-            .unwrap_or_else(|| panic!("{}", run.stdout));
-        // Every pass once, in the order they run, each with a time.
-        let names: Vec<&str> = line
-            .split(", ")
-            .map(|each| {
-                let (name, ms) = each.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap();
-                assert!(ms.parse::<f64>().unwrap() >= 0.0, "{line}");
-                name
-            })
-            .collect();
-        let expected: Vec<&str> = spherecast_core::Pass::ALL
-            .iter()
-            .filter(|&&p| p != spherecast_core::Pass::Overlapped)
-            .map(|p| p.name())
-            .collect();
-        assert_eq!(names, expected, "{line}");
-        // The summary stays the last line.
-        assert!(
-            run.stdout
-                .lines()
-                .last()
-                .unwrap()
-                .starts_with("spherecast simd")
-        );
+        assert_eq!(bench_pass_names(dir.path(), threads), expected, "{threads}");
     }
     // From 16,384 spheres on two threads, the two structures' sorts,
     // counts and lists overlap, one on each thread.
     let dir = tempfile::tempdir().unwrap();
     table_scene(dir.path(), 20_000, "width = 64\nheight = 48");
-    let run = succeeds(
-        dir.path(),
-        &[
-            "bench",
-            "scene.toml",
-            "--repeat",
-            "1",
-            "--threads",
-            "2",
-            "--passes",
-        ],
-    );
-    let line = run
-        .stdout
-        .lines()
-        .find(|l| l.starts_with("prepare passes: "))
-        .unwrap_or_else(|| panic!("{}", run.stdout));
-    let names: Vec<&str> = line["prepare passes: ".len()..]
-        .split(", ")
-        .map(|each| each.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap().0)
-        .collect();
     let overlapped = [
         "validate",
         "curve order",
@@ -868,7 +846,7 @@ fn bench_passes_times_each_pass_of_a_large_prepare() {
         "light discs",
         "overlapped lists",
     ];
-    assert_eq!(names, overlapped, "{line}");
+    assert_eq!(bench_pass_names(dir.path(), "2"), overlapped);
     // A small scene is prepared inline: no passes to report.
     let small = dir_with_scene(&good_scene());
     let run = succeeds(
