@@ -265,6 +265,32 @@ fn cloud_over_a_ground_sphere_matches_every_sphere() {
 }
 
 #[test]
+fn a_sphere_just_below_the_giants_still_casts_its_shadow() {
+    // Beside a ground giant, a sphere of radius 400, which the grid's
+    // giant cut-off (256 times the mean disc, ground included) leaves in
+    // the cells. A cut-off found again from the other discs alone (the
+    // ground left out) made it a giant that no list held: its shadow on
+    // the cloud was lost.
+    let mut spheres = cloud(3000, Vec3::ZERO, 50.0, (0.5, 1.5), 9);
+    spheres.push(Sphere::new(
+        Vec3::new(0.0, 1e4 + 55.0, 0.0),
+        1e4,
+        Material::matte(0.9),
+    ));
+    let light = Vec3::new(-1.0, -0.8, -0.45).normalize();
+    spheres.push(Sphere::new(
+        light * 520.0 + Vec3::new(0.0, 0.0, 250.0),
+        400.0,
+        Material::matte(0.9),
+    ));
+    let mut cam = camera(Vec3::new(0.0, -30.0, -150.0), 60.0, 64, 48);
+    cam.tilt = -15.0;
+    let mut s = scene(spheres, cam, 1);
+    s.light = light;
+    assert!(check(&s, HitMode::Near, None) > 500);
+}
+
+#[test]
 fn eye_plane_cuts_spheres_through_a_wide_lens() {
     // At 5 image half-widths per focal length a sphere beside the eye,
     // cut by the eye plane, shows at the image's edges: the tiles give it

@@ -96,7 +96,10 @@ pub(crate) struct Discs {
     hi: DVec3,
     /// The sum of those discs' diameters, and of their squares.
     diameters: DVec2,
-    /// How many discs are giants (listed for every cell).
+    /// The diameter above which a disc is a giant (listed for every cell):
+    /// [`GIANT`] times the mean diameter of all the discs.
+    giant: f64,
+    /// How many discs are giants.
     giants: usize,
     /// The balls.
     n: usize,
@@ -161,6 +164,7 @@ impl LightGrid {
             lo: DVec3::ZERO,
             hi: DVec3::ZERO,
             diameters: DVec2::ZERO,
+            giant: f64::INFINITY,
             giants: 0,
             n,
         };
@@ -250,7 +254,8 @@ impl LightGrid {
             (lo, hi, diameters, 0)
         };
         fork.passed(Pass::LightDiscs);
-        (discs.lo, discs.hi, discs.diameters, discs.giants) = (lo, hi, diameters, giants);
+        (discs.lo, discs.hi, discs.diameters) = (lo, hi, diameters);
+        (discs.giant, discs.giants) = (giant, giants);
         discs
     }
 
@@ -271,6 +276,7 @@ impl LightGrid {
             lo,
             hi,
             diameters,
+            giant,
             giants,
             n,
         } = *discs;
@@ -297,7 +303,8 @@ impl LightGrid {
             let f = |k: usize| f32::from_bits(rec[k]);
             (f(0), f(1), f(2))
         };
-        let giant = GIANT * diameters.x / n as f64;
+        // The giants `discs` counted: `diameters` leaves them out, so the
+        // cut-off is not found again from it.
         let is_giant = move |r: f32| 2.0 * f64::from(r) > giant;
         // The giants' list first, then the table and the lists.
         let (always, region) = region.split_at_mut(giants);
@@ -401,12 +408,12 @@ impl LightGrid {
                 NO_CELLS.w0 | NO_CELLS.w1 << 16,
             ];
             let listed = records.iter().filter(|r| [r[2], r[3]] == no_cells);
-            let mut filled = 0;
+            // Exactly the giants counted: a disc in no cell and not in
+            // this list would cast no shadow.
+            debug_assert_eq!(listed.clone().count(), giants);
             for (slot, rec) in always.iter_mut().zip(listed) {
                 *slot = rec[1];
-                filled += 1;
             }
-            debug_assert_eq!(filled, giants);
         }
         lists::scatter(
             fork,
