@@ -35,7 +35,9 @@ pub trait Fork: Sync {
 }
 
 /// The passes of preparing a [`FrameIn`](crate::FrameIn) for the large-scene
-/// search, in the order they run (as [`Fork::passed`] reports them).
+/// search, as [`Fork::passed`] reports them: the first eleven in the
+/// order they run, and [`Pass::Overlapped`] in place of six of them when
+/// a preparation on two threads overlaps them (see [`Pass::ALL`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Pass {

@@ -80,9 +80,10 @@ pub const fn min_storage_words(spheres: usize) -> usize {
 /// two provided, [`Borrowed`] and the host's `Vec` storage, keep it.
 pub trait Storage {
     /// Makes room for a frame of `spheres` spheres, if the storage can
-    /// grow (to `spheres` slots and [`storage_words`]`(spheres)` words);
-    /// storage that cannot grow leaves itself as it is, and the frame
-    /// checks the lengths.
+    /// grow (to `spheres` slots and [`storage_words`]`(spheres)` words,
+    /// or [`overlap_storage_words`]`(spheres)` for storage meant for a
+    /// preparation on two threads); storage that cannot grow leaves itself
+    /// as it is, and the frame checks the lengths.
     ///
     /// # Errors
     /// [`Error::TooManySpheres`] when the storage cannot hold them.

@@ -37,6 +37,9 @@ impl VecStorage {
     /// Empty storage for frames prepared on `threads` threads: from two
     /// on, it grows to [`overlap_storage_words`] (16 bytes a sphere more),
     /// with which a large frame builds its two search structures at once.
+    /// (`HostFrame::new_on` makes its frame's storage so; a frame made on
+    /// one thread and updated on two keeps the smaller storage, and splits
+    /// each pass instead.)
     pub fn for_threads(threads: usize) -> Self {
         Self {
             overlap: threads >= 2,

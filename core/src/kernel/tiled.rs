@@ -36,7 +36,7 @@
 //!
 //! On two threads, each pass of a structure's build is split between
 //! them, or, with the words of
-//! [`overlap_storage_words`](crate::storage::overlap_storage_words), the
+//! [`overlap_storage_words`], the
 //! two structures' sorts, counts and lists run at once, one structure on
 //! each thread ([`Search::build_overlapped`]).
 
