@@ -165,9 +165,15 @@ impl Search {
         let shared: &[Ball] = balls;
         let (screen, light) = fork.join(
             || {
-                let at = (4 * m, tile_region, (base, limit));
-                let (spans, region, bounds) = at;
-                ScreenTiles::lists(&Sequential, head, kept, (records, spans), region, bounds)
+                let (spans, bounds) = (4 * m, (base, limit));
+                ScreenTiles::lists(
+                    &Sequential,
+                    head,
+                    kept,
+                    (records, spans),
+                    tile_region,
+                    bounds,
+                )
             },
             || {
                 LightGrid::lists(
