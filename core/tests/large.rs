@@ -241,12 +241,10 @@ fn specks_from_afar_match_every_sphere() {
     }
 }
 
-#[test]
-fn cloud_over_a_ground_sphere_matches_every_sphere() {
-    // A ground sphere 10^4 times the particles' radius: a giant for the
-    // light grid (every shadow ray tests it), the cells those of the
-    // particles. Light from above, and from below the ground (which then
-    // shadows the particles' lit undersides).
+/// A cloud of particles over a ground sphere 10^4 times their radius (a
+/// giant for the light grid: every shadow ray tests it), and a camera
+/// looking down at them.
+fn particles_over_a_ground() -> (Vec<Sphere>, Camera) {
     let mut spheres = cloud(3000, Vec3::ZERO, 50.0, (0.5, 1.5), 9);
     spheres.push(Sphere::new(
         Vec3::new(0.0, 1e4 + 55.0, 0.0),
@@ -255,6 +253,14 @@ fn cloud_over_a_ground_sphere_matches_every_sphere() {
     ));
     let mut cam = camera(Vec3::new(0.0, -30.0, -150.0), 60.0, 64, 48);
     cam.tilt = -15.0;
+    (spheres, cam)
+}
+
+#[test]
+fn cloud_over_a_ground_sphere_matches_every_sphere() {
+    // The cells are those of the particles. Light from above, and from
+    // below the ground (which then shadows the particles' lit undersides).
+    let (spheres, cam) = particles_over_a_ground();
     for light in [Vec3::new(-1.0, -0.8, -0.45), Vec3::new(0.4, 0.9, -0.3)] {
         let mut s = scene(spheres.clone(), cam, 1);
         s.light = light.normalize();
@@ -271,20 +277,13 @@ fn a_sphere_just_below_the_giants_still_casts_its_shadow() {
     // the cells. A cut-off found again from the other discs alone (the
     // ground left out) made it a giant that no list held: its shadow on
     // the cloud was lost.
-    let mut spheres = cloud(3000, Vec3::ZERO, 50.0, (0.5, 1.5), 9);
-    spheres.push(Sphere::new(
-        Vec3::new(0.0, 1e4 + 55.0, 0.0),
-        1e4,
-        Material::matte(0.9),
-    ));
+    let (mut spheres, cam) = particles_over_a_ground();
     let light = Vec3::new(-1.0, -0.8, -0.45).normalize();
     spheres.push(Sphere::new(
         light * 520.0 + Vec3::new(0.0, 0.0, 250.0),
         400.0,
         Material::matte(0.9),
     ));
-    let mut cam = camera(Vec3::new(0.0, -30.0, -150.0), 60.0, 64, 48);
-    cam.tilt = -15.0;
     let mut s = scene(spheres, cam, 1);
     s.light = light;
     assert!(check(&s, HitMode::Near, None) > 500);
