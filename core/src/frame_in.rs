@@ -313,4 +313,42 @@ mod tests {
             assert_eq!(search.screen.spans_pay, specks, "eye at {eye_z}");
         }
     }
+
+    /// Spheres so large on the image that the tiles' lists do not fit the
+    /// share of the words they are meant to have (two fifths of what the
+    /// records and spans leave) at any height: they take up to three
+    /// fifths, where they were left out (and every camera ray tested every
+    /// sphere: 47 s a frame for a dense 2^17 cloud at 1024 x 1024).
+    #[test]
+    fn tiles_too_large_for_their_share_take_more() {
+        const N: usize = 2000;
+        let mut next = crate::testing::uniform(5);
+        let mut spheres = [Sphere::new(Vec3::ZERO, 25.0, Material::matte(1.0)); N];
+        for s in &mut spheres {
+            s.center =
+                Vec3::new(next() as f32, next() as f32, next() as f32) * 200.0 - Vec3::splat(100.0);
+        }
+        let camera = Camera::new(Vec3::new(0.0, 0.0, -300.0), 60.0, 64, 48);
+        let scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
+        let mut balls = [PreparedSphere::default(); N];
+        const WORDS: usize = 11 * N + 2000;
+        let mut words = [0u32; WORDS];
+        let mut storage = Borrowed::new(&mut balls, &mut words);
+        let (_, _, search) = prepare(
+            &Sequential,
+            &scene,
+            HitMode::Near,
+            Kernel::Auto,
+            &mut storage,
+        )
+        .unwrap();
+        let share = (WORDS - 6 * N) / 5 * 2;
+        assert!(search.screen.built);
+        assert!(
+            search.screen.used > share,
+            "{} of {share}",
+            search.screen.used
+        );
+        assert!(search.light.built);
+    }
 }

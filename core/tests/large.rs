@@ -290,6 +290,44 @@ fn a_sphere_just_below_the_giants_still_casts_its_shadow() {
 }
 
 #[test]
+fn spheres_many_tiles_wide_match_every_sphere() {
+    // Spheres so large on the image that the tiles' lists need more than
+    // the two fifths of the words meant for them: they take up to three
+    // fifths (here with fewer words than `storage_words`, so that a small
+    // scene shows it).
+    let spheres = cloud(2000, Vec3::ZERO, 100.0, (20.0, 30.0), 4);
+    let s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -300.0), 60.0, 64, 48),
+        1,
+    );
+    let fewer = (|n| 11 * n + 2000) as fn(usize) -> usize;
+    for hit in [HitMode::Near, HitMode::Far] {
+        assert!(check(&s, hit, Some(fewer)) > 2000);
+    }
+    // On two threads with the words to overlap, where the tiles do not
+    // fit their share there, the structures are built one after the
+    // other: the same frame as on one thread.
+    let spheres = cloud(60_000, Vec3::ZERO, 60.0, (150.0, 180.0), 4);
+    let s = scene(
+        spheres,
+        camera(Vec3::new(0.0, 0.0, -300.0), 40.0, 64, 48),
+        1,
+    );
+    let one = FrameIn::new(&s, HitMode::Near, Owned::default()).unwrap();
+    let watch = Watch::default();
+    let storage = Owned {
+        words_for: Some(overlap_storage_words),
+        ..Owned::default()
+    };
+    let two = FrameIn::for_kernel_on(&watch, &s, HitMode::Near, Kernel::Simd, storage).unwrap();
+    assert!(image(&two, Kernel::Simd) == image(&one, Kernel::Simd));
+    let passes = watch.passes.lock().unwrap();
+    assert!(!passes.contains(&Pass::Overlapped), "{passes:?}");
+    assert!(passes.contains(&Pass::TileSort), "{passes:?}");
+}
+
+#[test]
 fn eye_plane_cuts_spheres_through_a_wide_lens() {
     // At 5 image half-widths per focal length a sphere beside the eye,
     // cut by the eye plane, shows at the image's edges: the tiles give it

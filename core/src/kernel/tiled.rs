@@ -38,7 +38,7 @@
 //! them, or, with the words of
 //! [`overlap_storage_words`], the
 //! two structures' sorts, counts and lists run at once, one structure on
-//! each thread ([`Search::build_overlapped`]).
+//! each thread ([`Search::overlapped`]).
 
 pub(crate) mod light_grid;
 mod lists;
@@ -51,7 +51,7 @@ use glam::Vec3;
 use wide::{f32x8, i32x8, u32x8};
 
 use self::light_grid::LightGrid;
-use self::screen_tiles::{Candidates, ScreenTiles, entry_index};
+use self::screen_tiles::{Candidates, Counts, ScreenTiles, entry_index};
 use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
@@ -64,7 +64,7 @@ use crate::storage::overlap_storage_words;
 const LANES: usize = 8;
 
 /// Balls below which a two-thread preparation does not overlap the two
-/// structures' passes (see [`Search::build_overlapped`]).
+/// structures' passes (see [`Search::overlapped`]).
 const OVERLAP_AT: usize = 16 * 1024;
 
 /// A frame's search structures: offsets into its words.
@@ -97,97 +97,90 @@ impl Search {
         words: &mut [u32],
     ) -> Self {
         let m = balls.len();
-        if fork.width() >= 2 && m >= OVERLAP_AT && words.len() >= overlap_storage_words(m) {
-            return Self::build_overlapped(fork, head, balls, words);
-        }
+        let overlap =
+            fork.width() >= 2 && m >= OVERLAP_AT && words.len() >= overlap_storage_words(m);
         let (records, rest) = words.split_at_mut(4 * m);
         // Each ball's two words of tight spans, then the screen tiles in
-        // what they need of up to 40% of the words left; the light grid,
-        // whose finer cells pay off at every shadow ray, the rest. With no
-        // room for the spans, no tiles.
+        // what they need of up to 40% of the words left (60% where less
+        // holds none); the light grid, whose finer cells pay off at every
+        // shadow ray, the rest. With no room for the spans, no tiles.
         let spans = 2 * m;
-        let (screen, base) = if rest.len() >= spans {
-            let (tight, rest) = rest.split_at_mut(spans);
-            let limit = rest.len() / 5 * 2;
-            let base = 4 * m + spans;
-            let screen = ScreenTiles::build(
-                fork,
-                head,
-                balls,
-                (records, tight, 4 * m),
-                rest,
-                (base, limit),
-            );
-            (screen, base)
-        } else {
-            (ScreenTiles::NONE, 4 * m)
-        };
-        let used = base - 4 * m + screen.used;
+        if rest.len() < spans {
+            let light = LightGrid::build(fork, head.light, balls, records, rest, 4 * m);
+            return Self::finish(ScreenTiles::NONE, light, balls, words);
+        }
+        let (tight, rest) = rest.split_at_mut(spans);
+        let base = 4 * m + spans;
+        let kept = ScreenTiles::boxes(fork, head, balls, records, tight);
+        if overlap {
+            let (shared, light_records) = rest.split_at_mut(rest.len() - 4 * m);
+            let limit = shared.len() / 5 * 2;
+            if let Some(counts) = ScreenTiles::fit(fork, head, records, kept, limit) {
+                let (tile_region, light_region) = shared.split_at_mut(limit);
+                let regions = (tile_region, light_region, light_records);
+                let boxed = (records, kept, counts);
+                let (screen, light) = Self::overlapped(fork, head, balls, boxed, regions, base);
+                return Self::finish(screen, light, balls, words);
+            }
+        }
+        let (limit, most) = (rest.len() / 5 * 2, rest.len() / 5 * 3);
+        let bounds = (base, limit, most);
+        let screen = ScreenTiles::lists(fork, head, (kept, None), (records, 4 * m), rest, bounds);
+        let used = screen.used;
         let light = LightGrid::build(
             fork,
             head.light,
             balls,
             records,
             &mut rest[used..],
-            4 * m + used,
+            base + used,
         );
         Self::finish(screen, light, balls, words)
     }
 
-    /// [`Search::build`] on two threads with the words of
-    /// [`overlap_storage_words`]: the first pass of each structure split
-    /// between the threads, then the sorts, counts and lists of the tiles
-    /// on one thread and of the light grid on the other. Split pass by
-    /// pass, those gain little on two threads: each pass reads what both
-    /// threads wrote in the one before, and the lists' scatter has each
-    /// thread read every record. Overlapped, each structure's passes stay
-    /// on one thread.
+    /// The rest of [`Search::build`] on two threads with the words of
+    /// [`overlap_storage_words`], once the tile boxes are made and fit
+    /// their share: the light discs split between the threads, then the
+    /// sorts, counts and lists of the tiles on one thread and of the light
+    /// grid on the other. Split pass by pass, those gain little on two
+    /// threads: each pass reads what both threads wrote in the one before,
+    /// and the lists' scatter has each thread read every record.
+    /// Overlapped, each structure's passes stay on one thread.
     ///
     /// The light grid has its own records (the last `4 m` words) and the
     /// words past the tiles' share (`2/5` of the rest, as in `build`),
     /// whether or not the tiles fill it; the tiles' sort has that share for
     /// scratch, where `build` gives it every word after the spans.
-    fn build_overlapped<F: Fork>(
+    fn overlapped<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
         balls: &mut [Ball],
-        words: &mut [u32],
-    ) -> Self {
+        (records, kept, counts): (&mut [u32], usize, Counts),
+        (tile_region, light_region, light_records): (&mut [u32], &mut [u32], &mut [u32]),
+        base: usize,
+    ) -> (ScreenTiles, LightGrid) {
         let m = balls.len();
-        let (records, rest) = words.split_at_mut(4 * m);
-        let (tight, rest) = rest.split_at_mut(2 * m);
-        let (rest, light_records) = rest.split_at_mut(rest.len() - 4 * m);
-        let limit = rest.len() / 5 * 2;
-        let (tile_region, light_region) = rest.split_at_mut(limit);
-        let base = 6 * m;
-        let kept = ScreenTiles::boxes(fork, head, balls, records, tight);
+        let limit = tile_region.len();
         let discs = LightGrid::discs(fork, head.light, balls, light_records);
-        let shared: &[Ball] = balls;
-        let (screen, light) = fork.join(
-            || {
-                let (spans, bounds) = (4 * m, (base, limit));
-                ScreenTiles::lists(
-                    &Sequential,
-                    head,
-                    kept,
-                    (records, spans),
-                    tile_region,
-                    bounds,
-                )
-            },
-            || {
-                LightGrid::lists(
-                    &Sequential,
-                    &discs,
-                    shared,
-                    light_records,
-                    light_region,
-                    base + limit,
-                )
-            },
-        );
+        let balls: &[Ball] = balls;
+        let tiles = || {
+            let (at, bounds) = ((records, 4 * m), (base, limit, limit));
+            ScreenTiles::lists(
+                &Sequential,
+                head,
+                (kept, Some(counts)),
+                at,
+                tile_region,
+                bounds,
+            )
+        };
+        let light = || {
+            let at = base + limit;
+            LightGrid::lists(&Sequential, &discs, balls, light_records, light_region, at)
+        };
+        let both = fork.join(tiles, light);
         fork.passed(Pass::Overlapped);
-        Self::finish(screen, light, balls, words)
+        both
     }
 
     /// The search of `screen` and `light`, with each ball's bounds written

@@ -109,29 +109,14 @@ impl ScreenTiles {
         used: 0,
     };
 
-    /// Builds the tiles of `balls` (prepared for `head`'s camera), on
-    /// `fork`'s threads.
+    /// The tiles of `balls` (prepared for `head`'s camera) are built in
+    /// two steps on `fork`'s threads: this one, then
+    /// [`ScreenTiles::lists`], which reads only the records.
     ///
-    /// Each ball's `near` is set to its nearest depth `t`, and its
-    /// [`Fixed`] spans to its two words of `tight` (at offset `spans` of
-    /// the frame's words); `records` (four words per ball) is scratch;
-    /// `region` (at offset `base`) holds the lists, in its first `limit`
-    /// words (all of it is scratch for the sort).
-    pub fn build<F: Fork>(
-        fork: &F,
-        head: &Prepared<()>,
-        balls: &mut [Ball],
-        (records, tight, spans): (&mut [u32], &mut [u32], usize),
-        region: &mut [u32],
-        (base, limit): (usize, usize),
-    ) -> Self {
-        let kept = Self::boxes(fork, head, balls, records, tight);
-        Self::lists(fork, head, kept, (records, spans), region, (base, limit))
-    }
-
-    /// The first pass of [`ScreenTiles::build`]: each ball's `near`, its
-    /// spans into `tight` and its record; returns how many records it
-    /// kept. The rest ([`ScreenTiles::lists`]) reads only the records.
+    /// Each ball's `near` is set to its nearest depth `t`, its [`Fixed`]
+    /// spans to its two words of `tight`, and its record (four words) to
+    /// `records`, dropping the balls no pixel sees; returns how many
+    /// records it kept.
     pub fn boxes<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
@@ -189,15 +174,38 @@ impl ScreenTiles {
         kept
     }
 
-    /// The rest of [`ScreenTiles::build`] after [`ScreenTiles::boxes`]
-    /// kept `kept` records.
+    /// Whether the tiles of the `kept` records [`ScreenTiles::boxes`]
+    /// left in `records` fit `limit` words at some height: if so, the
+    /// counts [`ScreenTiles::lists`] would make again.
+    pub fn fit<F: Fork>(
+        fork: &F,
+        head: &Prepared<()>,
+        records: &[u32],
+        kept: usize,
+        limit: usize,
+    ) -> Option<Counts> {
+        let (records, _) = records.as_chunks::<4>();
+        let records = &records[..kept];
+        let always_len = records.iter().filter(|r| r[0] == ALWAYS).count();
+        if always_len > limit {
+            return None;
+        }
+        let counts = count_all(fork, records);
+        choose_height(head, &counts.0, limit - always_len).map(|_| counts)
+    }
+
+    /// The tiles of the `kept` records [`ScreenTiles::boxes`] left in
+    /// `records` (scratch from here on), the spans at offset `spans` of the
+    /// frame's words. The lists go in `region` (at offset `base`), all of
+    /// which is scratch for the sort: the finest tiles that fit its first
+    /// `limit` words, or, when none do, its first `most`.
     pub fn lists<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
-        kept: usize,
+        (kept, counts): (usize, Option<Counts>),
         (records, spans): (&mut [u32], usize),
         region: &mut [u32],
-        (base, limit): (usize, usize),
+        (base, limit, most): (usize, usize, usize),
     ) -> Self {
         let fixed = Fixed::for_view(&View::of(head));
         let (records, _) = records.as_chunks_mut::<4>();
@@ -223,7 +231,7 @@ impl ScreenTiles {
             built: false,
             used: 0,
         };
-        if always_len > limit.min(region.len()) {
+        if always_len > most.min(region.len()) {
             return tiles;
         }
         for (slot, rec) in region.iter_mut().zip(&records[boxed..]) {
@@ -232,32 +240,19 @@ impl ScreenTiles {
         let records = &records[..boxed];
 
         // The finest tiles whose table and lists fit: the entries of every
-        // height of tile found in one pass.
-        let room = limit.min(region.len()) - always_len;
-        let region = &mut region[always_len..];
+        // height of tile found in one pass. Where none fit the share the
+        // tiles are meant to have, they may take more (a dense scene, its
+        // spheres many tiles wide): without tiles every camera ray tests
+        // every sphere, and the light grid can coarsen instead.
+        let region_len = region.len();
+        let room = |words: usize| words.min(region_len) - always_len;
         let tiles_x = tiles.tiles_x;
-        let (heights, smalls) = fork::reduce(
-            fork,
-            records,
-            0,
-            &|_, piece| count_entries(piece),
-            &|(a, sa), (b, sb)| (core::array::from_fn(|k| a[k] + b[k]), sa + sb),
-        );
+        let (heights, smalls) = counts.unwrap_or_else(|| count_all(fork, records));
+        let region = &mut region[always_len..];
         // The spans pay where most boxes are small.
         tiles.spans_pay = 2 * smalls >= records.len();
-        let mut chosen = None;
-        for (k, &entries) in heights.iter().enumerate() {
-            let tile_h = 1u32 << k;
-            let rows = head.height.div_ceil(tile_h);
-            let table_len = (tiles_x * rows) as usize + 1;
-            if table_len <= room && entries <= room - table_len {
-                chosen = Some((tile_h, rows, table_len, entries));
-                break;
-            }
-            if tile_h >= head.height.next_power_of_two() {
-                break;
-            }
-        }
+        let chosen = choose_height(head, &heights, room(limit))
+            .or_else(|| choose_height(head, &heights, room(most.max(limit))));
         let Some((tile_h, rows, table_len, entries_len)) = chosen else {
             return tiles;
         };
@@ -353,9 +348,51 @@ pub(crate) fn entry_index(entry: u32) -> usize {
 /// the most rows an image has.
 const TILE_HEIGHTS: usize = (Camera::MAX_SIZE.trailing_zeros() + 1) as usize;
 
+/// The entries tiles of each height would take, and how many of the
+/// boxes are small (see [`count_entries`]).
+pub(crate) type Counts = ([usize; TILE_HEIGHTS], usize);
+
+/// [`count_entries`] of the boxed ones of `records` (not those every
+/// group tests), on `fork`'s threads.
+fn count_all<F: Fork>(fork: &F, records: &[[u32; 4]]) -> Counts {
+    fork::reduce(
+        fork,
+        records,
+        0,
+        &|_, piece| count_entries(piece.iter().filter(|r| r[0] != ALWAYS)),
+        &|(a, sa), (b, sb)| (core::array::from_fn(|k| a[k] + b[k]), sa + sb),
+    )
+}
+
+/// The finest height of tile (`1 << k` rows, `k` the index into
+/// `heights`, the entries each would take) whose table and lists fit
+/// `room` words: the height, the rows of tiles, the table's words and the
+/// entries.
+fn choose_height(
+    head: &Prepared<()>,
+    heights: &[usize; TILE_HEIGHTS],
+    room: usize,
+) -> Option<(u32, u32, usize, usize)> {
+    let tiles_x = head.width.div_ceil(TILE_W);
+    for (k, &entries) in heights.iter().enumerate() {
+        let tile_h = 1u32 << k;
+        let rows = head.height.div_ceil(tile_h);
+        let table_len = (tiles_x * rows) as usize + 1;
+        if table_len <= room && entries <= room - table_len {
+            return Some((tile_h, rows, table_len, entries));
+        }
+        if tile_h >= head.height.next_power_of_two() {
+            break;
+        }
+    }
+    None
+}
+
 /// The entries tiles of `1 << k` rows would take, for each `k`, and how
 /// many of the balls are [`small`].
-fn count_entries(records: &[[u32; 4]]) -> ([usize; TILE_HEIGHTS], usize) {
+fn count_entries<'r>(
+    records: impl Iterator<Item = &'r [u32; 4]>,
+) -> ([usize; TILE_HEIGHTS], usize) {
     let mut sums = [0usize; TILE_HEIGHTS];
     let mut smalls = 0;
     for r in records {
