@@ -4,7 +4,9 @@
 //! in camera space) and `u32` words for the search: screen tiles with
 //! depth-sorted candidates and a grid in the light's plane (see
 //! `kernel/tiled.rs`). [`storage_words`] is the number of words that
-//! always gives both structures room at their finest; fewer (down to
+//! gives both structures room at their finest in all but dense scenes
+//! (spheres many tiles wide, whose tiles take up to three fifths of the
+//! words and leave the light grid coarser); fewer (down to
 //! [`min_storage_words`]) coarsen the tiles and cells, and a structure
 //! with no room at all is left out (that search then tests every sphere).
 //! The screen tiles also need two words a sphere of tight spans (`6 n`
