@@ -56,7 +56,8 @@ pub const OVERLAP_WORDS_PER_SPHERE: usize = 4;
 /// or more threads ([`FrameIn::for_kernel_on`](crate::FrameIn::for_kernel_on)) build its
 /// two structures at once, one on each thread, from 16,384 spheres on:
 /// [`storage_words`] and [`OVERLAP_WORDS_PER_SPHERE`] more per sphere
-/// (the second structure's own records). With fewer, or on one thread,
+/// (the second structure's own records). With fewer, on one thread, or
+/// in a dense scene whose tiles do not fit their usual share of the words,
 /// the structures are built one after the other, each pass split between
 /// the threads; the image is the same either way.
 pub const fn overlap_storage_words(spheres: usize) -> usize {

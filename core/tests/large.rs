@@ -389,6 +389,20 @@ fn small_storage_coarsens_or_drops_the_search() {
 }
 
 #[test]
+fn many_spheres_around_the_eye_in_little_storage() {
+    // 130 spheres around the eye, tested by every group, and 70 more,
+    // with words for little more than the records: the list of those
+    // every group tests outgrows the tiles' share of the words (104
+    // words) but not the larger share dense scenes may take (156; the
+    // room left for the lists once went below zero).
+    let mut spheres = cloud(130, Vec3::ZERO, 4.0, (50.0, 60.0), 3);
+    spheres.extend(cloud(70, Vec3::new(0.0, 0.0, 300.0), 100.0, (2.0, 5.0), 5));
+    let s = scene(spheres, camera(Vec3::ZERO, 40.0, 32, 24), 1);
+    let little = (|n| 7 * n + 64) as fn(usize) -> usize;
+    assert!(check(&s, HitMode::Near, Some(little)) > 100);
+}
+
+#[test]
 fn every_height_of_tile_matches_every_sphere() {
     // Words from little more than the records and spans up to plenty:
     // tiles of 64 rows down to one, each with its own rows to a bit of an

@@ -111,7 +111,8 @@ impl ScreenTiles {
 
     /// The tiles of `balls` (prepared for `head`'s camera) are built in
     /// two steps on `fork`'s threads: this one, then
-    /// [`ScreenTiles::lists`], which reads only the records.
+    /// [`ScreenTiles::lists`], which reads only the records (and between
+    /// them, on two threads, [`ScreenTiles::fit`]).
     ///
     /// Each ball's `near` is set to its nearest depth `t`, its [`Fixed`]
     /// spans to its two words of `tight`, and its record (four words) to
@@ -245,7 +246,9 @@ impl ScreenTiles {
         // spheres many tiles wide): without tiles every camera ray tests
         // every sphere, and the light grid can coarsen instead.
         let region_len = region.len();
-        let room = |words: usize| words.min(region_len) - always_len;
+        // Zero where the giants' list alone takes more than `words`: then no
+        // height fits (a table takes two words at least).
+        let room = |words: usize| words.min(region_len).saturating_sub(always_len);
         let tiles_x = tiles.tiles_x;
         let (heights, smalls) = counts.unwrap_or_else(|| count_all(fork, records));
         let region = &mut region[always_len..];
