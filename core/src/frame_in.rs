@@ -280,6 +280,22 @@ mod tests {
     use super::*;
     use crate::{Borrowed, Camera, Material, PreparedSphere, Vec3};
 
+    /// The search a sequential preparation of `scene` builds in `W` words.
+    fn search_in<const N: usize, const W: usize>(scene: &SceneOf<[Sphere; N]>) -> tiled::Search {
+        let mut balls = [PreparedSphere::default(); N];
+        let mut words = [0u32; W];
+        let mut storage = Borrowed::new(&mut balls, &mut words);
+        let (_, _, search) = prepare(
+            &Sequential,
+            scene,
+            HitMode::Near,
+            Kernel::Auto,
+            &mut storage,
+        )
+        .unwrap();
+        search
+    }
+
     /// The tiles check the balls' tight spans where the spheres are specks
     /// and not where they are a few pixels across: without this, the
     /// tests of the far views in `tests/large.rs` would pass as well with
@@ -298,17 +314,7 @@ mod tests {
         for (eye_z, specks) in [(-12_000.0, true), (-900.0, false)] {
             let camera = Camera::new(Vec3::new(0.0, 0.0, eye_z), 60.0, 64, 48);
             let scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
-            let mut balls = [PreparedSphere::default(); N];
-            let mut words = [0u32; 6 * N + 20_000];
-            let mut storage = Borrowed::new(&mut balls, &mut words);
-            let (_, _, search) = prepare(
-                &Sequential,
-                &scene,
-                HitMode::Near,
-                Kernel::Auto,
-                &mut storage,
-            )
-            .unwrap();
+            let search = search_in::<N, { 6 * N + 20_000 }>(&scene);
             assert!(search.screen.built, "eye at {eye_z}");
             assert_eq!(search.screen.spans_pay, specks, "eye at {eye_z}");
         }
@@ -330,18 +336,8 @@ mod tests {
         }
         let camera = Camera::new(Vec3::new(0.0, 0.0, -300.0), 60.0, 64, 48);
         let scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
-        let mut balls = [PreparedSphere::default(); N];
         const WORDS: usize = 11 * N + 2000;
-        let mut words = [0u32; WORDS];
-        let mut storage = Borrowed::new(&mut balls, &mut words);
-        let (_, _, search) = prepare(
-            &Sequential,
-            &scene,
-            HitMode::Near,
-            Kernel::Auto,
-            &mut storage,
-        )
-        .unwrap();
+        let search = search_in::<N, WORDS>(&scene);
         let share = (WORDS - 6 * N) / 5 * 2;
         assert!(search.screen.built);
         assert!(
