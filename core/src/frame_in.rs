@@ -225,7 +225,14 @@ fn prepare<S: Storage, T: AsRef<[Sphere]>, F: Fork>(
     };
     let (order, _) = order.as_chunks::<2>();
     let order = (!order.is_empty()).then_some(order);
-    let (head, len) = Prepared::prepare_in(fork, scene, hit, bounds.extent, order, balls);
+    let (head, len) = Prepared::prepare_in(
+        fork,
+        scene,
+        hit,
+        (bounds.extent, bounds.palette),
+        order,
+        balls,
+    );
     fork.passed(Pass::Spheres);
     let search = if kernel.needs_bins() {
         tiled::Search::build(fork, &head, &mut balls[..len], words)

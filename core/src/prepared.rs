@@ -44,6 +44,7 @@ use heapless::Vec;
 use crate::fork::{self, Fork};
 use crate::math;
 use crate::prefetch::prefetch;
+use crate::scene::Palette;
 use crate::{Error, HitMode, Rgb, Scene, SceneOf, Sphere};
 
 /// One sphere as the kernels see it, in the frame's camera-space units:
@@ -307,20 +308,21 @@ impl Prepared<()> {
                 push(ball);
             }
         }
-        Ok(Self::head(scene, hit, &setup))
+        Ok(Self::head(scene, hit, &setup, Palette::of(spheres)))
     }
 
     /// [`Prepared::prepare`] for a scene already validated, into `balls`
     /// (room for every sphere), on `fork`'s threads, with the spheres in
     /// the order of `order` (records whose second word is a sphere's
     /// index) when given; `far` is the scene's
-    /// [`SceneBounds::extent`]. Returns the header and how many balls it
-    /// wrote. Each ball keeps its sphere's index.
+    /// [`SceneBounds::extent`] and `palette` its [`SceneBounds::palette`].
+    /// Returns the header and how many balls it wrote. Each ball keeps its
+    /// sphere's index.
     pub fn prepare_in<S: AsRef<[Sphere]>, F: Fork>(
         fork: &F,
         scene: &SceneOf<S>,
         hit: HitMode,
-        far: f64,
+        (far, palette): (f64, Palette),
         order: Option<&[[u32; 2]]>,
         balls: &mut [Ball],
     ) -> (Self, usize) {
@@ -347,11 +349,17 @@ impl Prepared<()> {
                 k
             }),
         };
-        (Self::head(scene, hit, &setup), len)
+        (Self::head(scene, hit, &setup, palette), len)
     }
 
-    /// The header of a frame prepared with `setup`.
-    fn head<S: AsRef<[Sphere]>>(scene: &SceneOf<S>, hit: HitMode, setup: &Setup) -> Self {
+    /// The header of a frame prepared with `setup`, the spheres' palette
+    /// `palette`.
+    fn head<S: AsRef<[Sphere]>>(
+        scene: &SceneOf<S>,
+        hit: HitMode,
+        setup: &Setup,
+        palette: Palette,
+    ) -> Self {
         let cam = &scene.camera;
         let light = setup.to_camera * scene.light.as_dvec3();
         let light = (light / math::length64(light)).as_vec3();
@@ -365,8 +373,8 @@ impl Prepared<()> {
             light,
             background: scene.background(),
             floor: scene.ambient.surface_ambient * scene.ambient.ambient,
-            white: scene.white(),
-            grey: scene.is_grey(),
+            white: scene.white_with(palette),
+            grey: scene.is_grey_with(palette),
             spheres: (),
         }
     }
@@ -393,7 +401,7 @@ fn farthest(eye: DVec3, s: &Sphere) -> f64 {
 /// What a large frame's preparation needs from a first read of the
 /// spheres, gathered in the pass that validates them (at a million
 /// spheres, each read of the scene is a pass over memory): the centres'
-/// bounding box and the scene's extent from the eye.
+/// bounding box, the scene's extent from the eye and its palette.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SceneBounds {
     /// The centres' lowest and highest coordinates.
@@ -402,6 +410,8 @@ pub(crate) struct SceneBounds {
     /// The farthest distance of a sphere's point from the eye (at least
     /// the smallest normal `f64`).
     pub extent: f64,
+    /// The spheres' brightest albedo and whether all are white.
+    pub palette: Palette,
 }
 
 impl SceneBounds {
@@ -410,6 +420,7 @@ impl SceneBounds {
         lo: Vec3::INFINITY,
         hi: Vec3::NEG_INFINITY,
         extent: f64::MIN_POSITIVE,
+        palette: Palette::EMPTY,
     };
 
     /// With sphere `s`, for the eye at `eye`.
@@ -419,6 +430,7 @@ impl SceneBounds {
             lo: self.lo.min(s.center),
             hi: self.hi.max(s.center),
             extent: self.extent.max(farthest(eye, s)),
+            palette: self.palette.with(s),
         }
     }
 
@@ -428,6 +440,7 @@ impl SceneBounds {
             lo: self.lo.min(other.lo),
             hi: self.hi.max(other.hi),
             extent: self.extent.max(other.extent),
+            palette: self.palette.join(other.palette),
         }
     }
 }

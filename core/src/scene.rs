@@ -223,11 +223,12 @@ impl<S: AsRef<[Sphere]>> SceneOf<S> {
     /// than white and the background is grey. Such a scene renders as one
     /// channel, exactly as its colour twin would in each of three.
     pub fn is_grey(&self) -> bool {
-        self.background().is_grey()
-            && self
-                .spheres()
-                .iter()
-                .all(|s| s.material.color == Rgb::WHITE)
+        self.is_grey_with(Palette::of(self.spheres()))
+    }
+
+    /// [`SceneOf::is_grey`] with the spheres' `palette` already read.
+    pub(crate) fn is_grey_with(&self, palette: Palette) -> bool {
+        self.background().is_grey() && palette.all_white
     }
 
     /// Checks every field against MODEL.md: finite numbers, the ranges,
@@ -290,16 +291,60 @@ impl<S: AsRef<[Sphere]>> SceneOf<S> {
     /// `max(max background channel, k*A + max albedo)` (for a grey scene
     /// `max(A, k*A + max albedo)`): the `bound` tone's white.
     pub fn white(&self) -> f32 {
+        self.white_with(Palette::of(self.spheres()))
+    }
+
+    /// [`SceneOf::white`] with the spheres' `palette` already read.
+    pub(crate) fn white_with(&self, palette: Palette) -> f32 {
         let Ambient {
             ambient: a,
             surface_ambient: k,
         } = self.ambient;
-        let brightest = self
-            .spheres()
-            .iter()
-            .map(|s| s.material.albedo)
-            .fold(0.0f32, f32::max);
-        self.background().max_channel().max(k * a + brightest)
+        self.background()
+            .max_channel()
+            .max(k * a + palette.brightest)
+    }
+}
+
+/// What a frame's header needs of every sphere's material: the brightest
+/// albedo and whether every colour is white. A large frame gathers it in
+/// the pass that validates the spheres, not in two more reads of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Palette {
+    /// The largest albedo (0 for no spheres).
+    pub brightest: f32,
+    /// Whether no sphere has a colour other than white.
+    pub all_white: bool,
+}
+
+impl Palette {
+    /// No spheres.
+    pub const EMPTY: Palette = Palette {
+        brightest: 0.0,
+        all_white: true,
+    };
+
+    /// The palette of `spheres`.
+    pub fn of(spheres: &[Sphere]) -> Palette {
+        spheres.iter().fold(Palette::EMPTY, Palette::with)
+    }
+
+    /// With sphere `s`.
+    #[inline]
+    pub fn with(self, s: &Sphere) -> Palette {
+        Palette {
+            brightest: self.brightest.max(s.material.albedo),
+            all_white: self.all_white && s.material.color == Rgb::WHITE,
+        }
+    }
+
+    /// Both palettes in one (exact, in any order: a maximum and a
+    /// conjunction).
+    pub fn join(self, other: Palette) -> Palette {
+        Palette {
+            brightest: self.brightest.max(other.brightest),
+            all_white: self.all_white && other.all_white,
+        }
     }
 }
 

@@ -614,3 +614,38 @@ fn a_frame_prepared_on_threads_is_the_same_frame() {
     };
     assert_eq!(err, Error::NotFinite(first));
 }
+
+#[test]
+fn the_palette_read_while_validating_is_the_scenes() {
+    // The header's white and its grey flag come from the pass that
+    // validates the spheres, piece by piece on the fork's threads: the
+    // one coloured sphere and the brightest one are placed first, in the
+    // middle and last, on one thread and on two (10,000 spheres split in
+    // pieces of 4096 at most).
+    let n = 10_000;
+    let base: Vec<Sphere> = bench_cloud(n, 12)
+        .into_iter()
+        .map(|s| Sphere::new(s.center, s.radius, Material::matte(0.5)))
+        .collect();
+    let cam = camera(Vec3::new(0.0, 0.0, -1200.0), 120.0, 16, 16);
+    let grey = scene(base.clone(), cam, 1);
+    let frame = FrameIn::new(&grey, HitMode::Near, Owned::default()).unwrap();
+    assert!(grey.is_grey() && frame.is_grey());
+    assert_eq!(frame.white(), grey.white());
+    for at in [0, n / 2 + 1, n - 1] {
+        let mut spheres = base.clone();
+        let s = &mut spheres[at];
+        s.material = Material::matte(3.0).with_color(Rgb::new(1.0, 0.5, 1.0));
+        let s = scene(spheres, cam, 1);
+        assert!(!s.is_grey());
+        let white = s.white();
+        assert!(white > grey.white(), "the sphere at {at} is the brightest");
+        let one = FrameIn::new(&s, HitMode::Near, Owned::default()).unwrap();
+        let two = FrameIn::for_kernel_on(&Spawn, &s, HitMode::Near, Kernel::Simd, Owned::default())
+            .unwrap();
+        for frame in [&one, &two] {
+            assert!(!frame.is_grey(), "coloured sphere at {at}");
+            assert_eq!(frame.white(), white, "brightest sphere at {at}");
+        }
+    }
+}
