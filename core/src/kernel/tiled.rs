@@ -107,7 +107,7 @@ impl Search {
         let spans = 2 * m;
         if rest.len() < spans {
             let light = LightGrid::build(fork, head.light, balls, records, rest, 4 * m);
-            return Self::finish(ScreenTiles::NONE, light, balls, words);
+            return Self::finish(fork, (ScreenTiles::NONE, light), balls, words);
         }
         let (tight, rest) = rest.split_at_mut(spans);
         let base = 4 * m + spans;
@@ -120,7 +120,7 @@ impl Search {
                 let regions = (tile_region, light_region, light_records);
                 let boxed = (records, kept, counts);
                 let (screen, light) = Self::overlapped(fork, head, balls, boxed, regions, base);
-                return Self::finish(screen, light, balls, words);
+                return Self::finish(fork, (screen, light), balls, words);
             }
         }
         let (limit, most) = (rest.len() / 5 * 2, rest.len() / 5 * 3);
@@ -135,7 +135,7 @@ impl Search {
             &mut rest[used..],
             base + used,
         );
-        Self::finish(screen, light, balls, words)
+        Self::finish(fork, (screen, light), balls, words)
     }
 
     /// The rest of [`Search::build`] on two threads with the words of
@@ -185,12 +185,25 @@ impl Search {
 
     /// The search of `screen` and `light`, with each ball's bounds written
     /// over the records, which are done with.
-    fn finish(screen: ScreenTiles, light: LightGrid, balls: &[Ball], words: &mut [u32]) -> Self {
+    /// On `fork`'s threads: a read of every ball, which on one thread was
+    /// a twentieth of a two-thread preparation of the 2^17 cloud.
+    fn finish<F: Fork>(
+        fork: &F,
+        (screen, light): (ScreenTiles, LightGrid),
+        balls: &[Ball],
+        words: &mut [u32],
+    ) -> Self {
         let m = balls.len();
         let (nears, l_his) = words[..2 * m].split_at_mut(m);
-        for ((near, l_hi), ball) in nears.iter_mut().zip(l_his).zip(balls.iter()) {
-            (*near, *l_hi) = (ball.near.to_bits(), ball.l_hi.to_bits());
-        }
+        crate::fork::for_each(
+            fork,
+            (balls, (nears, l_his)),
+            &|_, (balls, (nears, l_his))| {
+                for ((near, l_hi), ball) in nears.iter_mut().zip(l_his).zip(balls) {
+                    (*near, *l_hi) = (ball.near.to_bits(), ball.l_hi.to_bits());
+                }
+            },
+        );
         Self {
             screen,
             light,
