@@ -51,7 +51,7 @@ use glam::Vec3;
 use wide::{f32x8, i32x8, u32x8};
 
 use self::light_grid::LightGrid;
-use self::screen_tiles::{Candidates, Counts, ScreenTiles, entry_index};
+use self::screen_tiles::{Candidates, Counts, Fit, ScreenTiles, entry_index};
 use super::hit::{self, Origin, RowTerms};
 use super::lanes::{Real, V3};
 use super::ray::Rays;
@@ -112,20 +112,27 @@ impl Search {
         let (tight, rest) = rest.split_at_mut(spans);
         let base = 4 * m + spans;
         let kept = ScreenTiles::boxes(fork, head, balls, records, tight);
+        // The tiles' counts, if a failed fit made them (a dense scene).
+        let mut counts = None;
         if overlap {
             let (shared, light_records) = rest.split_at_mut(rest.len() - 4 * m);
             let limit = shared.len() / 5 * 2;
-            if let Some(counts) = ScreenTiles::fit(fork, head, records, kept, limit) {
-                let (tile_region, light_region) = shared.split_at_mut(limit);
-                let regions = (tile_region, light_region, light_records);
-                let boxed = (records, kept, counts);
-                let (screen, light) = Self::overlapped(fork, head, balls, boxed, regions, base);
-                return Self::finish(fork, (screen, light), balls, words);
+            match ScreenTiles::fit(fork, head, records, kept, limit) {
+                Fit::Fits(counts) => {
+                    let (tile_region, light_region) = shared.split_at_mut(limit);
+                    let regions = (tile_region, light_region, light_records);
+                    let boxed = (records, kept, counts);
+                    let (screen, light) = Self::overlapped(fork, head, balls, boxed, regions, base);
+                    return Self::finish(fork, (screen, light), balls, words);
+                }
+                Fit::Counted(made) => counts = Some(made),
+                Fit::Uncounted => {}
             }
         }
         let (limit, most) = (rest.len() / 5 * 2, rest.len() / 5 * 3);
         let bounds = (base, limit, most);
-        let screen = ScreenTiles::lists(fork, head, (kept, None), (records, 4 * m), rest, bounds);
+        let at = (&mut *records, 4 * m);
+        let screen = ScreenTiles::lists(fork, head, (kept, counts), at, rest, bounds);
         let used = screen.used;
         let light = LightGrid::build(
             fork,

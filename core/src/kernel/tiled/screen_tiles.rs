@@ -91,6 +91,16 @@ pub(crate) struct Candidates<'w> {
     pub bit: u32,
 }
 
+/// What [`ScreenTiles::fit`] found.
+pub(crate) enum Fit {
+    /// The tiles fit, with these counts.
+    Fits(Counts),
+    /// They do not, with these counts.
+    Counted(Counts),
+    /// They do not: the spheres every group tests alone take more.
+    Uncounted,
+}
+
 impl ScreenTiles {
     /// No tiles: every group tests every sphere.
     pub const NONE: ScreenTiles = ScreenTiles {
@@ -176,23 +186,26 @@ impl ScreenTiles {
     }
 
     /// Whether the tiles of the `kept` records [`ScreenTiles::boxes`]
-    /// left in `records` fit `limit` words at some height: if so, the
-    /// counts [`ScreenTiles::lists`] would make again.
+    /// left in `records` fit `limit` words at some height, with the counts
+    /// [`ScreenTiles::lists`] would make again when they were made.
     pub fn fit<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
         records: &[u32],
         kept: usize,
         limit: usize,
-    ) -> Option<Counts> {
+    ) -> Fit {
         let (records, _) = records.as_chunks::<4>();
         let records = &records[..kept];
         let always_len = records.iter().filter(|r| r[0] == ALWAYS).count();
         if always_len > limit {
-            return None;
+            return Fit::Uncounted;
         }
         let counts = count_all(fork, records);
-        choose_height(head, &counts.0, limit - always_len).map(|_| counts)
+        match choose_height(head, &counts.0, limit - always_len) {
+            Some(_) => Fit::Fits(counts),
+            None => Fit::Counted(counts),
+        }
     }
 
     /// The tiles of the `kept` records [`ScreenTiles::boxes`] left in
