@@ -245,15 +245,30 @@ impl<const N: usize> LightBins<N> {
     /// [`entry`](Self::entry)) rather than its sphere.
     #[inline]
     pub fn any_entry(&self, q: Query, one_by_one: bool, mut f: impl FnMut(usize) -> bool) -> bool {
-        self.any_dyn(q, one_by_one, &mut f)
+        #[cfg(target_pointer_width = "64")]
+        return self.sweep(q, one_by_one, &mut f);
+        #[cfg(not(target_pointer_width = "64"))]
+        return self.any_dyn(q, one_by_one, &mut f);
     }
 
-    /// [`any_entry`](Self::any_entry) for any `f`, compiled once: its
-    /// callers (a cache refill, a query past the cache) are rare, and a
-    /// copy of the sweep for each cost the minimal Cortex-M4F program 328
-    /// bytes of flash.
+    /// [`any_entry`](Self::any_entry) for any `f`, compiled once, on
+    /// microcontrollers: a copy of the sweep for each caller (a cache
+    /// refill, a query past the cache) cost the minimal Cortex-M4F program
+    /// 328 bytes of flash. Hosts take a copy each, with `f` inlined.
+    #[cfg(not(target_pointer_width = "64"))]
     #[inline(never)]
     fn any_dyn(&self, q: Query, one_by_one: bool, f: &mut dyn FnMut(usize) -> bool) -> bool {
+        self.sweep(q, one_by_one, f)
+    }
+
+    /// The sweep of [`any_entry`](Self::any_entry).
+    #[inline]
+    fn sweep<F: FnMut(usize) -> bool + ?Sized>(
+        &self,
+        q: Query,
+        one_by_one: bool,
+        f: &mut F,
+    ) -> bool {
         if self.wide > 0 && self.block(0, 0, self.wide, q, one_by_one, f) {
             return true;
         }
@@ -303,14 +318,14 @@ impl<const N: usize> LightBins<N> {
     /// `N - 8` when the arrays end sooner), passed to `f` where their
     /// bounds meet `q`, in entry order.
     #[inline]
-    fn block(
+    fn block<F: FnMut(usize) -> bool + ?Sized>(
         &self,
         k: usize,
         from: usize,
         to: usize,
         q: Query,
         one_by_one: bool,
-        f: &mut dyn FnMut(usize) -> bool,
+        f: &mut F,
     ) -> bool {
         if one_by_one {
             let end = (k + 8).min(to);
