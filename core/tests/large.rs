@@ -618,10 +618,10 @@ fn a_frame_prepared_on_threads_is_the_same_frame() {
 #[test]
 fn the_palette_read_while_validating_is_the_scenes() {
     // The header's white and its grey flag come from the pass that
-    // validates the spheres, piece by piece on the fork's threads: the
-    // one coloured sphere and the brightest one are placed first, in the
-    // middle and last, on one thread and on two (10,000 spheres split in
-    // pieces of 4096 at most).
+    // validates the spheres, piece by piece on the fork's threads: one
+    // sphere, coloured and the brightest, is placed first, in the middle
+    // and last, on one thread and on two (10,000 spheres split in pieces
+    // of 4096 at most).
     let n = 10_000;
     let base: Vec<Sphere> = bench_cloud(n, 12)
         .into_iter()
@@ -648,4 +648,16 @@ fn the_palette_read_while_validating_is_the_scenes() {
             assert_eq!(frame.white(), white, "brightest sphere at {at}");
         }
     }
+    // Black spheres of albedo -0.0 (>= 0, so valid) in a black scene:
+    // the zero of white is the scene's, to the bit.
+    let mut dark = scene(
+        base.iter()
+            .map(|s| Sphere::new(s.center, s.radius, Material::matte(-0.0)))
+            .collect(),
+        cam,
+        1,
+    );
+    dark.ambient.ambient = 0.0;
+    let frame = FrameIn::new(&dark, HitMode::Near, Owned::default()).unwrap();
+    assert_eq!(frame.white().to_bits(), dark.white().to_bits());
 }

@@ -192,6 +192,7 @@ impl Search {
 
     /// The search of `screen` and `light`, with each ball's bounds written
     /// over the records, which are done with.
+    ///
     /// On `fork`'s threads: a read of every ball, which on one thread was
     /// a twentieth of a two-thread preparation of the 2^17 cloud.
     fn finish<F: Fork>(

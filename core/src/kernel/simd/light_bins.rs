@@ -251,10 +251,11 @@ impl<const N: usize> LightBins<N> {
         return self.any_dyn(q, one_by_one, &mut f);
     }
 
-    /// [`any_entry`](Self::any_entry) for any `f`, compiled once, on
-    /// microcontrollers: a copy of the sweep for each caller (a cache
-    /// refill, a query past the cache) cost the minimal Cortex-M4F program
-    /// 328 bytes of flash. Hosts take a copy each, with `f` inlined.
+    /// [`any_entry`](Self::any_entry) for any `f`, compiled once, on 32-bit
+    /// targets (the microcontrollers, and 32-bit hosts): a copy of the
+    /// sweep for each caller (a cache refill, a query past the cache) cost
+    /// the minimal Cortex-M4F program 328 bytes of flash. 64-bit targets
+    /// take a copy each, with `f` inlined.
     #[cfg(not(target_pointer_width = "64"))]
     #[inline(never)]
     fn any_dyn(&self, q: Query, one_by_one: bool, f: &mut dyn FnMut(usize) -> bool) -> bool {

@@ -186,8 +186,10 @@ impl ScreenTiles {
     }
 
     /// Whether the tiles of the `kept` records [`ScreenTiles::boxes`]
-    /// left in `records` fit `limit` words at some height, with the counts
-    /// [`ScreenTiles::lists`] would make again when they were made.
+    /// left in `records` fit `limit` words at some height, with the tiles'
+    /// counts (which [`ScreenTiles::lists`] would otherwise make again:
+    /// they do not depend on the records' order), unless the records every
+    /// group tests take more than `limit` on their own.
     pub fn fit<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
@@ -212,7 +214,8 @@ impl ScreenTiles {
     /// `records` (scratch from here on), the spans at offset `spans` of the
     /// frame's words. The lists go in `region` (at offset `base`), all of
     /// which is scratch for the sort: the finest tiles that fit its first
-    /// `limit` words, or, when none do, its first `most`.
+    /// `limit` words, or, when none do, its first `most`. `counts`, when
+    /// given, are [`ScreenTiles::fit`]'s.
     pub fn lists<F: Fork>(
         fork: &F,
         head: &Prepared<()>,
