@@ -37,9 +37,8 @@ impl VecStorage {
     /// Empty storage for frames prepared on `threads` threads: from two
     /// on, it grows to [`overlap_storage_words`] (16 bytes a sphere more),
     /// with which a large frame builds its two search structures at once.
-    /// (`HostFrame::new_on` makes its frame's storage so; a frame made on
-    /// one thread and updated on two keeps the smaller storage, and splits
-    /// each pass instead.)
+    /// (`HostFrame::new_on` makes its frame's storage so, and a frame made
+    /// on one thread and updated on two is made anew in such storage.)
     pub fn for_threads(threads: usize) -> Self {
         Self {
             overlap: threads >= 2,
@@ -168,7 +167,10 @@ impl HostFrame {
         self.update_in(&Sequential, scene, hit)
     }
 
-    /// [`HostFrame::update`] on `threads`.
+    /// [`HostFrame::update`] on `threads`. A large frame made for one
+    /// thread ([`HostFrame::new`]) and updated on two or more is made anew
+    /// the first time, in storage with the words for two threads
+    /// ([`VecStorage::for_threads`]); later updates reuse it.
     ///
     /// # Errors
     /// As [`HostFrame::new`].
@@ -225,7 +227,14 @@ impl HostFrame {
         hit: HitMode,
     ) -> Result<(), Error> {
         match &mut self.0 {
-            Kind::Large(frame) if !inline_suits(scene) => frame.update_on(fork, scene, hit),
+            // Storage made for one thread lacks the words with which two
+            // threads build the two structures at once: the frame is made
+            // anew in storage for them, once.
+            Kind::Large(frame)
+                if !inline_suits(scene) && (fork.width() < 2 || frame.storage().overlap) =>
+            {
+                frame.update_on(fork, scene, hit)
+            }
             _ => {
                 let storage = VecStorage::for_threads(fork.width());
                 *self = Self::prepare(fork, scene, hit, Kernel::Simd, storage)?;
@@ -519,6 +528,44 @@ mod tests {
         assert_eq!(
             image(kept),
             image(&HostFrame::new(&moved, HitMode::Near).unwrap())
+        );
+    }
+
+    #[test]
+    fn a_frame_made_on_one_thread_and_updated_on_two_overlaps() {
+        // 20,000 spheres: enough for the two structures to be built at
+        // once (from 16,384 on).
+        let spheres = (0..20_000)
+            .map(|i| {
+                let (x, y, z) = ((i % 50) as f32, (i / 50 % 20) as f32, (i / 1000) as f32);
+                Sphere::new(
+                    Vec3::new(x - 25.0, y - 10.0, 40.0 + z),
+                    0.4,
+                    Material::matte(1.0),
+                )
+            })
+            .collect();
+        let big = HostScene::with_spheres(
+            Camera::new(Vec3::new(0.0, 0.0, -10.0), 50.0, 64, 32),
+            Vec3::new(1.0, -1.0, -1.0),
+            spheres,
+        );
+        let two = Threads::new(2).unwrap();
+        let mut frame = HostFrame::new(&big, HitMode::Near).unwrap();
+        let one_thread = frame.bytes();
+        let passes = frame.update_timed(&big, HitMode::Near, &two).unwrap();
+        assert!(
+            passes.iter().any(|(pass, _)| *pass == Pass::Overlapped),
+            "{passes:?}"
+        );
+        assert!(frame.bytes() > one_thread);
+        // Made anew once: the next update reuses that storage.
+        let bytes = frame.bytes();
+        frame.update_on(&big, HitMode::Near, &two).unwrap();
+        assert_eq!(frame.bytes(), bytes);
+        assert_eq!(
+            image(&frame),
+            image(&HostFrame::new(&big, HitMode::Near).unwrap())
         );
     }
 
