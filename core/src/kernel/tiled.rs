@@ -461,23 +461,30 @@ fn occluded<B: Balls>(
     let cells = grid.cells(o.p.dot_one(grid.u), o.p.dot_one(grid.w));
     let ids = cells.to_array();
     // The lanes by cell: each sweep serves the lanes whose points lie in
-    // one cell (two or three cells for a group, typically).
+    // one cell (two or three cells for a group, typically). A sphere that
+    // one cell's sweep tests blocks any lane of the group whose ray meets
+    // it, whatever its cell (the test is exact for every lane, and computed
+    // for all eight anyway): a later cell's sweep then has fewer lanes to
+    // serve, or none. (A sphere in two cells' lists was tested in both:
+    // 17% of the shadow tests of the 2^20 cloud.)
     let mut left = active & !blocked;
     while let first @ 0..LANES = left.to_bitmask().trailing_zeros() as usize {
         let id = ids[first];
         let same: f32x8 = bytemuck::cast(cells.simd_eq(i32x8::splat(id)));
         let mask = same & left;
-        left &= !mask;
-        sweep(grid, words, l_his, balls, id, pl, o, l, mask, &mut blocked);
+        let lanes = (mask, active);
+        sweep(grid, words, l_his, balls, id, pl, o, l, lanes, &mut blocked);
+        left &= !mask & !blocked;
     }
     blocked
 }
 
 /// Tests the spheres of cell `id` against the shadow rays of `active`
-/// (whose points lie `pl` along the light), into `blocked`, until no lane
-/// of `active` that is still open lies behind the next sphere's reach
-/// toward the light (`l_hi`): the list reaches farthest first, so the
-/// rest lie behind too.
+/// (whose points lie `pl` along the light), until no lane of `active` that
+/// is still open lies behind the next sphere's reach toward the light
+/// (`l_hi`): the list reaches farthest first, so the rest lie behind too.
+/// The lanes of `keep` (`active` and the group's other lanes) that a
+/// tested sphere blocks go into `blocked`.
 ///
 /// The end is decided in the lanes, not against the lowest `pl`: that
 /// horizontal minimum, formed per cell, was a chain of shuffles the first
@@ -495,7 +502,7 @@ fn sweep(
     pl: f32x8,
     o: &Origin<f32x8>,
     l: Vec3,
-    active: f32x8,
+    (active, keep): (f32x8, f32x8),
     blocked: &mut f32x8,
 ) {
     for &j in grid.list(words, id) {
@@ -504,6 +511,6 @@ fn sweep(
         if (reach.simd_gt(pl) & active & !*blocked).none() {
             break;
         }
-        *blocked |= hit::shadow_ray(balls, j, o, l) & active;
+        *blocked |= hit::shadow_ray(balls, j, o, l) & keep;
     }
 }
