@@ -449,14 +449,18 @@ mod tests {
 
     /// A few thousand small spheres in a slab: deep enough for the tiles.
     fn scene(eye: Vec3) -> HostScene {
-        let spheres = (0..3000)
+        slab(3000, (30, 10), 0.7, eye)
+    }
+
+    /// `count` spheres of radius `r` in layers of `cols x rows`, one unit
+    /// apart, from 40 units ahead of the origin.
+    fn slab(count: u32, (cols, rows): (u32, u32), r: f32, eye: Vec3) -> HostScene {
+        let spheres = (0..count)
             .map(|i| {
-                let (x, y, z) = ((i % 30) as f32, (i / 30 % 10) as f32, (i / 300) as f32);
-                Sphere::new(
-                    Vec3::new(x - 15.0, y - 5.0, 40.0 + z),
-                    0.7,
-                    Material::matte(1.0),
-                )
+                let (x, y, z) = (i % cols, i / cols % rows, i / (cols * rows));
+                let at = Vec3::new(x as f32, y as f32, z as f32);
+                let centre = at - Vec3::new((cols / 2) as f32, (rows / 2) as f32, -40.0);
+                Sphere::new(centre, r, Material::matte(1.0))
             })
             .collect();
         HostScene::with_spheres(
@@ -535,21 +539,7 @@ mod tests {
     fn a_frame_made_on_one_thread_and_updated_on_two_overlaps() {
         // 20,000 spheres: enough for the two structures to be built at
         // once (from 16,384 on).
-        let spheres = (0..20_000)
-            .map(|i| {
-                let (x, y, z) = ((i % 50) as f32, (i / 50 % 20) as f32, (i / 1000) as f32);
-                Sphere::new(
-                    Vec3::new(x - 25.0, y - 10.0, 40.0 + z),
-                    0.4,
-                    Material::matte(1.0),
-                )
-            })
-            .collect();
-        let big = HostScene::with_spheres(
-            Camera::new(Vec3::new(0.0, 0.0, -10.0), 50.0, 64, 32),
-            Vec3::new(1.0, -1.0, -1.0),
-            spheres,
-        );
+        let big = slab(20_000, (50, 20), 0.4, Vec3::new(0.0, 0.0, -10.0));
         let two = Threads::new(2).unwrap();
         let mut frame = HostFrame::new(&big, HitMode::Near).unwrap();
         let one_thread = frame.bytes();
