@@ -465,8 +465,10 @@ fn occluded<B: Balls>(
     // one cell's sweep tests blocks any lane of the group whose ray meets
     // it, whatever its cell (the test is exact for every lane, and computed
     // for all eight anyway): a later cell's sweep then has fewer lanes to
-    // serve, or none. (A sphere in two cells' lists was tested in both:
-    // 17% of the shadow tests of the 2^20 cloud.)
+    // serve, and may end sooner, or is skipped. (Before, 17% of the 2^20
+    // cloud's shadow tests repeated one an earlier cell's sweep had made;
+    // 10% still do, where the later cell's lanes are open when its walk
+    // reaches that sphere.)
     let mut left = active & !blocked;
     while let first @ 0..LANES = left.to_bitmask().trailing_zeros() as usize {
         let id = ids[first];
@@ -483,8 +485,9 @@ fn occluded<B: Balls>(
 /// (whose points lie `pl` along the light), until no lane of `active` that
 /// is still open lies behind the next sphere's reach toward the light
 /// (`l_hi`): the list reaches farthest first, so the rest lie behind too.
-/// The lanes of `keep` (`active` and the group's other lanes) that a
-/// tested sphere blocks go into `blocked`.
+/// The lanes of `keep` that a tested sphere blocks go into `blocked`:
+/// the group's lanes under test (`occluded`'s `active`), which hold
+/// this `active`.
 ///
 /// The end is decided in the lanes, not against the lowest `pl`: that
 /// horizontal minimum, formed per cell, was a chain of shuffles the first
