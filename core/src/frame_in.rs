@@ -287,6 +287,16 @@ mod tests {
     use super::*;
     use crate::{Borrowed, Camera, Material, PreparedSphere, Vec3};
 
+    /// `N` matte spheres of radius `r`, centres uniform in a cube of side
+    /// `side` about the origin (seeded).
+    fn cube<const N: usize>(seed: u64, r: f32, side: f32) -> [Sphere; N] {
+        let mut next = crate::testing::uniform(seed);
+        core::array::from_fn(|_| {
+            let at = Vec3::new(next() as f32, next() as f32, next() as f32);
+            Sphere::new(at * side - Vec3::splat(side / 2.0), r, Material::matte(1.0))
+        })
+    }
+
     /// The search a sequential preparation of `scene` builds in `W` words.
     fn search_in<const N: usize, const W: usize>(scene: &SceneOf<[Sphere; N]>) -> tiled::Search {
         let mut balls = [PreparedSphere::default(); N];
@@ -310,12 +320,7 @@ mod tests {
     #[test]
     fn spans_are_checked_for_specks_only() {
         const N: usize = 512;
-        let mut next = crate::testing::uniform(11);
-        let mut spheres = [Sphere::new(Vec3::ZERO, 40.0, Material::matte(1.0)); N];
-        for s in &mut spheres {
-            s.center =
-                Vec3::new(next() as f32, next() as f32, next() as f32) * 600.0 - Vec3::splat(300.0);
-        }
+        let spheres = cube::<N>(11, 40.0, 600.0);
         // A sphere of radius 40 is 0.4 pixel across at 12,000 through
         // this lens, about five pixels at 900.
         for (eye_z, specks) in [(-12_000.0, true), (-900.0, false)] {
@@ -335,12 +340,7 @@ mod tests {
     #[test]
     fn tiles_too_large_for_their_share_take_more() {
         const N: usize = 2000;
-        let mut next = crate::testing::uniform(5);
-        let mut spheres = [Sphere::new(Vec3::ZERO, 25.0, Material::matte(1.0)); N];
-        for s in &mut spheres {
-            s.center =
-                Vec3::new(next() as f32, next() as f32, next() as f32) * 200.0 - Vec3::splat(100.0);
-        }
+        let spheres = cube::<N>(5, 25.0, 200.0);
         let camera = Camera::new(Vec3::new(0.0, 0.0, -300.0), 60.0, 64, 48);
         let scene = SceneOf::with_spheres(camera, Vec3::new(-1.0, -0.8, -0.45), spheres);
         const WORDS: usize = 11 * N + 2000;
